@@ -1,0 +1,56 @@
+//! `skyarm check FILE`: validate a spec and summarise what it describes, including whether
+//! the platform can hover within its rotor bounds.
+
+use skyarm_spec::Model;
+use skyarm_spec::reference::{Reference, allocation};
+
+/// A human-readable summary of a valid model.
+pub fn summary(model: &Model) -> String {
+    let mut out = String::new();
+    let nu = model.nu();
+    let push = |out: &mut String, s: String| {
+        out.push_str(&s);
+        out.push('\n');
+    };
+    push(&mut out, format!("model {} ({}), spec hash {:016x}", model.name, model.source, model.hash));
+    push(&mut out, format!("  degrees of freedom: {} (6 base + {} arm joints), rotors: {nu}", model.nq(), model.joints.len()));
+    push(&mut out, format!("  total mass: {:.4} kg", model.total_mass()));
+    for (i, j) in model.joints.iter().enumerate() {
+        let limits = j.limits.map_or("unlimited".to_string(), |[lo, hi]| format!("[{lo}, {hi}]"));
+        push(&mut out, format!("  joint {} {:?} {:?}, limits {limits}", i + 1, j.name, j.kind));
+    }
+    let hover = hover_inputs(model);
+    let sv = skyarm_spec::allocation_singular_values(model);
+    push(&mut out, format!("  condition number of G_w(0): {:.3}", sv[5] / sv[0]));
+    match hover {
+        Some(u) => {
+            let speeds: Vec<String> = u.iter().map(|x| format!("{:.1}", x.max(0.0).sqrt())).collect();
+            let inputs: Vec<String> = u.iter().map(|x| format!("{x:.4e}")).collect();
+            let fits = u.iter().all(|&x| x >= model.u_min && x <= model.u_max);
+            push(&mut out, format!("  hover inputs u [(rad/s)^2]: [{}]", inputs.join(", ")));
+            push(&mut out, format!("  hover rotor speeds [rad/s]: [{}]", speeds.join(", ")));
+            push(&mut out, format!("  hover within rotor bounds [{:e}, {:e}]: {}", model.u_min, model.u_max, if fits { "yes" } else { "NO" }));
+        }
+        None => push(&mut out, "  hover inputs: G_w is singular at level hover".into()),
+    }
+    out
+}
+
+/// Minimum-norm `u` with `G_w(0) u = g(q0)` at the level, arm-straight state `q = 0`.
+pub fn hover_inputs(model: &Model) -> Option<Vec<f64>> {
+    let nu = model.nu();
+    let mut reference = Reference::new(model);
+    let g = reference.gravity(&vec![0.0; model.nq()]);
+    let mut gw = vec![0.0; 6 * nu];
+    allocation(model, [0.0; 3], &mut gw);
+    // u = G^T (G G^T)^-1 g_base
+    let mut gram = vec![0.0; 36];
+    for r in 0..6 {
+        for c in 0..6 {
+            gram[r * 6 + c] = (0..nu).map(|k| gw[r * nu + k] * gw[c * nu + k]).sum();
+        }
+    }
+    let mut y = g[..6].to_vec();
+    skyarm_spec::reference::cholesky_solve(&mut gram, 6, &mut y).ok()?;
+    Some((0..nu).map(|k| (0..6).map(|r| gw[r * nu + k] * y[r]).sum()).collect())
+}

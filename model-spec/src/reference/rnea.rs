@@ -1,0 +1,78 @@
+//! Recursive Newton-Euler inverse dynamics (Featherstone 2008, Table 5.1; `ID.m`):
+//! `tau = M(q) qdd + c(q, qd) + g(q)`. Gravity enters as a fictitious upward acceleration
+//! of the root, so `g(q) = RNEA(q, 0, 0)` and `c(q, qd) = RNEA(q, qd, 0) - g(q)`.
+//! Damping `d(qd)` is not part of it (SPEC.md keeps it separate).
+
+use super::Reference;
+use super::spatial::Motion;
+use crate::linalg::Vec3;
+
+impl Reference {
+    /// `tau = M qdd + c + g`, written into `tau` (length nq).
+    pub fn inverse_dynamics_into(&mut self, tau: &mut [f64], q: &[f64], qd: &[f64], qdd: &[f64]) {
+        self.update_transforms(q);
+        let a_root = Motion { angular: Vec3::zero(), linear: -self.chain.model.gravity };
+        let ws = &mut self.workspace;
+        for (i, link) in self.chain.links.iter().enumerate() {
+            let s = link.subspace;
+            let vj = s.scale(qd[link.coordinate]);
+            let (v_parent, a_parent) = if i == 0 { (Motion::ZERO, a_root) } else { (ws.velocity[i - 1], ws.acceleration[i - 1]) };
+            let x = &ws.xup[i];
+            let v = x.apply_motion(v_parent).add(vj);
+            let a = x.apply_motion(a_parent).add(s.scale(qdd[link.coordinate])).add(v.cross_motion(vj));
+            ws.velocity[i] = v;
+            ws.acceleration[i] = a;
+            ws.force[i] = link.inertia.apply(a).add(v.cross_force(link.inertia.apply(v)));
+        }
+        for (i, link) in self.chain.links.iter().enumerate().rev() {
+            tau[link.coordinate] = link.subspace.dot(ws.force[i]);
+            if i > 0 {
+                let to_parent = ws.xup[i].transpose_apply_force(ws.force[i]);
+                ws.force[i - 1] = ws.force[i - 1].add(to_parent);
+            }
+        }
+    }
+
+    pub fn inverse_dynamics(&mut self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
+        let mut tau = vec![0.0; self.nq()];
+        self.inverse_dynamics_into(&mut tau, q, qd, qdd);
+        tau
+    }
+
+    /// `g(q) = dV/dq = RNEA(q, 0, 0)`.
+    pub fn gravity_into(&mut self, g: &mut [f64], q: &[f64]) {
+        let zeros = std::mem::take(&mut self.workspace.zeros);
+        self.inverse_dynamics_into(g, q, &zeros, &zeros);
+        self.workspace.zeros = zeros;
+    }
+
+    /// `c(q, qd) + g(q) = RNEA(q, qd, 0)`: the bias force of forward dynamics.
+    pub fn bias_into(&mut self, bias: &mut [f64], q: &[f64], qd: &[f64]) {
+        let zeros = std::mem::take(&mut self.workspace.zeros);
+        self.inverse_dynamics_into(bias, q, qd, &zeros);
+        self.workspace.zeros = zeros;
+    }
+
+    /// `c(q, qd) = RNEA(q, qd, 0) - RNEA(q, 0, 0)`.
+    pub fn coriolis_into(&mut self, c: &mut [f64], q: &[f64], qd: &[f64]) {
+        let mut gravity = std::mem::take(&mut self.workspace.bias);
+        self.gravity_into(&mut gravity, q);
+        self.bias_into(c, q, qd);
+        for (ci, gi) in c.iter_mut().zip(&gravity) {
+            *ci -= gi;
+        }
+        self.workspace.bias = gravity;
+    }
+
+    pub fn gravity(&mut self, q: &[f64]) -> Vec<f64> {
+        let mut g = vec![0.0; self.nq()];
+        self.gravity_into(&mut g, q);
+        g
+    }
+
+    pub fn coriolis(&mut self, q: &[f64], qd: &[f64]) -> Vec<f64> {
+        let mut c = vec![0.0; self.nq()];
+        self.coriolis_into(&mut c, q, qd);
+        c
+    }
+}

@@ -1,0 +1,367 @@
+//! From text to a validated [`Model`]: serde reads the file with locations, then every
+//! rule of SPEC.md is checked and each fault is reported at its line, column and field.
+//! Validation collects all faults instead of stopping at the first.
+
+use std::f64::consts::FRAC_PI_2;
+
+use serde_saphyr::{Location, Spanned};
+
+use crate::error::{SpecError, SpecErrors};
+use crate::linalg::{Mat3, Pose, Vec3, symmetric_eigenvalues};
+use crate::model::{Joint, JointKind, Model, Rotor};
+use crate::raw::*;
+
+/// Reads and validates the spec at `path`.
+pub fn load(path: impl AsRef<std::path::Path>) -> Result<Model, SpecErrors> {
+    let path = path.as_ref();
+    let file = path.display().to_string();
+    let whole_file = |message: String| SpecErrors(vec![SpecError { file: file.clone(), line: 0, column: 0, field: "(file)".into(), message, source_line: None }]);
+    if path.is_dir() {
+        return Err(whole_file("is a directory, not a spec file".into()));
+    }
+    let bytes = std::fs::read(path).map_err(|e| whole_file(format!("cannot read: {e}")))?;
+    let text = String::from_utf8(bytes).map_err(|e| whole_file(format!("not UTF-8 text: {e}")))?;
+    parse_str(&text, &file)
+}
+
+/// Parses and validates spec text; `file` names it in messages.
+pub fn parse_str(text: &str, file: &str) -> Result<Model, SpecErrors> {
+    let mut checker = Checker { file, lines: text.lines().collect(), errors: Vec::new() };
+    let raw = checker.deserialize(text)?;
+    let model = checker.model(&raw, text);
+    match model {
+        Some(m) if checker.errors.is_empty() => Ok(m),
+        _ => Err(SpecErrors(checker.errors)),
+    }
+}
+
+/// FNV-1a, 64 bit: stable across platforms and Rust versions, unlike `DefaultHasher`.
+pub fn fnv1a(text: &str) -> u64 {
+    text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
+}
+
+struct Checker<'a> {
+    file: &'a str,
+    lines: Vec<&'a str>,
+    errors: Vec<SpecError>,
+}
+
+impl Checker<'_> {
+    fn error_at(&mut self, at: Location, field: &str, message: String) {
+        let line = at.line();
+        let source_line = (line as usize).checked_sub(1).and_then(|i| self.lines.get(i)).map(|s| s.to_string());
+        self.errors.push(SpecError { file: self.file.to_string(), line, column: at.column(), field: field.to_string(), message, source_line });
+    }
+
+    fn deserialize(&mut self, text: &str) -> Result<RawSpec, SpecErrors> {
+        let mut path = String::new();
+        let result = serde_saphyr::with_deserializer_from_str(text, |de| {
+            serde_path_to_error::deserialize(de).map_err(|e| {
+                path = e.path().to_string();
+                e.into_inner()
+            })
+        });
+        result.map_err(|e| {
+            let at = e.location().unwrap_or(Location::UNKNOWN);
+            let field = if path.is_empty() || path == "." { "(root)".to_string() } else { path };
+            self.error_at(at, &field, first_line_of_cause(&e.to_string()));
+            SpecErrors(std::mem::take(&mut self.errors))
+        })
+    }
+
+    /// A finite number.
+    fn num(&mut self, v: &Num, field: &str) -> f64 {
+        if !v.value.is_finite() {
+            self.error_at(v.referenced, field, format!("must be a finite number, got {}", v.value));
+        }
+        v.value
+    }
+
+    fn positive(&mut self, v: &Num, field: &str) -> f64 {
+        let x = self.num(v, field);
+        if x.is_finite() && x <= 0.0 {
+            self.error_at(v.referenced, field, format!("must be positive, got {x}"));
+        }
+        x
+    }
+
+    fn non_negative(&mut self, v: &Num, field: &str) -> f64 {
+        let x = self.num(v, field);
+        if x.is_finite() && x < 0.0 {
+            self.error_at(v.referenced, field, format!("must not be negative, got {x}"));
+        }
+        x
+    }
+
+    /// A list of exactly `N` finite numbers.
+    fn array<const N: usize>(&mut self, v: &Vector, field: &str) -> Option<[f64; N]> {
+        if v.value.len() != N {
+            self.error_at(v.referenced, field, format!("must have {N} numbers, got {}", v.value.len()));
+            return None;
+        }
+        let mut out = [0.0; N];
+        let mut ok = true;
+        for (k, x) in v.value.iter().enumerate() {
+            out[k] = self.num(x, &format!("{field}[{k}]"));
+            ok &= out[k].is_finite();
+        }
+        ok.then_some(out)
+    }
+
+    /// An inertia tensor about the CoM: symmetric positive definite, and its diagonal obeys
+    /// the triangle inequality `ixx + iyy >= izz` (and cyclic), as given in link axes.
+    /// The diagonal form is the one URDF and CAD tools check; it admits the flat and
+    /// rod-like bodies (equality) that real arms are made of.
+    fn inertia(&mut self, v: &Vector, field: &str) -> Option<Mat3<f64>> {
+        let i = self.array::<6>(v, field)?;
+        let m = Mat3::from_inertia(i);
+        let mut a: Vec<f64> = m.0.iter().flatten().copied().collect();
+        let e = symmetric_eigenvalues(&mut a, 3);
+        // Round-off of the eigen-solver is ~1e-16 of the largest moment.
+        if e[0] <= 1e-12 * e[2].abs() {
+            self.error_at(v.referenced, field, format!("inertia tensor must be positive definite; principal moments are {:.6e}, {:.6e}, {:.6e}", e[0], e[1], e[2]));
+            return None;
+        }
+        let [xx, yy, zz, ..] = i;
+        for (p, q, r, names) in [(xx, yy, zz, "ixx + iyy >= izz"), (yy, zz, xx, "iyy + izz >= ixx"), (zz, xx, yy, "izz + ixx >= iyy")] {
+            // Equality (a plate, a thin rod) is physical; allow it to round-off of the sum.
+            if p + q < r * (1.0 - 1e-12) {
+                self.error_at(v.referenced, field, format!("breaks the triangle inequality {names}: {p:e} + {q:e} < {r:e} (no real body has this inertia)"));
+                return None;
+            }
+        }
+        Some(m)
+    }
+
+    fn name(&mut self, v: &Spanned<String>, field: &str, allow_upper: bool) {
+        let s = &v.value;
+        let mut chars = s.chars();
+        let first_ok = chars.next().is_some_and(|c| c.is_ascii_lowercase() || (allow_upper && c.is_ascii_uppercase()));
+        let rest_ok = chars.all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_' || (allow_upper && c.is_ascii_uppercase()));
+        if !(first_ok && rest_ok) {
+            let pattern = if allow_upper { "[A-Za-z][A-Za-z0-9_]*" } else { "[a-z][a-z0-9_]*" };
+            self.error_at(v.referenced, field, format!("name {s:?} must match {pattern}"));
+        }
+    }
+
+    fn pose(&mut self, v: &Option<Spanned<RawPose>>, field: &str) -> Pose<f64> {
+        let Some(p) = v else { return Pose::identity() };
+        let xyz = p.value.xyz.as_ref().and_then(|x| self.array::<3>(x, &format!("{field}.xyz"))).unwrap_or([0.0; 3]);
+        let rpy = p.value.rpy.as_ref().and_then(|x| self.array::<3>(x, &format!("{field}.rpy"))).unwrap_or([0.0; 3]);
+        Pose { rot: Mat3::from_rpy(rpy), pos: Vec3(xyz) }
+    }
+
+    fn model(&mut self, raw: &RawSpec, text: &str) -> Option<Model> {
+        self.name(&raw.name, "name", false);
+        let gravity = match &raw.gravity {
+            Some(g) => self.array::<3>(g, "gravity").unwrap_or([0.0; 3]),
+            None => [0.0, 0.0, -9.81],
+        };
+        let base = &raw.base.value;
+        let base_mass = self.positive(&base.mass, "base.mass");
+        let base_inertia = self.inertia(&base.inertia, "base.inertia");
+        let base_damping = match &base.damping {
+            Some(d) => self.damping_vector(d, "base.damping"),
+            None => [0.0; 6],
+        };
+        let (k_f, k_d, u_min, u_max, rotors) = self.rotors(&raw.rotors)?;
+        let (mount, tool, joints) = match &raw.arm {
+            Some(arm) => self.arm(&arm.value),
+            None => (Pose::identity(), Pose::identity(), Some(Vec::new())),
+        };
+        let model = Model {
+            name: raw.name.value.clone(),
+            hash: fnv1a(text),
+            source: self.file.to_string(),
+            gravity: Vec3(gravity),
+            base_mass,
+            base_inertia: base_inertia?,
+            base_damping,
+            k_f,
+            k_d,
+            u_min,
+            u_max,
+            rotors,
+            mount,
+            tool,
+            joints: joints?,
+        };
+        if self.errors.is_empty() {
+            self.actuation(&model, &raw.rotors);
+        }
+        Some(model)
+    }
+
+    fn damping_vector(&mut self, d: &Vector, field: &str) -> [f64; 6] {
+        let values = self.array::<6>(d, field).unwrap_or([0.0; 6]);
+        if let Some(k) = values.iter().position(|&x| x < 0.0) {
+            self.error_at(d.value[k].referenced, &format!("{field}[{k}]"), format!("damping must not be negative, got {}", values[k]));
+        }
+        values
+    }
+
+    fn rotors(&mut self, r: &Spanned<RawRotors>) -> Option<(f64, f64, f64, f64, Vec<Rotor>)> {
+        let raw = &r.value;
+        let k_f = self.positive(&raw.k_f, "rotors.k_f");
+        let k_d = self.non_negative(&raw.k_d, "rotors.k_d");
+        let u_min = raw.u_min.as_ref().map_or(0.0, |u| self.non_negative(u, "rotors.u_min"));
+        let u_max = raw.u_max.as_ref().map_or(f64::INFINITY, |u| self.positive(u, "rotors.u_max"));
+        if let Some(u) = &raw.u_max
+            && u_min > u_max
+        {
+            self.error_at(u.referenced, "rotors.u_max", format!("u_min = {u_min} is greater than u_max = {u_max}"));
+        }
+        let rotors = match (&raw.star, &raw.list) {
+            (Some(star), None) => self.star(star),
+            (None, Some(list)) => self.rotor_list(list),
+            (Some(star), Some(_)) => {
+                self.error_at(star.referenced, "rotors", "give either `star` or `list`, not both".into());
+                return None;
+            }
+            (None, None) => {
+                self.error_at(r.referenced, "rotors", "missing the rotor layout: give `star` or `list`".into());
+                return None;
+            }
+        };
+        Some((k_f, k_d, u_min, u_max, rotors))
+    }
+
+    /// The `star` shorthand of SPEC.md.
+    fn star(&mut self, s: &Spanned<RawStar>) -> Vec<Rotor> {
+        let s = &s.value;
+        let count = self.positive(&s.count, "rotors.star.count");
+        if count.fract() != 0.0 || count > 64.0 {
+            self.error_at(s.count.referenced, "rotors.star.count", format!("must be a whole number of rotors from 1 to 64, got {count}"));
+            return Vec::new();
+        }
+        let radius = self.positive(&s.radius, "rotors.star.radius");
+        let tilt = self.num(&s.tilt, "rotors.star.tilt");
+        if tilt.is_finite() && !(tilt > 0.0 && tilt <= FRAC_PI_2) {
+            self.error_at(s.tilt.referenced, "rotors.star.tilt", format!("tilt must be in (0, pi/2] rad, got {tilt} (0 is a coplanar, underactuated rotor set)"));
+        }
+        let height = s.height.as_ref().map_or(0.0, |h| self.num(h, "rotors.star.height"));
+        let phase = s.phase.as_ref().map_or(0.0, |p| self.num(p, "rotors.star.phase"));
+        let n = count.max(0.0) as usize;
+        (1..=n)
+            .map(|i| {
+                let beta = (i - 1) as f64 * 2.0 * std::f64::consts::PI / n as f64 + phase;
+                let sign = if i % 2 == 1 { 1.0 } else { -1.0 }; // (-1)^(i+1)
+                let tilt_rot = Mat3::rotation(0, (sign * tilt).sin(), (sign * tilt).cos());
+                let axis = Mat3::rotation(2, beta.sin(), beta.cos()).mul_mat(tilt_rot).column(2);
+                Rotor { position: Vec3::new(radius * beta.cos(), radius * beta.sin(), height), axis, spin: -sign }
+            })
+            .collect()
+    }
+
+    fn rotor_list(&mut self, list: &Spanned<Vec<Spanned<RawRotor>>>) -> Vec<Rotor> {
+        let mut rotors = Vec::new();
+        for (i, r) in list.value.iter().enumerate() {
+            let field = format!("rotors.list[{i}]");
+            let position = self.array::<3>(&r.value.position, &format!("{field}.position"));
+            let axis = self.array::<3>(&r.value.axis, &format!("{field}.axis"));
+            let spin = self.num(&r.value.spin, &format!("{field}.spin"));
+            if spin != 1.0 && spin != -1.0 && spin.is_finite() {
+                self.error_at(r.value.spin.referenced, &format!("{field}.spin"), format!("spin must be +1 or -1, got {spin}"));
+            }
+            let (Some(position), Some(axis)) = (position, axis) else { continue };
+            let norm = Vec3(axis).norm();
+            // An axis this short is a typo, not a direction: normalising it would amplify noise.
+            if !(norm > 1e-9) {
+                self.error_at(r.value.axis.referenced, &format!("{field}.axis"), "thrust axis must not be zero".into());
+                continue;
+            }
+            rotors.push(Rotor { position: Vec3(position), axis: Vec3(axis).scale(1.0 / norm), spin });
+        }
+        rotors
+    }
+
+    /// Full actuation: at least six rotors and `G_w` of rank 6 (its rank does not depend on
+    /// `eta` away from `cos theta = 0`, since `R_r` and `T(eta)` are invertible there).
+    fn actuation(&mut self, model: &Model, r: &Spanned<RawRotors>) {
+        let at = r.value.star.as_ref().map(|s| s.referenced).or(r.value.list.as_ref().map(|l| l.referenced)).unwrap_or(r.referenced);
+        let n = model.nu();
+        if n < 6 {
+            self.error_at(at, "rotors", format!("{n} rotors cannot produce 6 independent wrench directions: a fully actuated platform needs at least 6"));
+            return;
+        }
+        let singular = allocation_singular_values(model);
+        let (min, max) = (singular[0], singular[5]);
+        // A rank-deficient G_w has sigma_min at round-off, ~1e-16 sigma_max; a usable design is
+        // far above 1e-9 (the Tilt-Hex has ~1e-2).
+        if !(min > 1e-9 * max) {
+            self.error_at(at, "rotors", format!("the allocation matrix G_w is rank deficient (singular values {min:.3e} .. {max:.3e}): this rotor layout is not fully actuated"));
+        }
+    }
+
+    fn arm(&mut self, arm: &RawArm) -> (Pose<f64>, Pose<f64>, Option<Vec<Joint>>) {
+        let mount = self.pose(&arm.mount, "arm.mount");
+        let tool = self.pose(&arm.tool, "arm.tool");
+        let mut joints = Vec::new();
+        let mut ok = true;
+        for (i, j) in arm.joints.value.iter().enumerate() {
+            let field = format!("arm.joints[{i}]");
+            self.name(&j.value.name, &format!("{field}.name"), true);
+            if arm.joints.value[..i].iter().any(|o| o.value.name.value == j.value.name.value) {
+                self.error_at(j.value.name.referenced, &format!("{field}.name"), format!("duplicate joint name {:?}", j.value.name.value));
+            }
+            match self.joint(&j.value, &field) {
+                Some(joint) => joints.push(joint),
+                None => ok = false,
+            }
+        }
+        (mount, tool, ok.then_some(joints))
+    }
+
+    fn joint(&mut self, j: &RawJoint, field: &str) -> Option<Joint> {
+        let dh = &j.dh.value;
+        let f = |k: &str| format!("{field}.{k}");
+        let (a, alpha, d, theta) = (self.num(&dh.a, &f("dh.a")), self.num(&dh.alpha, &f("dh.alpha")), self.num(&dh.d, &f("dh.d")), self.num(&dh.theta, &f("dh.theta")));
+        let limits = match &j.limits {
+            Some(l) => {
+                let lim = self.array::<2>(l, &f("limits"))?;
+                if lim[0] >= lim[1] {
+                    self.error_at(l.referenced, &f("limits"), format!("limits must be [lower, upper] with lower < upper, got [{}, {}]", lim[0], lim[1]));
+                }
+                Some(lim)
+            }
+            None => None,
+        };
+        let damping = j.damping.as_ref().map_or(0.0, |d| self.non_negative(d, &f("damping")));
+        let mass = self.positive(&j.mass, &f("mass"));
+        let com = self.array::<3>(&j.com, &f("com"));
+        let inertia = self.inertia(&j.inertia, &f("inertia"));
+        let kind = match j.kind.value {
+            RawJointType::Revolute => JointKind::Revolute,
+            RawJointType::Prismatic => JointKind::Prismatic,
+        };
+        Some(Joint { name: j.name.value.clone(), kind, a, alpha, d, theta, limits, damping, mass, com: Vec3(com?), inertia: inertia? })
+    }
+}
+
+/// Singular values of `G_w(0)`, ascending: square roots of the eigenvalues of `G G^T`.
+pub fn allocation_singular_values(model: &Model) -> Vec<f64> {
+    let columns: Vec<[f64; 6]> = (0..model.nu())
+        .map(|i| {
+            let (f, m) = model.body_wrench_per_input(i);
+            [f.0[0], f.0[1], f.0[2], m.0[0], m.0[1], m.0[2]]
+        })
+        .collect();
+    let mut gram = [0.0; 36];
+    for r in 0..6 {
+        for c in 0..6 {
+            gram[r * 6 + c] = columns.iter().map(|col| col[r] * col[c]).sum();
+        }
+    }
+    symmetric_eigenvalues(&mut gram, 6).into_iter().map(|l| l.max(0.0).sqrt()).collect()
+}
+
+/// serde-saphyr appends a source snippet to its messages; ours renders its own.
+fn first_line_of_cause(message: &str) -> String {
+    let line = message.lines().next().unwrap_or(message);
+    let cause = line.strip_prefix("error: ").unwrap_or(line);
+    // "line 5 column 3: unknown field ..." -> "unknown field ..."
+    match cause.split_once(": ") {
+        Some((head, rest)) if head.starts_with("line ") => rest.to_string(),
+        _ => cause.to_string(),
+    }
+}
