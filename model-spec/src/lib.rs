@@ -2,11 +2,15 @@
 //! validated [`Model`], and the numeric rigid-body reference every generated kernel is
 //! checked against.
 
+// `!(x > 0.0)` is how these checks refuse NaN along with the non-positive numbers.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod error;
 pub mod linalg;
 pub mod model;
 pub mod raw;
 pub mod reference;
+pub mod sample;
 mod validate;
 
 pub use error::{SpecError, SpecErrors};

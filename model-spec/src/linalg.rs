@@ -236,8 +236,8 @@ mod tests {
         let x = r.column(0);
         let (p, y) = (-0.2f64, 0.9f64);
         let expected = [p.cos() * y.cos(), p.cos() * y.sin(), -p.sin()];
-        for k in 0..3 {
-            assert!((x.0[k] - expected[k]).abs() < 1e-15);
+        for (got, want) in x.0.iter().zip(expected) {
+            assert!((got - want).abs() < 1e-15);
         }
     }
 

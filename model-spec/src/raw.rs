@@ -60,7 +60,8 @@ pub struct RawRotor {
 pub struct RawArm {
     pub mount: Option<Spanned<RawPose>>,
     pub tool: Option<Spanned<RawPose>>,
-    pub joints: Spanned<Vec<Spanned<RawJoint>>>,
+    #[serde(default)]
+    pub joints: Vec<Spanned<RawJoint>>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -15,7 +15,9 @@ use crate::raw::*;
 pub fn load(path: impl AsRef<std::path::Path>) -> Result<Model, SpecErrors> {
     let path = path.as_ref();
     let file = path.display().to_string();
-    let whole_file = |message: String| SpecErrors(vec![SpecError { file: file.clone(), line: 0, column: 0, field: "(file)".into(), message, source_line: None }]);
+    let whole_file = |message: String| {
+        SpecErrors(vec![SpecError { file: file.clone(), line: 0, column: 0, field: "(file)".into(), message, source_line: None }])
+    };
     if path.is_dir() {
         return Err(whole_file("is a directory, not a spec file".into()));
     }
@@ -50,18 +52,40 @@ impl Checker<'_> {
     fn error_at(&mut self, at: Location, field: &str, message: String) {
         let line = at.line();
         let source_line = (line as usize).checked_sub(1).and_then(|i| self.lines.get(i)).map(|s| s.to_string());
-        self.errors.push(SpecError { file: self.file.to_string(), line, column: at.column(), field: field.to_string(), message, source_line });
+        self.errors.push(SpecError {
+            file: self.file.to_string(),
+            line,
+            column: at.column(),
+            field: field.to_string(),
+            message,
+            source_line,
+        });
     }
 
     fn deserialize(&mut self, text: &str) -> Result<RawSpec, SpecErrors> {
         let mut path = String::new();
         let result = serde_saphyr::with_deserializer_from_str(text, |de| {
             serde_path_to_error::deserialize(de).map_err(|e| {
-                path = e.path().to_string();
+                path = strip_spanned(&e.path().to_string());
                 e.into_inner()
             })
         });
         result.map_err(|e| {
+            let blank = text.lines().all(|l| l.trim().is_empty() || l.trim_start().starts_with('#'));
+            if blank {
+                let last = text.lines().count().max(1) as u64;
+                let source_line = text.lines().last().map(str::to_string);
+                let message = "the file is empty: a spec needs at least `name`, `base` and `rotors`".to_string();
+                self.errors.push(SpecError {
+                    file: self.file.to_string(),
+                    line: last,
+                    column: 1,
+                    field: "(root)".into(),
+                    message,
+                    source_line,
+                });
+                return SpecErrors(std::mem::take(&mut self.errors));
+            }
             let at = e.location().unwrap_or(Location::UNKNOWN);
             let field = if path.is_empty() || path == "." { "(root)".to_string() } else { path };
             self.error_at(at, &field, first_line_of_cause(&e.to_string()));
@@ -119,14 +143,22 @@ impl Checker<'_> {
         let e = symmetric_eigenvalues(&mut a, 3);
         // Round-off of the eigen-solver is ~1e-16 of the largest moment.
         if e[0] <= 1e-12 * e[2].abs() {
-            self.error_at(v.referenced, field, format!("inertia tensor must be positive definite; principal moments are {:.6e}, {:.6e}, {:.6e}", e[0], e[1], e[2]));
+            self.error_at(
+                v.referenced,
+                field,
+                format!("inertia tensor must be positive definite; principal moments are {:.6e}, {:.6e}, {:.6e}", e[0], e[1], e[2]),
+            );
             return None;
         }
         let [xx, yy, zz, ..] = i;
         for (p, q, r, names) in [(xx, yy, zz, "ixx + iyy >= izz"), (yy, zz, xx, "iyy + izz >= ixx"), (zz, xx, yy, "izz + ixx >= iyy")] {
             // Equality (a plate, a thin rod) is physical; allow it to round-off of the sum.
             if p + q < r * (1.0 - 1e-12) {
-                self.error_at(v.referenced, field, format!("breaks the triangle inequality {names}: {p:e} + {q:e} < {r:e} (no real body has this inertia)"));
+                self.error_at(
+                    v.referenced,
+                    field,
+                    format!("breaks the triangle inequality {names}: {p:e} + {q:e} < {r:e} (no real body has this inertia)"),
+                );
                 return None;
             }
         }
@@ -237,7 +269,11 @@ impl Checker<'_> {
         let radius = self.positive(&s.radius, "rotors.star.radius");
         let tilt = self.num(&s.tilt, "rotors.star.tilt");
         if tilt.is_finite() && !(tilt > 0.0 && tilt <= FRAC_PI_2) {
-            self.error_at(s.tilt.referenced, "rotors.star.tilt", format!("tilt must be in (0, pi/2] rad, got {tilt} (0 is a coplanar, underactuated rotor set)"));
+            self.error_at(
+                s.tilt.referenced,
+                "rotors.star.tilt",
+                format!("tilt must be in (0, pi/2] rad, got {tilt} (0 is a coplanar, underactuated rotor set)"),
+            );
         }
         let height = s.height.as_ref().map_or(0.0, |h| self.num(h, "rotors.star.height"));
         let phase = s.phase.as_ref().map_or(0.0, |p| self.num(p, "rotors.star.phase"));
@@ -281,7 +317,11 @@ impl Checker<'_> {
         let at = r.value.star.as_ref().map(|s| s.referenced).or(r.value.list.as_ref().map(|l| l.referenced)).unwrap_or(r.referenced);
         let n = model.nu();
         if n < 6 {
-            self.error_at(at, "rotors", format!("{n} rotors cannot produce 6 independent wrench directions: a fully actuated platform needs at least 6"));
+            self.error_at(
+                at,
+                "rotors",
+                format!("{n} rotors cannot produce 6 independent wrench directions: a fully actuated platform needs at least 6"),
+            );
             return;
         }
         let singular = allocation_singular_values(model);
@@ -298,10 +338,10 @@ impl Checker<'_> {
         let tool = self.pose(&arm.tool, "arm.tool");
         let mut joints = Vec::new();
         let mut ok = true;
-        for (i, j) in arm.joints.value.iter().enumerate() {
+        for (i, j) in arm.joints.iter().enumerate() {
             let field = format!("arm.joints[{i}]");
             self.name(&j.value.name, &format!("{field}.name"), true);
-            if arm.joints.value[..i].iter().any(|o| o.value.name.value == j.value.name.value) {
+            if arm.joints[..i].iter().any(|o| o.value.name.value == j.value.name.value) {
                 self.error_at(j.value.name.referenced, &format!("{field}.name"), format!("duplicate joint name {:?}", j.value.name.value));
             }
             match self.joint(&j.value, &field) {
@@ -315,12 +355,21 @@ impl Checker<'_> {
     fn joint(&mut self, j: &RawJoint, field: &str) -> Option<Joint> {
         let dh = &j.dh.value;
         let f = |k: &str| format!("{field}.{k}");
-        let (a, alpha, d, theta) = (self.num(&dh.a, &f("dh.a")), self.num(&dh.alpha, &f("dh.alpha")), self.num(&dh.d, &f("dh.d")), self.num(&dh.theta, &f("dh.theta")));
+        let (a, alpha, d, theta) = (
+            self.num(&dh.a, &f("dh.a")),
+            self.num(&dh.alpha, &f("dh.alpha")),
+            self.num(&dh.d, &f("dh.d")),
+            self.num(&dh.theta, &f("dh.theta")),
+        );
         let limits = match &j.limits {
             Some(l) => {
                 let lim = self.array::<2>(l, &f("limits"))?;
                 if lim[0] >= lim[1] {
-                    self.error_at(l.referenced, &f("limits"), format!("limits must be [lower, upper] with lower < upper, got [{}, {}]", lim[0], lim[1]));
+                    self.error_at(
+                        l.referenced,
+                        &f("limits"),
+                        format!("limits must be [lower, upper] with lower < upper, got [{}, {}]", lim[0], lim[1]),
+                    );
                 }
                 Some(lim)
             }
@@ -364,4 +413,22 @@ fn first_line_of_cause(message: &str) -> String {
         Some((head, rest)) if head.starts_with("line ") => rest.to_string(),
         _ => cause.to_string(),
     }
+}
+
+/// `Spanned<T>` shows up in serde paths as a `value` field: `arm.value.joints.value[0]`
+/// is the user's `arm.joints[0]` (no field of the schema is called `value`).
+fn strip_spanned(path: &str) -> String {
+    let mut out = String::new();
+    for segment in path.split('.') {
+        let rest = segment.strip_prefix("value").unwrap_or(segment);
+        // `?` stands for a map key serde could not name (a duplicate key, say).
+        if rest.is_empty() || rest == "?" {
+            continue;
+        }
+        if !out.is_empty() && !rest.starts_with('[') {
+            out.push('.');
+        }
+        out.push_str(rest);
+    }
+    out
 }

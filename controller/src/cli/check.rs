@@ -29,7 +29,10 @@ pub fn summary(model: &Model) -> String {
             let fits = u.iter().all(|&x| x >= model.u_min && x <= model.u_max);
             push(&mut out, format!("  hover inputs u [(rad/s)^2]: [{}]", inputs.join(", ")));
             push(&mut out, format!("  hover rotor speeds [rad/s]: [{}]", speeds.join(", ")));
-            push(&mut out, format!("  hover within rotor bounds [{:e}, {:e}]: {}", model.u_min, model.u_max, if fits { "yes" } else { "NO" }));
+            push(
+                &mut out,
+                format!("  hover within rotor bounds [{:e}, {:e}]: {}", model.u_min, model.u_max, if fits { "yes" } else { "NO" }),
+            );
         }
         None => push(&mut out, "  hover inputs: G_w is singular at level hover".into()),
     }

@@ -12,7 +12,8 @@ pub struct State {
 /// Reads the states file and checks that every `q` and `qd` has `nq` finite entries.
 pub fn read_states(path: &str, nq: usize) -> Result<Vec<State>, String> {
     let text = super::read_text(path)?;
-    let states: Vec<State> = serde_json::from_str(&text).map_err(|e| format!("{path}: not a list of {{\"q\": [...], \"qd\": [...]}} states: {e}"))?;
+    let states: Vec<State> =
+        serde_json::from_str(&text).map_err(|e| format!("{path}: not a list of {{\"q\": [...], \"qd\": [...]}} states: {e}"))?;
     for (i, s) in states.iter().enumerate() {
         for (key, v) in [("q", &s.q), ("qd", &s.qd)] {
             if v.len() != nq {

@@ -15,7 +15,7 @@ impl Reference {
         }
         for i in (1..nq).rev() {
             let to_parent = ws.xup[i].transpose_apply_inertia(&ws.composite[i]);
-            ws.composite[i - 1] = ws.composite[i - 1].add(&to_parent);
+            ws.composite[i - 1] = ws.composite[i - 1] + to_parent;
         }
         for i in 0..nq {
             let mut fh = ws.composite[i].apply(links[i].subspace);

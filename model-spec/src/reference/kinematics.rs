@@ -29,7 +29,7 @@ impl Reference {
         let ws = &mut self.workspace;
         for (i, link) in self.chain.links.iter().enumerate() {
             let parent = if i == 0 { Motion::ZERO } else { ws.velocity[i - 1] };
-            ws.velocity[i] = ws.xup[i].apply_motion(parent).add(link.subspace.scale(qd[link.coordinate]));
+            ws.velocity[i] = ws.xup[i].apply_motion(parent) + link.subspace.scale(qd[link.coordinate]);
         }
     }
 

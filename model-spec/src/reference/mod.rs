@@ -15,8 +15,8 @@ mod rnea;
 pub mod spatial;
 
 pub use allocation::{allocation, base_rotation, euler_rate_matrix};
-pub use forward_dynamics::{NotPositiveDefinite, cholesky_solve};
 pub use chain::{Chain, Link, Motor};
+pub use forward_dynamics::{NotPositiveDefinite, cholesky_solve};
 
 use crate::linalg::Pose;
 use crate::model::Model;

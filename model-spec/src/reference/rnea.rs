@@ -18,17 +18,17 @@ impl Reference {
             let vj = s.scale(qd[link.coordinate]);
             let (v_parent, a_parent) = if i == 0 { (Motion::ZERO, a_root) } else { (ws.velocity[i - 1], ws.acceleration[i - 1]) };
             let x = &ws.xup[i];
-            let v = x.apply_motion(v_parent).add(vj);
-            let a = x.apply_motion(a_parent).add(s.scale(qdd[link.coordinate])).add(v.cross_motion(vj));
+            let v = x.apply_motion(v_parent) + vj;
+            let a = x.apply_motion(a_parent) + s.scale(qdd[link.coordinate]) + v.cross_motion(vj);
             ws.velocity[i] = v;
             ws.acceleration[i] = a;
-            ws.force[i] = link.inertia.apply(a).add(v.cross_force(link.inertia.apply(v)));
+            ws.force[i] = link.inertia.apply(a) + v.cross_force(link.inertia.apply(v));
         }
         for (i, link) in self.chain.links.iter().enumerate().rev() {
             tau[link.coordinate] = link.subspace.dot(ws.force[i]);
             if i > 0 {
                 let to_parent = ws.xup[i].transpose_apply_force(ws.force[i]);
-                ws.force[i - 1] = ws.force[i - 1].add(to_parent);
+                ws.force[i - 1] = ws.force[i - 1] + to_parent;
             }
         }
     }

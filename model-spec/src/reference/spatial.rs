@@ -1,6 +1,8 @@
 //! Spatial vector algebra (Featherstone, *Rigid Body Dynamics Algorithms*, 2008, ch. 2),
 //! stored as 3-vector pairs rather than 6x6 matrices: the same maths, a fraction of the flops.
 
+use core::ops::Add;
+
 use crate::linalg::{Mat3, Pose, Vec3};
 
 /// A spatial motion vector `(omega, v)`: `v` is the velocity of the point at the frame origin.
@@ -23,9 +25,6 @@ impl Motion {
     pub fn scale(self, s: f64) -> Motion {
         Motion { angular: self.angular.scale(s), linear: self.linear.scale(s) }
     }
-    pub fn add(self, o: Motion) -> Motion {
-        Motion { angular: self.angular + o.angular, linear: self.linear + o.linear }
-    }
     /// `crm(self) m` (eq. 2.31): the motion cross product `self x m`.
     pub fn cross_motion(self, m: Motion) -> Motion {
         Motion { angular: self.angular.cross(m.angular), linear: self.angular.cross(m.linear) + self.linear.cross(m.angular) }
@@ -42,9 +41,30 @@ impl Motion {
 
 impl Force {
     pub const ZERO: Force = Force { moment: Vec3([0.0; 3]), force: Vec3([0.0; 3]) };
+}
 
-    pub fn add(self, o: Force) -> Force {
+impl Add for Motion {
+    type Output = Motion;
+    fn add(self, o: Motion) -> Motion {
+        Motion { angular: self.angular + o.angular, linear: self.linear + o.linear }
+    }
+}
+
+impl Add for Force {
+    type Output = Force;
+    fn add(self, o: Force) -> Force {
         Force { moment: self.moment + o.moment, force: self.force + o.force }
+    }
+}
+
+impl Add for RigidInertia {
+    type Output = RigidInertia;
+    fn add(self, o: RigidInertia) -> RigidInertia {
+        RigidInertia {
+            mass: self.mass + o.mass,
+            first_moment: self.first_moment + o.first_moment,
+            rotational: self.rotational + o.rotational,
+        }
     }
 }
 
@@ -119,7 +139,11 @@ impl RigidInertia {
         }
     }
     pub fn add(&self, o: &RigidInertia) -> RigidInertia {
-        RigidInertia { mass: self.mass + o.mass, first_moment: self.first_moment + o.first_moment, rotational: self.rotational + o.rotational }
+        RigidInertia {
+            mass: self.mass + o.mass,
+            first_moment: self.first_moment + o.first_moment,
+            rotational: self.rotational + o.rotational,
+        }
     }
 }
 

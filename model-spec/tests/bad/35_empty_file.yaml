@@ -1,0 +1,3 @@
+# expect-field: (root)
+# expect-message: the file is empty
+# nothing here  # <-- here

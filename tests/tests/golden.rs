@@ -1,0 +1,26 @@
+//! SPEC.md's reference values: `golden/` holds a spec that exercises every convention
+//! (rotated mount and tool, a prismatic joint, full inertia tensors, a phased star), four
+//! states and what an independent rigid-body library computes there. The numeric reference
+//! must agree to round-off: 1e-12 relative in the max norm of each quantity (the worst seen
+//! is ~1e-13, in `c` at pitch 1.35 where RNEA(qd) - RNEA(0) cancels).
+
+use skyarm_controller::cli::{eval::evaluate_reference, states::read_states};
+use skyarm_spec::reference::Reference;
+use skyarm_tests::{flatten, relative_error, workspace_root};
+
+const ROUND_OFF: f64 = 1e-12;
+
+#[test]
+fn numeric_reference_matches_the_independent_library() {
+    let dir = workspace_root().join("tests/golden");
+    let model = skyarm_spec::load(dir.join("golden_arm2.yaml")).unwrap();
+    let states = read_states(dir.join("states.json").to_str().unwrap(), model.nq()).unwrap();
+    let got = serde_json::to_value(evaluate_reference(&mut Reference::new(&model), &states)).unwrap();
+    let want: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("expected.json")).unwrap()).unwrap();
+    for (i, expected) in want.as_array().unwrap().iter().enumerate() {
+        for (key, value) in expected.as_object().unwrap() {
+            let err = relative_error(&flatten(&got[i][key]), &flatten(value));
+            assert!(err <= ROUND_OFF, "state {i}, {key}: relative error {err:e}");
+        }
+    }
+}
