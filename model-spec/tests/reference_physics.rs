@@ -198,3 +198,16 @@ fn without_input_the_robot_falls_at_g() {
         assert!(err <= EXACT * 1e2 * 9.81, "free fall qdd = {qdd:?}");
     });
 }
+
+#[test]
+fn without_joints_the_end_effector_is_mount_then_tool() {
+    let mut rng = Rng::new(3);
+    let model = skyarm_spec::parse_str(&random_spec_text(&mut rng, "bare", 0), "bare").unwrap();
+    let mut r = Reference::new(&model);
+    let q = [0.3, -0.2, 1.0, 0.2, -0.4, 1.1];
+    let base = r.link_poses(&q)[5];
+    let want = base.compose(model.mount).compose(model.tool);
+    let got = r.end_effector(&q);
+    assert_close("p_e", &got.pos.0, &want.pos.0, EXACT);
+    assert_close("R_e", &got.rot.0.concat(), &want.rot.0.concat(), EXACT);
+}

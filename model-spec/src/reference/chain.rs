@@ -36,6 +36,9 @@ pub struct Link {
 pub struct Chain {
     pub model: Model,
     pub links: Vec<Link>,
+    /// The end-effector frame E in the last link's frame: `tool`, or `mount * tool` when the
+    /// arm has no joints (E is then fixed to frame 0 of the arm, SPEC.md).
+    pub end_effector: Pose<f64>,
 }
 
 impl Chain {
@@ -66,7 +69,8 @@ impl Chain {
                 inertia: RigidInertia::new(joint.mass, joint.com, joint.inertia),
             });
         }
-        Chain { model: model.clone(), links }
+        let end_effector = if model.joints.is_empty() { model.mount.compose(model.tool) } else { model.tool };
+        Chain { model: model.clone(), links, end_effector }
     }
 
     /// `T_parent_child(q)`: the pose of link `i`'s frame in its parent's at joint value `q`.

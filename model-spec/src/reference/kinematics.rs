@@ -15,7 +15,7 @@ impl Reference {
     /// Pose of the end-effector frame E in W.
     pub fn end_effector(&mut self, q: &[f64]) -> Pose<f64> {
         self.update_transforms(q);
-        self.workspace.world[self.nq() - 1].compose(self.chain.model.tool)
+        self.workspace.world[self.nq() - 1].compose(self.chain.end_effector)
     }
 
     /// Poses of every link frame in W (the base is link 5, arm link i is link 5 + i).

@@ -1,0 +1,101 @@
+//! Closed-form derivation of every quantity of a model (SPEC.md), one derivation per file.
+//!
+//! The floating base is handled in base-frame quasi-velocities `nu = S(eta) qd` with
+//! `S = blockdiag(R_r^T, W(eta), I_n)`: `u = R_r^T p_dot`, `omega_b = W eta_dot` (body rates)
+//! and the joint rates. In these coordinates the kinetic energy depends only on the arm
+//! joints, `T = 1/2 nu^T M_R(q_m) nu`, so `M(q) = S^T M_R S` (mass_matrix.rs), and the base
+//! translation block is the constant `m_total I` exactly. The bias `c` follows from
+//! d'Alembert's principle with the same Jacobians (coriolis.rs), `g` is the gradient of the
+//! potential energy (gravity.rs), `J` differentiates the end-effector position and `Jdot`
+//! is the directional derivative of `J` along `qd` (jacobian.rs). None of it shares code
+//! with the numeric reference (RNEA, CRBA), which stays an independent check.
+
+mod allocation;
+mod coriolis;
+mod gravity;
+mod jacobian;
+mod kinematics;
+mod mass_matrix;
+
+use std::collections::HashMap;
+
+use skyarm_spec::Model;
+
+use crate::expr::{Graph, Id, Node};
+use crate::sym::{Sym, graph, with_graph};
+
+pub use kinematics::{BaseTrig, Body, Kinematics};
+
+/// Every quantity of a model as nodes of one graph (row-major matrices).
+#[derive(Debug, Clone)]
+pub struct Derivation {
+    pub graph: Graph,
+    pub nq: usize,
+    pub nu: usize,
+    pub quantities: Vec<Quantity>,
+}
+
+/// One output of the generated code, e.g. `mass_matrix` with its `nq x nq` entries.
+#[derive(Debug, Clone)]
+pub struct Quantity {
+    pub name: &'static str,
+    pub rows: usize,
+    pub cols: usize,
+    pub entries: Vec<Id>,
+}
+
+impl Derivation {
+    pub fn quantity(&self, name: &str) -> &Quantity {
+        self.quantities.iter().find(|q| q.name == name).unwrap_or_else(|| panic!("no quantity {name}"))
+    }
+}
+
+/// Derives M, c, g, J, Jdot, G_w, p_e and R_e of `model`.
+pub fn derive(model: &Model) -> Derivation {
+    let (quantities, graph) = with_graph(|| {
+        let kin = Kinematics::new(model);
+        let quantity = |name, rows, cols, entries: Vec<Sym>| Quantity { name, rows, cols, entries: entries.into_iter().map(|s| s.0).collect() };
+        let nq = model.nq();
+        let (jacobian, jacobian_dot) = jacobian::jacobian_and_derivative(&kin);
+        let (position, rotation) = jacobian::end_effector_pose(&kin);
+        vec![
+            quantity("mass_matrix", nq, nq, mass_matrix::mass_matrix(&kin)),
+            quantity("coriolis", nq, 1, coriolis::coriolis(&kin)),
+            quantity("gravity", nq, 1, gravity::gravity(&kin, model)),
+            quantity("jacobian", 6, nq, jacobian),
+            quantity("jacobian_dot", 6, nq, jacobian_dot),
+            quantity("allocation", 6, model.nu(), allocation::allocation(&kin, model)),
+            quantity("position", 3, 1, position),
+            quantity("rotation", 3, 3, rotation),
+        ]
+    });
+    Derivation { graph, nq: model.nq(), nu: model.nu(), quantities }
+}
+
+/// `de/dq_k`, sharing work with earlier calls through `memo` (one memo per `k`).
+pub(crate) fn partial(e: Sym, k: usize, memo: &mut HashMap<Id, Id>) -> Sym {
+    Sym(graph(|g| {
+        g.derivative(
+            e.0,
+            &mut |g, leaf| match leaf {
+                Node::Coordinate(j) if j as usize == k => g.constant(1.0),
+                _ => g.constant(0.0),
+            },
+            memo,
+        )
+    }))
+}
+
+/// `de/dt` at zero acceleration: `sum_k de/dq_k qd_k` (velocities held constant).
+pub(crate) fn time_derivative(e: Sym, memo: &mut HashMap<Id, Id>) -> Sym {
+    Sym(graph(|g| {
+        g.derivative(
+            e.0,
+            &mut |g, leaf| match leaf {
+                Node::Coordinate(j) => g.velocity(j as usize),
+                _ => g.constant(0.0),
+            },
+            memo,
+        )
+    }))
+}

@@ -1,0 +1,54 @@
+//! The derivation, interpreted node by node (before any code is emitted), against the numeric
+//! reference on random states of the shipped models and of random specs. Tolerance 1e-11
+//! relative in the max norm: both sides are exact formulas in floating point, differing only
+//! in operation order (observed ~1e-14; c at high pitch cancels the most).
+
+use skyarm_codegen::derive;
+use skyarm_spec::Model;
+use skyarm_spec::reference::{Reference, allocation};
+use skyarm_spec::sample::{Rng, random_spec_text, random_state};
+
+const TOLERANCE: f64 = 1e-11;
+
+fn models() -> Vec<Model> {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../model-spec/models");
+    let mut models: Vec<Model> = ["tilthex_arm2.yaml", "tilthex_arm4.yaml"].iter().map(|f| skyarm_spec::load(format!("{dir}/{f}")).unwrap()).collect();
+    let mut rng = Rng::new(11);
+    for joints in 0..6 {
+        models.push(skyarm_spec::parse_str(&random_spec_text(&mut rng, &format!("random{joints}"), joints), "random").unwrap());
+    }
+    models
+}
+
+fn check(name: &str, got: &[f64], want: &[f64]) {
+    assert_eq!(got.len(), want.len(), "{name}: shape");
+    let scale = want.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300);
+    let err = got.iter().zip(want).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(err <= TOLERANCE * scale, "{name}: error {err:e} (scale {scale:e})\n got {got:?}\nwant {want:?}");
+}
+
+#[test]
+fn every_quantity_matches_the_reference() {
+    for model in models() {
+        let derivation = derive(&model);
+        let mut reference = Reference::new(&model);
+        let mut rng = Rng::new(model.hash);
+        for _ in 0..50 {
+            let (q, qd) = random_state(&model, &mut rng, 80f64.to_radians(), 5.0);
+            let values = derivation.graph.evaluate(&q, &qd);
+            let get = |name: &str| derivation.quantity(name).entries.iter().map(|id| values[id.0 as usize]).collect::<Vec<f64>>();
+            let tag = |what: &str| format!("{} {what}", model.name);
+            let pose = reference.end_effector(&q);
+            check(&tag("pe"), &get("position"), &pose.pos.0);
+            check(&tag("Re"), &get("rotation"), &pose.rot.0.concat());
+            check(&tag("M"), &get("mass_matrix"), &reference.mass_matrix(&q));
+            check(&tag("c"), &get("coriolis"), &reference.coriolis(&q, &qd));
+            check(&tag("g"), &get("gravity"), &reference.gravity(&q));
+            check(&tag("J"), &get("jacobian"), &reference.jacobian(&q));
+            check(&tag("Jdot"), &get("jacobian_dot"), &reference.jacobian_dot(&q, &qd));
+            let mut gw = vec![0.0; 6 * model.nu()];
+            allocation(&model, [q[3], q[4], q[5]], &mut gw);
+            check(&tag("Gw"), &get("allocation"), &gw);
+        }
+    }
+}
