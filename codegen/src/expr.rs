@@ -157,10 +157,10 @@ impl Graph {
         match (self.as_constant(a), self.as_constant(b)) {
             (Some(x), Some(y)) => return self.constant(x * y),
             (Some(x), None) | (None, Some(x)) if x == 0.0 => return self.constant(0.0),
-            (Some(x), None) if x == 1.0 => return b,
-            (None, Some(y)) if y == 1.0 => return a,
-            (Some(x), None) if x == -1.0 => return self.neg(b),
-            (None, Some(y)) if y == -1.0 => return self.neg(a),
+            (Some(1.0), None) => return b,
+            (None, Some(1.0)) => return a,
+            (Some(-1.0), None) => return self.neg(b),
+            (None, Some(-1.0)) => return self.neg(a),
             _ => {}
         }
         match (self.node(a), self.node(b)) {
@@ -392,10 +392,14 @@ mod tests {
         let sc = g.mul(s, cc);
         let e = g.mul(x, sc);
         let mut memo = HashMap::new();
-        let d = g.derivative(e, &mut |g, leaf| match leaf {
-            Node::Coordinate(k) => g.velocity(k as usize),
-            _ => g.constant(0.0),
-        }, &mut memo);
+        let d = g.derivative(
+            e,
+            &mut |g, leaf| match leaf {
+                Node::Coordinate(k) => g.velocity(k as usize),
+                _ => g.constant(0.0),
+            },
+            &mut memo,
+        );
         let (q, qd) = ([0.7f64, 0.3], [1.1f64, -0.4]);
         let want = qd[0] * q[1].sin() * q[1].cos().powi(2) + q[0] * qd[1] * (q[1].cos().powi(3) - 2.0 * q[1].sin().powi(2) * q[1].cos());
         let got = g.evaluate(&q, &qd)[d.0 as usize];

@@ -3,7 +3,27 @@
 //! emission (emit.rs).
 
 pub mod derive;
+pub mod emit;
 pub mod expr;
+pub mod stats;
 pub mod sym;
 
 pub use derive::{Derivation, derive};
+pub use emit::{EmitOptions, emit_module};
+
+/// A generated module and what it took.
+#[derive(Debug, Clone)]
+pub struct Generated {
+    pub source: String,
+    pub derivation: Derivation,
+    /// Wall-clock time of derivation plus emission.
+    pub seconds: f64,
+}
+
+/// Derives and emits the module of `model`.
+pub fn generate(model: &skyarm_spec::Model, options: EmitOptions) -> Generated {
+    let start = std::time::Instant::now();
+    let derivation = derive(model);
+    let source = emit_module(model, &derivation, options);
+    Generated { source, derivation, seconds: start.elapsed().as_secs_f64() }
+}

@@ -22,7 +22,8 @@ pub fn coriolis(kin: &Kinematics) -> Vec<Sym> {
     let mut dt = |v: Vec3<Sym>| Vec3(v.0.map(|x| time_derivative(x, &mut memo)));
     let mut b = vec![Sym::zero(); nq];
     for body in &kin.bodies {
-        let joint_part = |columns: &[Vec3<Sym>]| (0..kin.n_joints()).fold(Vec3::zero(), |acc, j| acc + columns[j].scale(kin.joint_velocity(j)));
+        let joint_part =
+            |columns: &[Vec3<Sym>]| (0..kin.n_joints()).fold(Vec3::zero(), |acc, j| acc + columns[j].scale(kin.joint_velocity(j)));
         let v = omega_b.cross(body.com) + joint_part(&body.com_rates);
         let omega = body.rotation.tr_mul_vec(omega_b) + joint_part(&body.joint_rates);
         let a = dt(v) + omega_b.cross(v);

@@ -54,7 +54,8 @@ impl Derivation {
 pub fn derive(model: &Model) -> Derivation {
     let (quantities, graph) = with_graph(|| {
         let kin = Kinematics::new(model);
-        let quantity = |name, rows, cols, entries: Vec<Sym>| Quantity { name, rows, cols, entries: entries.into_iter().map(|s| s.0).collect() };
+        let quantity =
+            |name, rows, cols, entries: Vec<Sym>| Quantity { name, rows, cols, entries: entries.into_iter().map(|s| s.0).collect() };
         let nq = model.nq();
         let (jacobian, jacobian_dot) = jacobian::jacobian_and_derivative(&kin);
         let (position, rotation) = jacobian::end_effector_pose(&kin);

@@ -46,3 +46,44 @@ pub fn evaluate_reference(reference: &mut Reference, states: &[State]) -> Vec<Ev
         })
         .collect()
 }
+
+/// A compiled model by name, or the list of those that exist.
+pub fn compiled_model(name: &str) -> Result<&'static skyarm_generated::ModelInfo, String> {
+    skyarm_generated::find(name).ok_or_else(|| {
+        let known: Vec<&str> = skyarm_generated::MODELS.iter().map(|m| m.name).collect();
+        format!("unknown model {name:?}: compiled models are {}", known.join(", "))
+    })
+}
+
+/// The generated kernels at each state (f64, or f32 when `single` is set).
+pub fn evaluate_generated(info: &skyarm_generated::ModelInfo, states: &[State], single: bool) -> Vec<Evaluation> {
+    let layout = info.layout();
+    let mut out = vec![0.0f64; layout.len()];
+    states
+        .iter()
+        .map(|s| {
+            let ok = if single {
+                let narrow = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
+                let mut o32 = vec![0.0f32; layout.len()];
+                let r = (info.evaluate_f32)(&narrow(&s.q), &narrow(&s.qd), &mut o32);
+                for (o, x) in out.iter_mut().zip(&o32) {
+                    *o = *x as f64;
+                }
+                r
+            } else {
+                (info.evaluate_f64)(&s.q, &s.qd, &mut out)
+            };
+            debug_assert!(ok.is_ok(), "states were checked against nq");
+            Evaluation {
+                M: rows(&out[layout.mass_matrix()], info.nq),
+                c: out[layout.coriolis()].to_vec(),
+                g: out[layout.gravity()].to_vec(),
+                J: rows(&out[layout.jacobian()], info.nq),
+                Jdot: rows(&out[layout.jacobian_dot()], info.nq),
+                Gw: rows(&out[layout.allocation()], info.nu),
+                pe: out[layout.position()].to_vec(),
+                Re: rows(&out[layout.rotation()], 3),
+            }
+        })
+        .collect()
+}

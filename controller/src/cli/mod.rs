@@ -1,6 +1,7 @@
 //! The `skyarm` command line: each subcommand in its own file, errors rendered here once.
 
 pub mod check;
+pub mod codegen;
 pub mod eval;
 pub mod states;
 

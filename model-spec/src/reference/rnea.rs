@@ -1,6 +1,7 @@
 //! Recursive Newton-Euler inverse dynamics (Featherstone 2008, Table 5.1; `ID.m`):
 //! `tau = M(q) qdd + c(q, qd) + g(q)`. Gravity enters as a fictitious upward acceleration
-//! of the root, so `g(q) = RNEA(q, 0, 0)` and `c(q, qd) = RNEA(q, qd, 0) - g(q)`.
+//! of the root, so `g(q) = RNEA(q, 0, 0)`, and `c(q, qd) = RNEA(q, qd, 0) - g(q)`, computed
+//! as RNEA without gravity so that no cancellation against `g` spoils its relative accuracy.
 //! Damping `d(qd)` is not part of it (SPEC.md keeps it separate).
 
 use super::Reference;
@@ -10,8 +11,14 @@ use crate::linalg::Vec3;
 impl Reference {
     /// `tau = M qdd + c + g`, written into `tau` (length nq).
     pub fn inverse_dynamics_into(&mut self, tau: &mut [f64], q: &[f64], qd: &[f64], qdd: &[f64]) {
+        self.newton_euler(tau, q, qd, qdd, true);
+    }
+
+    /// RNEA proper; without gravity when `with_gravity` is false.
+    fn newton_euler(&mut self, tau: &mut [f64], q: &[f64], qd: &[f64], qdd: &[f64], with_gravity: bool) {
         self.update_transforms(q);
-        let a_root = Motion { angular: Vec3::zero(), linear: -self.chain.model.gravity };
+        let gravity = if with_gravity { self.chain.model.gravity } else { Vec3::zero() };
+        let a_root = Motion { angular: Vec3::zero(), linear: -gravity };
         let ws = &mut self.workspace;
         for (i, link) in self.chain.links.iter().enumerate() {
             let s = link.subspace;
@@ -53,15 +60,11 @@ impl Reference {
         self.workspace.zeros = zeros;
     }
 
-    /// `c(q, qd) = RNEA(q, qd, 0) - RNEA(q, 0, 0)`.
+    /// `c(q, qd) = RNEA(q, qd, 0) - RNEA(q, 0, 0)`, i.e. RNEA with gravity off.
     pub fn coriolis_into(&mut self, c: &mut [f64], q: &[f64], qd: &[f64]) {
-        let mut gravity = std::mem::take(&mut self.workspace.bias);
-        self.gravity_into(&mut gravity, q);
-        self.bias_into(c, q, qd);
-        for (ci, gi) in c.iter_mut().zip(&gravity) {
-            *ci -= gi;
-        }
-        self.workspace.bias = gravity;
+        let zeros = std::mem::take(&mut self.workspace.zeros);
+        self.newton_euler(c, q, qd, &zeros, false);
+        self.workspace.zeros = zeros;
     }
 
     pub fn gravity(&mut self, q: &[f64]) -> Vec<f64> {

@@ -1,0 +1,99 @@
+//! Operation counts of generated kernels. "Before" counts the expressions as derived, as
+//! trees: every shared subexpression is counted at each of its uses, which is what a
+//! derivation without common-subexpression elimination would emit. "After" counts the
+//! straight-line code actually emitted: each reachable node once, negations folded into
+//! subtractions where they feed an addition.
+
+use serde::Serialize;
+
+use crate::expr::{Graph, Id, Node};
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct OpCount {
+    /// Additions and subtractions.
+    pub add: f64,
+    pub mul: f64,
+    /// Divisions (the derivations need none).
+    pub div: f64,
+    /// Negations that remain (not folded into a subtraction).
+    pub neg: f64,
+    /// Sine and cosine evaluations.
+    pub trig: f64,
+}
+
+impl OpCount {
+    pub fn total(&self) -> f64 {
+        self.add + self.mul + self.div + self.neg + self.trig
+    }
+}
+
+impl std::ops::Add for OpCount {
+    type Output = OpCount;
+    fn add(self, o: OpCount) -> OpCount {
+        OpCount { add: self.add + o.add, mul: self.mul + o.mul, div: self.div + o.div, neg: self.neg + o.neg, trig: self.trig + o.trig }
+    }
+}
+
+/// The nodes reachable from `roots`, in increasing id order (a topological order).
+pub fn reachable(graph: &Graph, roots: &[Id]) -> Vec<Id> {
+    let mut seen = vec![false; graph.len()];
+    let mut stack: Vec<Id> = roots.to_vec();
+    while let Some(id) = stack.pop() {
+        if std::mem::replace(&mut seen[id.0 as usize], true) {
+            continue;
+        }
+        match graph.node(id) {
+            Node::Add(a, b) | Node::Mul(a, b) => stack.extend([a, b]),
+            Node::Neg(a) => stack.push(a),
+            _ => {}
+        }
+    }
+    (0..graph.len()).filter(|&i| seen[i]).map(|i| Id(i as u32)).collect()
+}
+
+/// Counts of the emitted straight-line code for `roots`.
+pub fn after(graph: &Graph, roots: &[Id]) -> OpCount {
+    let nodes = reachable(graph, roots);
+    let mut count = OpCount::default();
+    let mut neg_only_in_adds = vec![true; graph.len()];
+    for &id in &nodes {
+        match graph.node(id) {
+            Node::Mul(a, b) => {
+                count.mul += 1.0;
+                neg_only_in_adds[a.0 as usize] = false;
+                neg_only_in_adds[b.0 as usize] = false;
+            }
+            Node::Neg(a) => neg_only_in_adds[a.0 as usize] = false,
+            _ => {}
+        }
+    }
+    for &r in roots {
+        neg_only_in_adds[r.0 as usize] = false;
+    }
+    for &id in &nodes {
+        match graph.node(id) {
+            Node::Add(..) => count.add += 1.0,
+            Node::Neg(_) if !neg_only_in_adds[id.0 as usize] => count.neg += 1.0,
+            Node::Sin(_) | Node::Cos(_) => count.trig += 1.0,
+            _ => {}
+        }
+    }
+    count
+}
+
+/// Counts of the same expressions as unshared trees.
+pub fn before(graph: &Graph, roots: &[Id]) -> OpCount {
+    let nodes = reachable(graph, roots);
+    let mut tree = vec![OpCount::default(); graph.len()];
+    for &id in &nodes {
+        let own = match graph.node(id) {
+            Node::Add(a, b) => tree[a.0 as usize] + tree[b.0 as usize] + OpCount { add: 1.0, ..Default::default() },
+            Node::Mul(a, b) => tree[a.0 as usize] + tree[b.0 as usize] + OpCount { mul: 1.0, ..Default::default() },
+            Node::Neg(a) => tree[a.0 as usize] + OpCount { neg: 1.0, ..Default::default() },
+            Node::Sin(_) | Node::Cos(_) => OpCount { trig: 1.0, ..Default::default() },
+            _ => OpCount::default(),
+        };
+        tree[id.0 as usize] = own;
+    }
+    roots.iter().fold(OpCount::default(), |acc, r| acc + tree[r.0 as usize])
+}

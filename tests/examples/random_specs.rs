@@ -1,0 +1,28 @@
+//! Writes random valid specs (prismatic joints, rotated mount and tool, full inertia
+//! tensors, phased stars or explicit lists of 6 to 8 rotors) into a directory, for
+//! `SKYARM_MODELS=DIR cargo test`: the generator is checked on models nobody tuned it to.
+//!
+//! Usage: `cargo run -p skyarm-tests --example random_specs -- DIR [COUNT] [SEED]`
+
+use skyarm_spec::sample::{Rng, random_spec_text};
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let Some(dir) = args.get(1) else {
+        eprintln!("usage: random_specs DIR [COUNT] [SEED]");
+        std::process::exit(2);
+    };
+    let count: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(4);
+    let seed: u64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(1);
+    std::fs::create_dir_all(dir).unwrap_or_else(|e| panic!("{dir}: {e}"));
+    let mut rng = Rng::new(seed);
+    for i in 0..count {
+        let joints = i % 6;
+        let name = format!("random_{seed}_{i}");
+        let text = random_spec_text(&mut rng, &name, joints);
+        skyarm_spec::parse_str(&text, &name).unwrap_or_else(|e| panic!("generated an invalid spec: {e}"));
+        let path = format!("{dir}/{name}.yaml");
+        std::fs::write(&path, text).unwrap_or_else(|e| panic!("{path}: {e}"));
+        println!("{path}");
+    }
+}
