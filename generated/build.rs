@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 fn main() {
     println!("cargo:rerun-if-env-changed=SKYARM_MODELS");
+    println!("cargo:rerun-if-env-changed=SKYARM_MAX_LETS");
     let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap_or_default());
     let dir = match std::env::var("SKYARM_MODELS") {
         Ok(d) if !d.is_empty() => PathBuf::from(d),
@@ -36,7 +37,7 @@ fn build(dir: &Path, out: &Path) -> Result<(), String> {
         if let Some(i) = names.iter().position(|n| *n == model.name) {
             return Err(format!("error: name: two specs name the model {:?}: {} and {}", model.name, files[i].display(), file.display()));
         }
-        let generated = skyarm_codegen::generate(&model, skyarm_codegen::EmitOptions::default());
+        let generated = skyarm_codegen::generate(&model, options()?);
         let target = out.join(format!("{}.rs", model.name));
         write_if_changed(&target, &generated.source)?;
         modules += &format!(
@@ -50,6 +51,17 @@ fn build(dir: &Path, out: &Path) -> Result<(), String> {
     let list = names.join(", ");
     modules += &format!("registry!({list});\n");
     write_if_changed(&out.join("models.rs"), &modules)
+}
+
+/// `SKYARM_MAX_LETS` overrides where long kernels are split (tests use a small value to
+/// exercise the splitting on every kernel).
+fn options() -> Result<skyarm_codegen::EmitOptions, String> {
+    let mut options = skyarm_codegen::EmitOptions::default();
+    if let Ok(v) = std::env::var("SKYARM_MAX_LETS") {
+        options.max_lets =
+            v.parse().ok().filter(|&n: &usize| n > 0).ok_or_else(|| format!("SKYARM_MAX_LETS={v:?} is not a positive whole number"))?;
+    }
+    Ok(options)
 }
 
 fn write_if_changed(path: &Path, text: &str) -> Result<(), String> {

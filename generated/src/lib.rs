@@ -78,6 +78,9 @@ pub struct ModelInfo {
     pub evaluate_f64: FlatKernel<f64>,
     /// The same by the f32 kernels.
     pub evaluate_f32: FlatKernel<f32>,
+    /// The same by the one-quantity f64 kernels (`mass_matrix`, `coriolis`, ...) instead of
+    /// `evaluate`: the results must be identical, bit for bit (same expression graph).
+    pub separate_f64: FlatKernel<f64>,
 }
 
 impl ModelInfo {
@@ -124,6 +127,32 @@ macro_rules! flat_adapter {
     };
 }
 
+macro_rules! separate_adapter {
+    ($model:ident) => {
+        |q: &[f64], qd: &[f64], out: &mut [f64]| -> Result<(), LengthMismatch> {
+            use $model::f64 as k;
+            use $model::{NQ, NU};
+            let (Ok(q), Ok(qd)) = (<&[f64; NQ]>::try_from(q), <&[f64; NQ]>::try_from(qd)) else {
+                return Err(LengthMismatch);
+            };
+            if out.len() != (Layout { nq: NQ, nu: NU }).len() {
+                return Err(LengthMismatch);
+            }
+            let (position, rotation) = k::end_effector(q);
+            let mut at = 0;
+            copy_into(out, &mut at, k::mass_matrix(q).as_flattened());
+            copy_into(out, &mut at, &k::coriolis(q, qd));
+            copy_into(out, &mut at, &k::gravity(q));
+            copy_into(out, &mut at, k::jacobian(q).as_flattened());
+            copy_into(out, &mut at, k::jacobian_dot(q, qd).as_flattened());
+            copy_into(out, &mut at, k::allocation(&[q[3], q[4], q[5]]).as_flattened());
+            copy_into(out, &mut at, &position);
+            copy_into(out, &mut at, rotation.as_flattened());
+            Ok(())
+        }
+    };
+}
+
 macro_rules! registry {
     ($($model:ident),* $(,)?) => {
         /// Every model compiled into this crate.
@@ -135,6 +164,7 @@ macro_rules! registry {
             spec_file: $model::SPEC_FILE,
             evaluate_f64: flat_adapter!($model, f64, f64),
             evaluate_f32: flat_adapter!($model, f32, f32),
+            separate_f64: separate_adapter!($model),
         }),*];
     };
 }

@@ -87,6 +87,23 @@ fn generated_kernels_match_the_numeric_reference() {
 }
 
 #[test]
+fn one_quantity_kernels_equal_the_all_in_one_kernel() {
+    for info in MODELS {
+        let model = skyarm_spec::load(info.spec_file).unwrap();
+        let mut rng = Rng::new(info.spec_hash);
+        let mut all = vec![0.0; info.layout().len()];
+        let mut separate = all.clone();
+        for _ in 0..100 {
+            let (q, qd) = random_state(&model, &mut rng, 80f64.to_radians(), 6.0);
+            (info.evaluate_f64)(&q, &qd, &mut all).unwrap();
+            (info.separate_f64)(&q, &qd, &mut separate).unwrap();
+            let differ = all.iter().zip(&separate).position(|(a, b)| a.to_bits() != b.to_bits());
+            assert!(differ.is_none(), "{}: entry {differ:?} differs between evaluate and the one-quantity kernels", info.name);
+        }
+    }
+}
+
+#[test]
 fn flat_adapters_refuse_wrong_lengths() {
     for info in MODELS {
         let mut out = vec![0.0; info.layout().len()];
