@@ -62,10 +62,27 @@ impl Layout {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct LengthMismatch;
 
-/// A kernel on slices: every quantity at `(q, qd)` into the flat [`Layout`].
+/// A kernel on slices: `(q, qd, out)`, `out` sized for its quantity (row-major).
 pub type FlatKernel<T> = fn(&[T], &[T], &mut [T]) -> Result<(), LengthMismatch>;
 
-/// A compiled model, for selection at run time.
+/// One precision's kernels of a model on slices, for selection at run time. Each checks
+/// the lengths (`q` and `qd` of `nq`, `out` of the quantity's size) and writes row-major.
+#[derive(Clone, Copy, Debug)]
+pub struct Kernels<T> {
+    pub mass_matrix: FlatKernel<T>,
+    pub coriolis: FlatKernel<T>,
+    pub gravity: FlatKernel<T>,
+    pub jacobian: FlatKernel<T>,
+    pub jacobian_dot: FlatKernel<T>,
+    /// Reads only `q[3..6]`.
+    pub allocation: FlatKernel<T>,
+    /// `p_e` then `R_e` (12 values).
+    pub end_effector: FlatKernel<T>,
+    /// Every quantity, in the flat [`Layout`].
+    pub evaluate: FlatKernel<T>,
+}
+
+/// A compiled model.
 #[derive(Clone, Copy, Debug)]
 pub struct ModelInfo {
     pub name: &'static str,
@@ -74,13 +91,8 @@ pub struct ModelInfo {
     pub spec_hash: u64,
     /// The spec file the model was compiled from (path at build time).
     pub spec_file: &'static str,
-    /// Every quantity at `(q, qd)` in the flat [`Layout`], by the f64 kernels.
-    pub evaluate_f64: FlatKernel<f64>,
-    /// The same by the f32 kernels.
-    pub evaluate_f32: FlatKernel<f32>,
-    /// The same by the one-quantity f64 kernels (`mass_matrix`, `coriolis`, ...) instead of
-    /// `evaluate`: the results must be identical, bit for bit (same expression graph).
-    pub separate_f64: FlatKernel<f64>,
+    pub f64: Kernels<f64>,
+    pub f32: Kernels<f32>,
 }
 
 impl ModelInfo {
@@ -94,6 +106,7 @@ pub fn find(name: &str) -> Option<&'static ModelInfo> {
     MODELS.iter().find(|m| m.name == name)
 }
 
+/// Writes `values` at `*at` and advances it (callers have checked the length).
 fn copy_into<T: Copy>(out: &mut [T], at: &mut usize, values: &[T]) {
     if let Some(dst) = out.get_mut(*at..*at + values.len()) {
         dst.copy_from_slice(values);
@@ -101,56 +114,56 @@ fn copy_into<T: Copy>(out: &mut [T], at: &mut usize, values: &[T]) {
     *at += values.len();
 }
 
-macro_rules! flat_adapter {
-    ($model:ident, $precision:ident, $real:ty) => {
+/// Wraps one generated function as a [`FlatKernel`]: checks lengths, calls, copies out.
+macro_rules! kernel {
+    ($model:ident, $p:ident, $real:ty, $len:expr, |$q:ident, $qd:ident, $out:ident, $at:ident| $body:block) => {
         |q: &[$real], qd: &[$real], out: &mut [$real]| -> Result<(), LengthMismatch> {
+            #[allow(unused_imports)]
+            use $model::$p::*;
             use $model::{NQ, NU};
-            let layout = Layout { nq: NQ, nu: NU };
-            let (Ok(q), Ok(qd)) = (<&[$real; NQ]>::try_from(q), <&[$real; NQ]>::try_from(qd)) else {
+            let (Ok($q), Ok($qd)) = (<&[$real; NQ]>::try_from(q), <&[$real; NQ]>::try_from(qd)) else {
                 return Err(LengthMismatch);
             };
-            if out.len() != layout.len() {
+            let _ = ($q, $qd, NU);
+            if out.len() != $len {
                 return Err(LengthMismatch);
             }
-            let r = $model::$precision::evaluate(q, qd);
-            let mut at = 0;
-            copy_into(out, &mut at, r.mass_matrix.as_flattened());
-            copy_into(out, &mut at, &r.coriolis);
-            copy_into(out, &mut at, &r.gravity);
-            copy_into(out, &mut at, r.jacobian.as_flattened());
-            copy_into(out, &mut at, r.jacobian_dot.as_flattened());
-            copy_into(out, &mut at, r.allocation.as_flattened());
-            copy_into(out, &mut at, &r.position);
-            copy_into(out, &mut at, r.rotation.as_flattened());
+            let $out = out;
+            let mut $at = 0;
+            $body
             Ok(())
         }
     };
 }
 
-macro_rules! separate_adapter {
-    ($model:ident) => {
-        |q: &[f64], qd: &[f64], out: &mut [f64]| -> Result<(), LengthMismatch> {
-            use $model::f64 as k;
-            use $model::{NQ, NU};
-            let (Ok(q), Ok(qd)) = (<&[f64; NQ]>::try_from(q), <&[f64; NQ]>::try_from(qd)) else {
-                return Err(LengthMismatch);
-            };
-            if out.len() != (Layout { nq: NQ, nu: NU }).len() {
-                return Err(LengthMismatch);
-            }
-            let (position, rotation) = k::end_effector(q);
-            let mut at = 0;
-            copy_into(out, &mut at, k::mass_matrix(q).as_flattened());
-            copy_into(out, &mut at, &k::coriolis(q, qd));
-            copy_into(out, &mut at, &k::gravity(q));
-            copy_into(out, &mut at, k::jacobian(q).as_flattened());
-            copy_into(out, &mut at, k::jacobian_dot(q, qd).as_flattened());
-            copy_into(out, &mut at, k::allocation(&[q[3], q[4], q[5]]).as_flattened());
-            copy_into(out, &mut at, &position);
-            copy_into(out, &mut at, rotation.as_flattened());
-            Ok(())
+macro_rules! kernels {
+    ($model:ident, $p:ident, $real:ty) => {{
+        use $model::{NQ, NU};
+        Kernels::<$real> {
+            mass_matrix: kernel!($model, $p, $real, NQ * NQ, |q, qd, out, at| { copy_into(out, &mut at, mass_matrix(q).as_flattened()); }),
+            coriolis: kernel!($model, $p, $real, NQ, |q, qd, out, at| { copy_into(out, &mut at, &coriolis(q, qd)); }),
+            gravity: kernel!($model, $p, $real, NQ, |q, qd, out, at| { copy_into(out, &mut at, &gravity(q)); }),
+            jacobian: kernel!($model, $p, $real, 6 * NQ, |q, qd, out, at| { copy_into(out, &mut at, jacobian(q).as_flattened()); }),
+            jacobian_dot: kernel!($model, $p, $real, 6 * NQ, |q, qd, out, at| { copy_into(out, &mut at, jacobian_dot(q, qd).as_flattened()); }),
+            allocation: kernel!($model, $p, $real, 6 * NU, |q, qd, out, at| { copy_into(out, &mut at, allocation(&[q[3], q[4], q[5]]).as_flattened()); }),
+            end_effector: kernel!($model, $p, $real, 12, |q, qd, out, at| {
+                let (position, rotation) = end_effector(q);
+                copy_into(out, &mut at, &position);
+                copy_into(out, &mut at, rotation.as_flattened());
+            }),
+            evaluate: kernel!($model, $p, $real, (Layout { nq: NQ, nu: NU }).len(), |q, qd, out, at| {
+                let r = evaluate(q, qd);
+                copy_into(out, &mut at, r.mass_matrix.as_flattened());
+                copy_into(out, &mut at, &r.coriolis);
+                copy_into(out, &mut at, &r.gravity);
+                copy_into(out, &mut at, r.jacobian.as_flattened());
+                copy_into(out, &mut at, r.jacobian_dot.as_flattened());
+                copy_into(out, &mut at, r.allocation.as_flattened());
+                copy_into(out, &mut at, &r.position);
+                copy_into(out, &mut at, r.rotation.as_flattened());
+            }),
         }
-    };
+    }};
 }
 
 macro_rules! registry {
@@ -162,9 +175,8 @@ macro_rules! registry {
             nu: $model::NU,
             spec_hash: $model::SPEC_HASH,
             spec_file: $model::SPEC_FILE,
-            evaluate_f64: flat_adapter!($model, f64, f64),
-            evaluate_f32: flat_adapter!($model, f32, f32),
-            separate_f64: separate_adapter!($model),
+            f64: kernels!($model, f64, f64),
+            f32: kernels!($model, f32, f32),
         }),*];
     };
 }

@@ -55,10 +55,10 @@ fn check_model(info: &ModelInfo) -> (f64, f64) {
     let mut out32 = vec![0.0f32; layout.len()];
     for i in 0..STATES {
         let (q, qd) = random_state(&model, &mut rng, 80f64.to_radians(), 6.0);
-        (info.evaluate_f64)(&q, &qd, &mut out64).unwrap();
+        (info.f64.evaluate)(&q, &qd, &mut out64).unwrap();
         let want = reference_values(&mut reference, &q, &qd);
         let (q32, qd32): (Vec<f32>, Vec<f32>) = (q.iter().map(|&x| x as f32).collect(), qd.iter().map(|&x| x as f32).collect());
-        (info.evaluate_f32)(&q32, &qd32, &mut out32).unwrap();
+        (info.f32.evaluate)(&q32, &qd32, &mut out32).unwrap();
         let rounded = |v: &[f32]| v.iter().map(|&x| x as f64).collect::<Vec<f64>>();
         let want32 = reference_values(&mut reference, &rounded(&q32), &rounded(&qd32));
         let got32 = rounded(&out32);
@@ -95,8 +95,16 @@ fn one_quantity_kernels_equal_the_all_in_one_kernel() {
         let mut separate = all.clone();
         for _ in 0..100 {
             let (q, qd) = random_state(&model, &mut rng, 80f64.to_radians(), 6.0);
-            (info.evaluate_f64)(&q, &qd, &mut all).unwrap();
-            (info.separate_f64)(&q, &qd, &mut separate).unwrap();
+            (info.f64.evaluate)(&q, &qd, &mut all).unwrap();
+            let layout = info.layout();
+            let k = &info.f64;
+            (k.mass_matrix)(&q, &qd, &mut separate[layout.mass_matrix()]).unwrap();
+            (k.coriolis)(&q, &qd, &mut separate[layout.coriolis()]).unwrap();
+            (k.gravity)(&q, &qd, &mut separate[layout.gravity()]).unwrap();
+            (k.jacobian)(&q, &qd, &mut separate[layout.jacobian()]).unwrap();
+            (k.jacobian_dot)(&q, &qd, &mut separate[layout.jacobian_dot()]).unwrap();
+            (k.allocation)(&q, &qd, &mut separate[layout.allocation()]).unwrap();
+            (k.end_effector)(&q, &qd, &mut separate[layout.position().start..layout.rotation().end]).unwrap();
             let differ = all.iter().zip(&separate).position(|(a, b)| a.to_bits() != b.to_bits());
             assert!(differ.is_none(), "{}: entry {differ:?} differs between evaluate and the one-quantity kernels", info.name);
         }
@@ -108,8 +116,8 @@ fn flat_adapters_refuse_wrong_lengths() {
     for info in MODELS {
         let mut out = vec![0.0; info.layout().len()];
         let q = vec![0.0; info.nq];
-        assert!((info.evaluate_f64)(&q[1..], &q, &mut out).is_err());
-        assert!((info.evaluate_f64)(&q, &q, &mut out[1..]).is_err());
-        assert!((info.evaluate_f64)(&q, &q, &mut out).is_ok());
+        assert!((info.f64.evaluate)(&q[1..], &q, &mut out).is_err());
+        assert!((info.f64.evaluate)(&q, &q, &mut out[1..]).is_err());
+        assert!((info.f64.evaluate)(&q, &q, &mut out).is_ok());
     }
 }

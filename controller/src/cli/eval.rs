@@ -65,13 +65,13 @@ pub fn evaluate_generated(info: &skyarm_generated::ModelInfo, states: &[State], 
             let ok = if single {
                 let narrow = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
                 let mut o32 = vec![0.0f32; layout.len()];
-                let r = (info.evaluate_f32)(&narrow(&s.q), &narrow(&s.qd), &mut o32);
+                let r = (info.f32.evaluate)(&narrow(&s.q), &narrow(&s.qd), &mut o32);
                 for (o, x) in out.iter_mut().zip(&o32) {
                     *o = *x as f64;
                 }
                 r
             } else {
-                (info.evaluate_f64)(&s.q, &s.qd, &mut out)
+                (info.f64.evaluate)(&s.q, &s.qd, &mut out)
             };
             debug_assert!(ok.is_ok(), "states were checked against nq");
             Evaluation {
