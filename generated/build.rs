@@ -15,9 +15,6 @@ fn main() {
     let out = PathBuf::from(std::env::var("OUT_DIR").unwrap_or_default());
     if let Err(message) = build(&dir, &out) {
         // The message already names file, line and field; print it as is, then fail.
-        for line in message.lines() {
-            println!("cargo::error={line}");
-        }
         eprintln!("{message}");
         std::process::exit(1);
     }

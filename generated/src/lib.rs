@@ -138,6 +138,7 @@ macro_rules! kernel {
 
 macro_rules! kernels {
     ($model:ident, $p:ident, $real:ty) => {{
+        #[allow(unused_imports)]
         use $model::{NQ, NU};
         Kernels::<$real> {
             mass_matrix: kernel!($model, $p, $real, NQ * NQ, |q, qd, out, at| { copy_into(out, &mut at, mass_matrix(q).as_flattened()); }),

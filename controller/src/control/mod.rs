@@ -1,0 +1,214 @@
+//! The end-effector controller of Sec. 3: exact feedback linearisation (inner loop, eq. 8),
+//! task-space PD with the pseudo-inverse and null-space projection (outer loop, eq. 11-14),
+//! and the redundancy objectives of Sec. 3.2. It runs on the generated kernels of the
+//! nominal model.
+//!
+//! Frames: positions, velocities and `omega` are in W. The orientation error of eq. (14),
+//! `e_R = 1/2 [R_e^T R_d - R_d^T R_e]_v`, is in the end-effector frame; it is rotated into W
+//! (`R_e e_R`) before it enters eq. (13), where everything else is in W.
+
+pub mod pinv;
+pub mod redundancy;
+
+use skyarm_generated::ModelInfo;
+use skyarm_spec::Model;
+use skyarm_spec::reference::cholesky_solve;
+
+pub use pinv::Damping;
+pub use redundancy::{JointLimits, LevelPlatform, Obstacle, ObstacleAvoidance, Redundancy};
+
+/// Gains of eq. (12)-(13): each pair defines `s^2 + K_1 s + K_2`, Hurwitz when positive.
+/// The defaults are critically damped at 10 rad/s (position) and 15 rad/s (orientation):
+/// stiff enough that the torque errors of a 2 % misplaced rotor leave the end-effector
+/// within a centimetre, and well below the 40 rad/s of the rotors' lag and the 4 ms delay.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Gains {
+    /// `K_P2`
+    pub position: f64,
+    /// `K_P1`
+    pub velocity: f64,
+    /// `K_omega2`
+    pub orientation: f64,
+    /// `K_omega1`
+    pub angular_velocity: f64,
+}
+
+impl Default for Gains {
+    fn default() -> Self {
+        Gains { position: 100.0, velocity: 20.0, orientation: 225.0, angular_velocity: 30.0 }
+    }
+}
+
+/// A desired end-effector state, everything in W.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Desired {
+    pub position: [f64; 3],
+    pub velocity: [f64; 3],
+    pub acceleration: [f64; 3],
+    pub rotation: [[f64; 3]; 3],
+    pub angular_velocity: [f64; 3],
+    pub angular_acceleration: [f64; 3],
+}
+
+/// What one control step produced.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Command {
+    /// Rotor inputs `u` (squared speeds), clamped to the spec's bounds.
+    pub rotors: Vec<f64>,
+    /// Joint torques (forces for prismatic joints).
+    pub joints: Vec<f64>,
+    /// How many rotor inputs were clamped this step.
+    pub clamped: usize,
+    pub position_error: f64,
+    /// Angle of `R_e^T R_d`, rad.
+    pub orientation_error: f64,
+    /// Smallest singular value of J and the damping used for `J^+`.
+    pub sigma_min: f64,
+    pub damping: f64,
+    pub clearance: f64,
+    pub barrier_saturated: bool,
+}
+
+/// Why a step could not produce a command.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ControlFault {
+    #[error("non-finite measurement: {0}[{1}]")]
+    NonFiniteMeasurement(&'static str, usize),
+    #[error("the task Jacobian could not be inverted (non-finite kernel output)")]
+    Jacobian,
+    #[error("the allocation matrix is singular at this attitude")]
+    Allocation,
+}
+
+/// The controller and its buffers (allocated once).
+pub struct Controller {
+    kernels: &'static ModelInfo,
+    model: Model,
+    pub gains: Gains,
+    pub redundancy: Redundancy,
+    pub damping: Damping,
+    quantities: Vec<f64>,
+    gradient: Vec<f64>,
+}
+
+fn vee_of_skew_part(a: [[f64; 3]; 3]) -> [f64; 3] {
+    [0.5 * (a[2][1] - a[1][2]), 0.5 * (a[0][2] - a[2][0]), 0.5 * (a[1][0] - a[0][1])]
+}
+
+fn mat_tr_mul(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let mut out = [[0.0; 3]; 3];
+    for (i, row) in out.iter_mut().enumerate() {
+        for (j, x) in row.iter_mut().enumerate() {
+            *x = (0..3).map(|k| a[k][i] * b[k][j]).sum();
+        }
+    }
+    out
+}
+
+impl Controller {
+    /// A controller for `model` using its compiled kernels `kernels`.
+    pub fn new(kernels: &'static ModelInfo, model: &Model) -> Controller {
+        Controller {
+            kernels,
+            model: model.clone(),
+            gains: Gains::default(),
+            redundancy: Redundancy::for_model(model),
+            damping: Damping::default(),
+            quantities: vec![0.0; kernels.layout().len()],
+            gradient: vec![0.0; kernels.nq],
+        }
+    }
+
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The end-effector pose at `q` from the kernels (for initialising trajectories).
+    pub fn end_effector(&mut self, q: &[f64]) -> ([f64; 3], [[f64; 3]; 3]) {
+        let zeros = vec![0.0; q.len()];
+        let layout = self.kernels.layout();
+        let _ = (self.kernels.f64.evaluate)(q, &zeros, &mut self.quantities);
+        let p = &self.quantities[layout.position()];
+        let r = &self.quantities[layout.rotation()];
+        ([p[0], p[1], p[2]], [[r[0], r[1], r[2]], [r[3], r[4], r[5]], [r[6], r[7], r[8]]])
+    }
+
+    /// One control step at the measured state `(q, qd)`.
+    pub fn step(&mut self, q: &[f64], qd: &[f64], desired: &Desired) -> Result<Command, ControlFault> {
+        let (nq, nu) = (self.kernels.nq, self.kernels.nu);
+        for (name, v) in [("q", q), ("qd", qd)] {
+            if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+                return Err(ControlFault::NonFiniteMeasurement(name, k));
+            }
+        }
+        let layout = self.kernels.layout();
+        (self.kernels.f64.evaluate)(q, qd, &mut self.quantities).map_err(|_| ControlFault::Jacobian)?;
+        let all = &self.quantities;
+        let (m, c, g) = (&all[layout.mass_matrix()], &all[layout.coriolis()], &all[layout.gravity()]);
+        let (jac, jac_dot, gw) = (&all[layout.jacobian()], &all[layout.jacobian_dot()], &all[layout.allocation()]);
+        let pe = &all[layout.position()];
+        let re = &all[layout.rotation()];
+        let re = [[re[0], re[1], re[2]], [re[3], re[4], re[5]], [re[6], re[7], re[8]]];
+        let row_dot = |mat: &[f64], r: usize, x: &[f64]| -> f64 { (0..nq).map(|k| mat[r * nq + k] * x[k]).sum() };
+        let ve: Vec<f64> = (0..6).map(|r| row_dot(jac, r, qd)).collect();
+
+        // Eq. (12)-(14): task-space accelerations.
+        let gains = self.gains;
+        let mut task = [0.0; 6];
+        let mut position_error = 0.0;
+        for i in 0..3 {
+            let e = desired.position[i] - pe[i];
+            position_error += e * e;
+            task[i] = desired.acceleration[i] + gains.velocity * (desired.velocity[i] - ve[i]) + gains.position * e;
+        }
+        let e_rotation = vee_of_skew_part(mat_tr_mul(&re, &desired.rotation));
+        let e_world: Vec<f64> = (0..3).map(|i| (0..3).map(|k| re[i][k] * e_rotation[k]).sum()).collect();
+        for i in 0..3 {
+            task[3 + i] = desired.angular_acceleration[i] + gains.angular_velocity * (desired.angular_velocity[i] - ve[3 + i]) + gains.orientation * e_world[i];
+        }
+        let relative = mat_tr_mul(&re, &desired.rotation);
+        let trace = relative[0][0] + relative[1][1] + relative[2][2];
+        let orientation_error = ((trace - 1.0) / 2.0).clamp(-1.0, 1.0).acos();
+
+        // Eq. (11): u_q = J^+ (u_e - Jdot qd) + (I - J^+ J) z.
+        let residual: Vec<f64> = (0..6).map(|r| task[r] - row_dot(jac_dot, r, qd)).collect();
+        let pinv = pinv::damped_pseudo_inverse(jac, 6, nq, self.damping).ok_or(ControlFault::Jacobian)?;
+        let objectives = self.redundancy.gradient(&self.model, q, &mut self.gradient);
+        let z: Vec<f64> = (0..nq).map(|k| -self.gradient[k] - self.redundancy.null_damping * qd[k]).collect();
+        let jz: Vec<f64> = (0..6).map(|r| row_dot(jac, r, &z)).collect();
+        let uq: Vec<f64> = (0..nq).map(|k| (0..6).map(|r| pinv.inverse[k * 6 + r] * (residual[r] - jz[r])).sum::<f64>() + z[k]).collect();
+
+        // Eq. (8): [u; tau_arm] = K^-1 (M u_q + c + d + g), K = blockdiag(G_w, I).
+        let damping = self.model.damping();
+        let tau: Vec<f64> = (0..nq).map(|i| row_dot(m, i, &uq) + c[i] + damping[i] * qd[i] + g[i]).collect();
+        // Minimum-norm allocation u = G^T (G G^T)^-1 tau_base (the inverse when nu = 6).
+        let mut gram = [0.0; 36];
+        for r in 0..6 {
+            for s in 0..6 {
+                gram[r * 6 + s] = (0..nu).map(|k| gw[r * nu + k] * gw[s * nu + k]).sum();
+            }
+        }
+        let mut y = [tau[0], tau[1], tau[2], tau[3], tau[4], tau[5]];
+        cholesky_solve(&mut gram, 6, &mut y).map_err(|_| ControlFault::Allocation)?;
+        let mut clamped = 0;
+        let rotors: Vec<f64> = (0..nu)
+            .map(|k| {
+                let u: f64 = (0..6).map(|r| gw[r * nu + k] * y[r]).sum();
+                let limited = u.clamp(self.model.u_min, self.model.u_max);
+                clamped += usize::from(limited != u);
+                limited
+            })
+            .collect();
+        Ok(Command {
+            rotors,
+            joints: tau[6..].to_vec(),
+            clamped,
+            position_error: position_error.sqrt(),
+            orientation_error,
+            sigma_min: pinv.sigma_min,
+            damping: pinv.lambda,
+            clearance: objectives.clearance,
+            barrier_saturated: objectives.barrier_saturated,
+        })
+    }
+}

@@ -1,0 +1,65 @@
+//! Shared set-up: a compiled model with its nominal spec, the start state, and the run.
+
+use skyarm_generated::ModelInfo;
+use skyarm_spec::Model;
+
+use crate::control::{Controller, Obstacle};
+use crate::sim::{Bounds, Run, Scenario, Simulation};
+use crate::trajectory::Trajectory;
+
+/// A compiled model and its spec.
+pub struct Plantable {
+    pub info: &'static ModelInfo,
+    pub model: Model,
+}
+
+/// The compiled model `name` and the spec it was built from.
+pub fn model(name: &str) -> Result<Plantable, String> {
+    let info = skyarm_generated::find(name).ok_or_else(|| {
+        let known: Vec<&str> = skyarm_generated::MODELS.iter().map(|m| m.name).collect();
+        format!("unknown model {name:?}: compiled models are {}", known.join(", "))
+    })?;
+    let model = skyarm_spec::load(info.spec_file).map_err(|e| e.to_string())?;
+    if model.hash != info.spec_hash {
+        return Err(format!("{}: the spec changed since it was compiled; rebuild", info.spec_file));
+    }
+    Ok(Plantable { info, model })
+}
+
+/// The start state: hovering level at `height` with the arm at `joints` (zeros when short).
+pub fn start_state(model: &Model, height: f64, joints: &[f64]) -> Vec<f64> {
+    let mut q = vec![0.0; model.nq()];
+    q[2] = height;
+    for (i, x) in joints.iter().enumerate().take(model.joints.len()) {
+        q[6 + i] = *x;
+    }
+    q
+}
+
+/// Options of one closed-loop run.
+pub struct RunOptions {
+    pub scenario: Scenario,
+    pub bounds: Bounds,
+    pub level: bool,
+    pub obstacles: Option<Vec<Obstacle>>,
+    pub record_every: usize,
+    pub stop_at_bounds: bool,
+}
+
+/// Runs `trajectory` from `q0` on `plantable` with `options`.
+pub fn run(plantable: &Plantable, q0: &[f64], trajectory: Trajectory, options: RunOptions) -> Run {
+    let mut controller = Controller::new(plantable.info, &plantable.model);
+    if !options.level {
+        controller.redundancy.level = None;
+    }
+    match options.obstacles {
+        Some(list) => {
+            if let Some(h2) = controller.redundancy.obstacles.as_mut() {
+                h2.obstacles = list;
+            }
+        }
+        None => controller.redundancy.obstacles = None,
+    }
+    let mut sim = Simulation { scenario: options.scenario, bounds: options.bounds, controller: &mut controller, trajectory, record_every: options.record_every, stop_at_bounds: options.stop_at_bounds };
+    sim.run(q0)
+}

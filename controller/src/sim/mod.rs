@@ -1,0 +1,462 @@
+//! The simulator of Sec. 4.1: the plant is the numeric reference built from a perturbed copy
+//! of the spec (the controller keeps the nominal model), integrated by fixed-step RK4 with
+//! every effect of the paper switchable and seeded: parameter errors, a communication delay,
+//! quantised rotor-speed and joint-torque commands, actuation noise, sensor noise (motion
+//! capture for the base, encoders for the joints) and first-order rotor dynamics.
+//! A run that diverges or meets a fault stops cleanly and says what happened and when.
+
+pub mod perturb;
+
+use std::collections::VecDeque;
+
+use skyarm_spec::Model;
+use skyarm_spec::reference::{Reference, allocation};
+use skyarm_spec::sample::Rng;
+
+use crate::control::{Command, ControlFault, Controller};
+use crate::trajectory::Trajectory;
+pub use perturb::{Draw, ParameterErrors, perturb};
+
+/// Every effect and its magnitude. Defaults are those of a motion-capture lab with
+/// encoder-driven servos and ESC-controlled rotors (documented in docs/simulation.md).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scenario {
+    pub seed: u64,
+    /// Integration step, s.
+    pub sim_dt: f64,
+    /// Control period, s (a whole number of steps).
+    pub control_period: f64,
+    pub parameter_errors: bool,
+    /// `k`: scales the parameter errors.
+    pub uncertainty_k: f64,
+    pub errors: ParameterErrors,
+    /// Commands reach the actuators this late, s (0 turns it off).
+    pub delay: f64,
+    pub quantization: bool,
+    /// Resolution of rotor-speed commands, rad/s.
+    pub rotor_speed_step: f64,
+    /// Resolution of joint torque commands, N m (N for prismatic joints).
+    pub torque_step: f64,
+    pub actuation_noise: bool,
+    /// Standard deviation of the rotor speed actually reached, rad/s.
+    pub rotor_speed_noise: f64,
+    pub torque_noise: f64,
+    pub sensor_noise: bool,
+    /// Motion capture: position (m), attitude (rad), their rates (m/s, rad/s).
+    pub base_position_noise: f64,
+    pub base_attitude_noise: f64,
+    pub base_velocity_noise: f64,
+    pub base_rate_noise: f64,
+    /// Encoder resolution (rad or m) and joint velocity noise.
+    pub encoder_resolution: f64,
+    pub joint_velocity_noise: f64,
+    pub rotor_dynamics: bool,
+    /// First-order time constant of ESC, motor and propeller, s.
+    pub rotor_time_constant: f64,
+}
+
+impl Default for Scenario {
+    fn default() -> Self {
+        Scenario {
+            seed: 1,
+            sim_dt: 0.001,
+            control_period: 0.002,
+            parameter_errors: true,
+            uncertainty_k: 1.0,
+            errors: ParameterErrors::default(),
+            delay: 0.004,
+            quantization: true,
+            rotor_speed_step: 0.5,
+            torque_step: 1e-3,
+            actuation_noise: true,
+            rotor_speed_noise: 1.0,
+            torque_noise: 1e-3,
+            sensor_noise: true,
+            base_position_noise: 3e-4,
+            base_attitude_noise: 1e-3,
+            base_velocity_noise: 5e-3,
+            base_rate_noise: 5e-3,
+            encoder_resolution: std::f64::consts::TAU / 4096.0,
+            joint_velocity_noise: 5e-3,
+            rotor_dynamics: true,
+            rotor_time_constant: 0.025,
+        }
+    }
+}
+
+impl Scenario {
+    /// Every effect off: the plant is the nominal model, perfectly sensed and actuated.
+    pub fn ideal() -> Scenario {
+        Scenario { parameter_errors: false, delay: 0.0, quantization: false, actuation_noise: false, sensor_noise: false, rotor_dynamics: false, ..Scenario::default() }
+    }
+}
+
+/// When a run counts as unstable (Monte Carlo) or must stop.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Bounds {
+    /// End-effector position error, m.
+    pub position_error: f64,
+    /// Platform roll or pitch, rad.
+    pub tilt: f64,
+    /// Longest time with some rotor clamped at a bound, s.
+    pub saturation: f64,
+}
+
+impl Default for Bounds {
+    fn default() -> Self {
+        // 0.5 m is 25 times the paper's tracking figure; 60 deg is where the platform can no
+        // longer hover with positive rotor speeds; 1 s of saturation is ~40 rotor time constants.
+        Bounds { position_error: 0.5, tilt: 60f64.to_radians(), saturation: 1.0 }
+    }
+}
+
+/// Why a run ended early.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub enum Stop {
+    NonFiniteState,
+    InertiaNotPositiveDefinite,
+    ControlFault(String),
+    PositionErrorBound,
+    TiltBound,
+    SaturationBound,
+}
+
+impl Stop {
+    pub fn label(&self) -> &'static str {
+        match self {
+            Stop::NonFiniteState => "non_finite_state",
+            Stop::InertiaNotPositiveDefinite => "inertia_not_positive_definite",
+            Stop::ControlFault(_) => "control_fault",
+            Stop::PositionErrorBound => "position_error_bound",
+            Stop::TiltBound => "tilt_bound",
+            Stop::SaturationBound => "saturation_bound",
+        }
+    }
+}
+
+/// One recorded instant.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Sample {
+    pub t: f64,
+    pub q: Vec<f64>,
+    pub end_effector: [f64; 3],
+    pub desired: [f64; 3],
+    pub desired_rotation: [[f64; 3]; 3],
+    pub position_error: f64,
+    pub orientation_error: f64,
+    pub rotor_speeds: Vec<f64>,
+    pub clearance: f64,
+}
+
+/// What a run measured.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Summary {
+    pub duration: f64,
+    pub steps: usize,
+    pub max_position_error: f64,
+    pub rms_position_error: f64,
+    pub max_orientation_error: f64,
+    pub max_tilt: f64,
+    pub max_pitch: f64,
+    pub min_rotor_speed: f64,
+    pub max_rotor_speed: f64,
+    pub rotor_clamps: usize,
+    pub longest_saturation: f64,
+    pub min_clearance: f64,
+    /// Control steps that met a non-finite measurement and held the previous command.
+    pub rejected_measurements: usize,
+    /// Control steps where J was near singular and its inverse damped.
+    pub damped_steps: usize,
+    pub stop: Option<(f64, Stop)>,
+}
+
+/// The plant and its actuators.
+struct Plant {
+    reference: Reference,
+    model: Model,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    rotor_speed: Vec<f64>,
+    // RK4 scratch
+    gw: Vec<f64>,
+    tau: Vec<f64>,
+}
+
+/// Actuator command as it reaches the plant.
+#[derive(Clone, Debug)]
+struct Applied {
+    at: f64,
+    rotor_speed: Vec<f64>,
+    joints: Vec<f64>,
+}
+
+impl Plant {
+    fn derivative(&mut self, q: &[f64], qd: &[f64], w: &[f64], command: &Applied, rotor_dynamics: bool, tau_m: f64, out_qdd: &mut [f64], out_wd: &mut [f64]) -> Result<(), Stop> {
+        let nu = self.model.nu();
+        allocation(&self.model, [q[3], q[4], q[5]], &mut self.gw);
+        let speeds = if rotor_dynamics { w } else { &command.rotor_speed };
+        for r in 0..6 {
+            self.tau[r] = (0..nu).map(|k| self.gw[r * nu + k] * speeds[k] * speeds[k]).sum();
+        }
+        self.tau[6..].copy_from_slice(&command.joints);
+        self.reference.forward_dynamics_into(out_qdd, q, qd, &self.tau).map_err(|_| Stop::InertiaNotPositiveDefinite)?;
+        for k in 0..nu {
+            out_wd[k] = if rotor_dynamics { (command.rotor_speed[k] - w[k]) / tau_m } else { 0.0 };
+        }
+        Ok(())
+    }
+
+    /// One RK4 step of `[q, qd, w]` with the command held.
+    fn step(&mut self, dt: f64, command: &Applied, rotor_dynamics: bool, tau_m: f64) -> Result<(), Stop> {
+        let (n, nu) = (self.q.len(), self.model.nu());
+        let x0: Vec<f64> = self.q.iter().chain(&self.qd).chain(&self.rotor_speed).copied().collect();
+        let mut k = [vec![0.0; x0.len()], vec![0.0; x0.len()], vec![0.0; x0.len()], vec![0.0; x0.len()]];
+        let mut x = x0.clone();
+        for stage in 0..4 {
+            if stage > 0 {
+                let h = if stage == 3 { dt } else { 0.5 * dt };
+                for i in 0..x.len() {
+                    x[i] = x0[i] + h * k[stage - 1][i];
+                }
+            }
+            let (q, rest) = x.split_at(n);
+            let (qd, w) = rest.split_at(n);
+            let (kq, krest) = k[stage].split_at_mut(n);
+            kq.copy_from_slice(qd);
+            let (kqd, kw) = krest.split_at_mut(n);
+            self.derivative(q, qd, w, command, rotor_dynamics, tau_m, kqd, kw)?;
+        }
+        for i in 0..x0.len() {
+            x[i] = x0[i] + dt / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
+        }
+        if x.iter().any(|v| !v.is_finite()) {
+            return Err(Stop::NonFiniteState);
+        }
+        self.q.copy_from_slice(&x[..n]);
+        self.qd.copy_from_slice(&x[n..2 * n]);
+        self.rotor_speed.copy_from_slice(&x[2 * n..2 * n + nu]);
+        Ok(())
+    }
+}
+
+/// A closed-loop simulation: plant, controller, trajectory, effects.
+pub struct Simulation<'a> {
+    pub scenario: Scenario,
+    pub bounds: Bounds,
+    pub controller: &'a mut Controller,
+    pub trajectory: Trajectory,
+    /// Record a sample every this many control steps (0: none).
+    pub record_every: usize,
+    /// Stop at the bounds (Monte Carlo) or only record them (experiments).
+    pub stop_at_bounds: bool,
+}
+
+/// A run: its summary, samples and the parameter factors of its plant.
+pub struct Run {
+    pub summary: Summary,
+    pub samples: Vec<Sample>,
+    pub draw: Draw,
+}
+
+/// Position and orientation error of the plant's real end-effector against `desired`.
+fn true_errors(plant: &mut Plant, desired: &crate::control::Desired) -> (f64, f64) {
+    let pose = plant.reference.end_effector(&plant.q);
+    let dp: f64 = (0..3).map(|i| (desired.position[i] - pose.pos.0[i]).powi(2)).sum::<f64>().sqrt();
+    let r = pose.rot.0;
+    let trace: f64 = (0..3).map(|i| (0..3).map(|k| r[k][i] * desired.rotation[k][i]).sum::<f64>()).sum();
+    (dp, ((trace - 1.0) / 2.0).clamp(-1.0, 1.0).acos())
+}
+
+fn quantize(x: f64, step: f64) -> f64 {
+    if step > 0.0 { (x / step).round() * step } else { x }
+}
+
+impl Simulation<'_> {
+    /// Runs from rest at `q0` to the end of the trajectory (or the first fault).
+    pub fn run(&mut self, q0: &[f64]) -> Run {
+        let s = self.scenario.clone();
+        let nominal = self.controller.model().clone();
+        let (nq, nu) = (nominal.nq(), nominal.nu());
+        let root = Rng::new(s.seed);
+        let (mut param_rng, mut sensor_rng, mut actuation_rng) = (root.fork(1), root.fork(2), root.fork(3));
+        let (plant_model, draw) = if s.parameter_errors { perturb(&nominal, &s.errors, s.uncertainty_k, &mut param_rng) } else { (nominal.clone(), Draw::default()) };
+        let mut plant = Plant { reference: Reference::new(&plant_model), model: plant_model, q: q0.to_vec(), qd: vec![0.0; nq], rotor_speed: vec![0.0; nu], gw: vec![0.0; 6 * nu], tau: vec![0.0; nq] };
+        let steps_per_control = ((s.control_period / s.sim_dt).round() as usize).max(1);
+        let total_steps = (self.trajectory.duration() / s.sim_dt).round() as usize;
+        let mut queue: VecDeque<Applied> = VecDeque::new();
+        let mut applied: Option<Applied> = None;
+        let mut last_command: Option<Command> = None;
+        let mut summary = Summary {
+            duration: 0.0,
+            steps: 0,
+            max_position_error: 0.0,
+            rms_position_error: 0.0,
+            max_orientation_error: 0.0,
+            max_tilt: 0.0,
+            max_pitch: 0.0,
+            min_rotor_speed: f64::INFINITY,
+            max_rotor_speed: 0.0,
+            rotor_clamps: 0,
+            longest_saturation: 0.0,
+            min_clearance: f64::INFINITY,
+            rejected_measurements: 0,
+            damped_steps: 0,
+            stop: None,
+        };
+        let mut samples = Vec::new();
+        let mut saturated_since: Option<f64> = None;
+        let mut sum_sq = 0.0;
+        let mut control_steps = 0usize;
+        for step in 0..=total_steps {
+            let t = step as f64 * s.sim_dt;
+            if step % steps_per_control == 0 {
+                let (qm, qdm) = self.measure(&plant, &s, &mut sensor_rng);
+                let desired = self.trajectory.at(t);
+                match self.controller.step(&qm, &qdm, &desired) {
+                    Ok(cmd) => {
+                        let speeds: Vec<f64> = cmd
+                            .rotors
+                            .iter()
+                            .map(|u| {
+                                let w = u.sqrt();
+                                let w = if s.quantization { quantize(w, s.rotor_speed_step) } else { w };
+                                if s.actuation_noise { (w + s.rotor_speed_noise * actuation_rng.gaussian()).max(0.0) } else { w }
+                            })
+                            .collect();
+                        let joints: Vec<f64> = cmd
+                            .joints
+                            .iter()
+                            .map(|&tq| {
+                                let tq = if s.quantization { quantize(tq, s.torque_step) } else { tq };
+                                if s.actuation_noise { tq + s.torque_noise * actuation_rng.gaussian() } else { tq }
+                            })
+                            .collect();
+                        queue.push_back(Applied { at: t + s.delay, rotor_speed: speeds, joints });
+                        last_command = Some(cmd);
+                    }
+                    Err(ControlFault::NonFiniteMeasurement(..)) => summary.rejected_measurements += 1,
+                    Err(fault) => {
+                        summary.stop = Some((t, Stop::ControlFault(fault.to_string())));
+                        break;
+                    }
+                }
+                // The true errors, from the plant's own kinematics (the controller only sees its
+                // nominal model and noisy sensors), and the bounds.
+                let truth = true_errors(&mut plant, &desired);
+                if let Some(cmd) = last_command.as_mut() {
+                    (cmd.position_error, cmd.orientation_error) = truth;
+                }
+                if let Some(cmd) = &last_command {
+                    control_steps += 1;
+                    sum_sq += cmd.position_error * cmd.position_error;
+                    summary.max_position_error = summary.max_position_error.max(cmd.position_error);
+                    summary.max_orientation_error = summary.max_orientation_error.max(cmd.orientation_error);
+                    summary.rotor_clamps += cmd.clamped;
+                    summary.min_clearance = summary.min_clearance.min(cmd.clearance);
+                    summary.damped_steps += usize::from(cmd.damping > 0.0);
+                    if cmd.clamped > 0 {
+                        let since = *saturated_since.get_or_insert(t);
+                        summary.longest_saturation = summary.longest_saturation.max(t - since);
+                    } else {
+                        saturated_since = None;
+                    }
+                    if self.record_every > 0 && control_steps % self.record_every == 1 % self.record_every.max(1) {
+                        samples.push(self.sample(t, &plant, &desired, cmd));
+                    }
+                    if let Some(stop) = self.bound_violation(&summary, &plant, cmd) {
+                        summary.stop = Some((t, stop));
+                        if self.stop_at_bounds {
+                            break;
+                        }
+                    }
+                }
+            }
+            while queue.front().is_some_and(|c| c.at <= t + 1e-12) {
+                applied = queue.pop_front();
+            }
+            if step == 0 && applied.is_none() {
+                // Before the first delayed command arrives, the rotors hold the first command.
+                applied = queue.front().cloned();
+                if !s.rotor_dynamics || step == 0 {
+                    if let Some(a) = &applied {
+                        plant.rotor_speed.copy_from_slice(&a.rotor_speed);
+                    }
+                }
+            }
+            let tilt = plant.q[3].abs().max(plant.q[4].abs());
+            summary.max_tilt = summary.max_tilt.max(tilt);
+            summary.max_pitch = summary.max_pitch.max(plant.q[4].abs());
+            let speeds = if s.rotor_dynamics { plant.rotor_speed.clone() } else { applied.as_ref().map(|a| a.rotor_speed.clone()).unwrap_or_default() };
+            for w in speeds {
+                summary.min_rotor_speed = summary.min_rotor_speed.min(w);
+                summary.max_rotor_speed = summary.max_rotor_speed.max(w);
+            }
+            if step == total_steps {
+                break;
+            }
+            let Some(command) = applied.clone() else { continue };
+            if let Err(stop) = plant.step(s.sim_dt, &command, s.rotor_dynamics, s.rotor_time_constant) {
+                summary.stop = Some((t, stop));
+                break;
+            }
+            summary.steps = step + 1;
+        }
+        summary.duration = summary.steps as f64 * s.sim_dt;
+        summary.rms_position_error = if control_steps > 0 { (sum_sq / control_steps as f64).sqrt() } else { 0.0 };
+        Run { summary, samples, draw }
+    }
+
+    fn bound_violation(&self, summary: &Summary, plant: &Plant, cmd: &Command) -> Option<Stop> {
+        if summary.stop.is_some() {
+            return None;
+        }
+        if cmd.position_error > self.bounds.position_error {
+            return Some(Stop::PositionErrorBound);
+        }
+        if plant.q[3].abs().max(plant.q[4].abs()) > self.bounds.tilt {
+            return Some(Stop::TiltBound);
+        }
+        if summary.longest_saturation > self.bounds.saturation {
+            return Some(Stop::SaturationBound);
+        }
+        None
+    }
+
+    /// The sensors: motion capture on the base, encoders on the joints.
+    fn measure(&self, plant: &Plant, s: &Scenario, rng: &mut Rng) -> (Vec<f64>, Vec<f64>) {
+        let mut q = plant.q.clone();
+        let mut qd = plant.qd.clone();
+        if s.sensor_noise {
+            for k in 0..q.len() {
+                let (pos, vel) = match k {
+                    0..3 => (s.base_position_noise, s.base_velocity_noise),
+                    3..6 => (s.base_attitude_noise, s.base_rate_noise),
+                    _ => (0.0, s.joint_velocity_noise),
+                };
+                q[k] += pos * rng.gaussian();
+                qd[k] += vel * rng.gaussian();
+                if k >= 6 {
+                    q[k] = quantize(q[k], s.encoder_resolution);
+                }
+            }
+        }
+        (q, qd)
+    }
+
+    fn sample(&self, t: f64, plant: &Plant, desired: &crate::control::Desired, cmd: &Command) -> Sample {
+        let pose = plant.reference.clone().end_effector(&plant.q);
+        Sample {
+            t,
+            q: plant.q.clone(),
+            end_effector: pose.pos.0,
+            desired: desired.position,
+            desired_rotation: desired.rotation,
+            position_error: cmd.position_error,
+            orientation_error: cmd.orientation_error,
+            rotor_speeds: if self.scenario.rotor_dynamics { plant.rotor_speed.clone() } else { cmd.rotors.iter().map(|u| u.sqrt()).collect() },
+            clearance: cmd.clearance,
+        }
+    }
+}
