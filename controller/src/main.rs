@@ -38,6 +38,45 @@ enum Command {
         #[arg(short, long)]
         output: Option<String>,
     },
+    /// Run experiment 1 (turn in place) or 2 (obstacle) of the paper; results in results/.
+    Experiment {
+        #[arg(value_parser = clap::value_parser!(u8).range(1..=2))]
+        number: u8,
+        /// A scenario file (YAML) overriding the simulation defaults.
+        #[arg(long)]
+        scenario: Option<String>,
+        #[arg(long, default_value = "results")]
+        out: String,
+    },
+    /// Monte Carlo robustness study (experiment III); results in OUT/montecarlo.
+    Montecarlo {
+        #[arg(long, default_value = "tilthex_arm4")]
+        model: String,
+        #[arg(long, default_value_t = 100)]
+        trials: usize,
+        /// Uncertainty factors, comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "0,1,2,3,5,10,15")]
+        k: Vec<f64>,
+        #[arg(long, default_value_t = 2018)]
+        seed: u64,
+        /// Worker threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        #[arg(long)]
+        scenario: Option<String>,
+        #[arg(long, default_value = "results")]
+        out: String,
+    },
+    /// The main job: experiments I, II and III at the paper's scale, and results/report.md.
+    Run {
+        #[arg(long, default_value = "results")]
+        out: String,
+        /// Trials per condition of the Monte Carlo study.
+        #[arg(long, default_value_t = 100)]
+        trials: usize,
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+    },
     /// Operation counts per quantity before and after optimisation, and generation time.
     Stats {
         file: String,
@@ -90,6 +129,34 @@ fn run(args: Args) -> Result<(), String> {
             }
             Ok(())
         }
+        Command::Experiment { number, scenario, out } => {
+            let scenario = cli::scenario::load(scenario.as_deref())?;
+            let dir = std::path::Path::new(&out).join(format!("experiment{number}"));
+            let outcome = if number == 1 {
+                skyarm_controller::experiments::paper::experiment1(&dir, &scenario)?
+            } else {
+                skyarm_controller::experiments::paper::experiment2(&dir, &scenario)?
+            };
+            println!("experiment {}: {}", outcome.name, serde_json::to_string_pretty(&outcome.with).map_err(|e| e.to_string())?);
+            println!(
+                "without {}: max tilt {:.4} rad, min clearance {:?} m, stop {:?}",
+                outcome.objective, outcome.without.max_platform_tilt_rad, outcome.without.min_clearance_m, outcome.without.stop
+            );
+            println!("results in {}", dir.display());
+            Ok(())
+        }
+        Command::Montecarlo { model, trials, k, seed, threads, scenario, out } => {
+            let scenario = cli::scenario::load(scenario.as_deref())?;
+            let study = cli::run::study(model, trials, k, seed, threads, scenario)?;
+            let summary = skyarm_controller::experiments::montecarlo::run_study(
+                &study,
+                &std::path::Path::new(&out).join("montecarlo"),
+                cli::run::progress(),
+            )?;
+            print!("{}", cli::run::render_study(&summary));
+            Ok(())
+        }
+        Command::Run { out, trials, threads } => cli::run::run_all(std::path::Path::new(&out), trials, threads),
         Command::Stats { file, json } => {
             let model = skyarm_spec::load(&file).map_err(|e| e.to_string())?;
             let (stats, _) = cli::codegen::stats(&model);

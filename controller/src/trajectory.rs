@@ -46,7 +46,9 @@ fn rotation_about_y(r: &[[f64; 3]; 3], angle: f64) -> [[f64; 3]; 3] {
 impl Trajectory {
     pub fn duration(&self) -> f64 {
         match *self {
-            Trajectory::TurnInPlace { start, duration, .. } | Trajectory::Translate { start, duration, .. } | Trajectory::Eight { start, duration, .. } => start + duration,
+            Trajectory::TurnInPlace { start, duration, .. }
+            | Trajectory::Translate { start, duration, .. }
+            | Trajectory::Eight { start, duration, .. } => start + duration,
         }
     }
 
@@ -58,7 +60,14 @@ impl Trajectory {
                 let (w, dw) = (angle * ds / duration, angle * dds / (duration * duration));
                 // omega = R_d (0, w, 0): the y column of R_d.
                 let y = [r[0][1], r[1][1], r[2][1]];
-                Desired { position, velocity: [0.0; 3], acceleration: [0.0; 3], rotation: r, angular_velocity: y.map(|v| v * w), angular_acceleration: y.map(|v| v * dw) }
+                Desired {
+                    position,
+                    velocity: [0.0; 3],
+                    acceleration: [0.0; 3],
+                    rotation: r,
+                    angular_velocity: y.map(|v| v * w),
+                    angular_acceleration: y.map(|v| v * dw),
+                }
             }
             Trajectory::Translate { position, rotation, offset, start, duration } => {
                 let (s, ds, dds) = smoothstep((t - start) / duration);
@@ -76,7 +85,14 @@ impl Trajectory {
                 let p = [position[0] + a * sp, position[1] + 0.5 * b * s2, position[2]];
                 let v = [a * cp * dphi, b * c2 * dphi, 0.0];
                 let acc = [a * (cp * ddphi - sp * dphi * dphi), b * (c2 * ddphi - 2.0 * s2 * dphi * dphi), 0.0];
-                Desired { position: p, velocity: v, acceleration: acc, rotation, angular_velocity: [0.0; 3], angular_acceleration: [0.0; 3] }
+                Desired {
+                    position: p,
+                    velocity: v,
+                    acceleration: acc,
+                    rotation,
+                    angular_velocity: [0.0; 3],
+                    angular_acceleration: [0.0; 3],
+                }
             }
         }
     }

@@ -141,12 +141,24 @@ macro_rules! kernels {
         #[allow(unused_imports)]
         use $model::{NQ, NU};
         Kernels::<$real> {
-            mass_matrix: kernel!($model, $p, $real, NQ * NQ, |q, qd, out, at| { copy_into(out, &mut at, mass_matrix(q).as_flattened()); }),
-            coriolis: kernel!($model, $p, $real, NQ, |q, qd, out, at| { copy_into(out, &mut at, &coriolis(q, qd)); }),
-            gravity: kernel!($model, $p, $real, NQ, |q, qd, out, at| { copy_into(out, &mut at, &gravity(q)); }),
-            jacobian: kernel!($model, $p, $real, 6 * NQ, |q, qd, out, at| { copy_into(out, &mut at, jacobian(q).as_flattened()); }),
-            jacobian_dot: kernel!($model, $p, $real, 6 * NQ, |q, qd, out, at| { copy_into(out, &mut at, jacobian_dot(q, qd).as_flattened()); }),
-            allocation: kernel!($model, $p, $real, 6 * NU, |q, qd, out, at| { copy_into(out, &mut at, allocation(&[q[3], q[4], q[5]]).as_flattened()); }),
+            mass_matrix: kernel!($model, $p, $real, NQ * NQ, |q, qd, out, at| {
+                copy_into(out, &mut at, mass_matrix(q).as_flattened());
+            }),
+            coriolis: kernel!($model, $p, $real, NQ, |q, qd, out, at| {
+                copy_into(out, &mut at, &coriolis(q, qd));
+            }),
+            gravity: kernel!($model, $p, $real, NQ, |q, qd, out, at| {
+                copy_into(out, &mut at, &gravity(q));
+            }),
+            jacobian: kernel!($model, $p, $real, 6 * NQ, |q, qd, out, at| {
+                copy_into(out, &mut at, jacobian(q).as_flattened());
+            }),
+            jacobian_dot: kernel!($model, $p, $real, 6 * NQ, |q, qd, out, at| {
+                copy_into(out, &mut at, jacobian_dot(q, qd).as_flattened());
+            }),
+            allocation: kernel!($model, $p, $real, 6 * NU, |q, qd, out, at| {
+                copy_into(out, &mut at, allocation(&[q[3], q[4], q[5]]).as_flattened());
+            }),
             end_effector: kernel!($model, $p, $real, 12, |q, qd, out, at| {
                 let (position, rotation) = end_effector(q);
                 copy_into(out, &mut at, &position);

@@ -3,6 +3,8 @@
 pub mod check;
 pub mod codegen;
 pub mod eval;
+pub mod run;
+pub mod scenario;
 pub mod states;
 
 /// Reads a text file with a one-line cause on failure.

@@ -80,6 +80,28 @@ pub enum ControlFault {
     Allocation,
 }
 
+/// An extended-state observer per coordinate (Han 2009, "From PID to active disturbance
+/// rejection control"): it estimates the generalized acceleration `w` that the model misses
+/// (parameter errors, actuator lag, delay) from the measured velocities,
+/// `v_hat' = u_q + w_hat + l1 (qd - v_hat)`, `w_hat' = l2 (qd - v_hat)`, and the inner loop
+/// cancels it, `M (u_q - w_hat) + c + d + g`. With the observer off the inner loop is exactly
+/// eq. (8). Not part of the paper: without it, a platform whose rotors sit 10 % away from
+/// where the model puts them (k = 5) tilts until it saturates, since the PD of eq. (12)-(13)
+/// acts on the end-effector only and the attitude is held in the null space alone.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Observer {
+    /// Bandwidth `omega_o` (rad/s): `l1 = 2 omega_o`, `l2 = omega_o^2`.
+    pub bandwidth: f64,
+    /// Bound on each `|w_hat|` (rad/s^2 or m/s^2), so that a fault cannot wind it up.
+    pub limit: f64,
+}
+
+impl Default for Observer {
+    fn default() -> Self {
+        Observer { bandwidth: 8.0, limit: 50.0 }
+    }
+}
+
 /// The controller and its buffers (allocated once).
 pub struct Controller {
     kernels: &'static ModelInfo,
@@ -87,8 +109,15 @@ pub struct Controller {
     pub gains: Gains,
     pub redundancy: Redundancy,
     pub damping: Damping,
+    /// `None`: the inner loop is the paper's eq. (8) alone.
+    pub observer: Option<Observer>,
+    /// Control period (s), for the observer's integration.
+    pub period: f64,
     quantities: Vec<f64>,
     gradient: Vec<f64>,
+    velocity_estimate: Vec<f64>,
+    disturbance: Vec<f64>,
+    last_uq: Option<Vec<f64>>,
 }
 
 fn vee_of_skew_part(a: [[f64; 3]; 3]) -> [f64; 3] {
@@ -114,8 +143,33 @@ impl Controller {
             gains: Gains::default(),
             redundancy: Redundancy::for_model(model),
             damping: Damping::default(),
+            observer: Some(Observer::default()),
+            period: 0.002,
             quantities: vec![0.0; kernels.layout().len()],
             gradient: vec![0.0; kernels.nq],
+            velocity_estimate: vec![0.0; kernels.nq],
+            disturbance: vec![0.0; kernels.nq],
+            last_uq: None,
+        }
+    }
+
+    /// The observer's current estimate of the unmodelled generalized acceleration.
+    pub fn disturbance(&self) -> &[f64] {
+        &self.disturbance
+    }
+
+    /// Advances the observer by one period with the measured velocities.
+    fn observe(&mut self, qd: &[f64]) {
+        let Some(obs) = self.observer else { return };
+        let Some(uq) = &self.last_uq else {
+            self.velocity_estimate.copy_from_slice(qd);
+            return;
+        };
+        let (l1, l2, h) = (2.0 * obs.bandwidth, obs.bandwidth * obs.bandwidth, self.period);
+        for k in 0..qd.len() {
+            let e = qd[k] - self.velocity_estimate[k];
+            self.velocity_estimate[k] += h * (uq[k] + self.disturbance[k] + l1 * e);
+            self.disturbance[k] = (self.disturbance[k] + h * l2 * e).clamp(-obs.limit, obs.limit);
         }
     }
 
@@ -141,6 +195,7 @@ impl Controller {
                 return Err(ControlFault::NonFiniteMeasurement(name, k));
             }
         }
+        self.observe(qd);
         let layout = self.kernels.layout();
         (self.kernels.f64.evaluate)(q, qd, &mut self.quantities).map_err(|_| ControlFault::Jacobian)?;
         let all = &self.quantities;
@@ -164,7 +219,9 @@ impl Controller {
         let e_rotation = vee_of_skew_part(mat_tr_mul(&re, &desired.rotation));
         let e_world: Vec<f64> = (0..3).map(|i| (0..3).map(|k| re[i][k] * e_rotation[k]).sum()).collect();
         for i in 0..3 {
-            task[3 + i] = desired.angular_acceleration[i] + gains.angular_velocity * (desired.angular_velocity[i] - ve[3 + i]) + gains.orientation * e_world[i];
+            task[3 + i] = desired.angular_acceleration[i]
+                + gains.angular_velocity * (desired.angular_velocity[i] - ve[3 + i])
+                + gains.orientation * e_world[i];
         }
         let relative = mat_tr_mul(&re, &desired.rotation);
         let trace = relative[0][0] + relative[1][1] + relative[2][2];
@@ -180,7 +237,8 @@ impl Controller {
 
         // Eq. (8): [u; tau_arm] = K^-1 (M u_q + c + d + g), K = blockdiag(G_w, I).
         let damping = self.model.damping();
-        let tau: Vec<f64> = (0..nq).map(|i| row_dot(m, i, &uq) + c[i] + damping[i] * qd[i] + g[i]).collect();
+        let compensated: Vec<f64> = (0..nq).map(|k| uq[k] - if self.observer.is_some() { self.disturbance[k] } else { 0.0 }).collect();
+        let tau: Vec<f64> = (0..nq).map(|i| row_dot(m, i, &compensated) + c[i] + damping[i] * qd[i] + g[i]).collect();
         // Minimum-norm allocation u = G^T (G G^T)^-1 tau_base (the inverse when nu = 6).
         let mut gram = [0.0; 36];
         for r in 0..6 {
@@ -199,6 +257,7 @@ impl Controller {
                 limited
             })
             .collect();
+        self.last_uq = Some(uq);
         Ok(Command {
             rotors,
             joints: tau[6..].to_vec(),

@@ -44,7 +44,8 @@ pub fn damped_pseudo_inverse(a: &[f64], m: usize, n: usize, damping: Damping) ->
     if !sigma_min.is_finite() {
         return None;
     }
-    let lambda = if sigma_min >= damping.threshold { 0.0 } else { damping.lambda_max * (1.0 - (sigma_min / damping.threshold).powi(2)).sqrt() };
+    let lambda =
+        if sigma_min >= damping.threshold { 0.0 } else { damping.lambda_max * (1.0 - (sigma_min / damping.threshold).powi(2)).sqrt() };
     let factors: Vec<f64> = (0..k).map(|i| s[i] / (s[i] * s[i] + lambda * lambda)).collect();
     let mut inverse = vec![0.0; n * m];
     for r in 0..n {

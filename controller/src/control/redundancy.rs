@@ -4,9 +4,11 @@
 //! - H1 (eq. 18), a level platform: `k1 / (2 m) sum_{roll, pitch} tan^2(gamma q)`,
 //!   `gamma = pi / (2 k_phi_theta)`, a barrier that grows without bound at the maximum tilt.
 //! - H2 (eq. 19), obstacle avoidance: the platform is wrapped in a virtual cylinder (axis
-//!   z_R through the CoM); `H2 = k2 f(d)` with `d` the smallest clearance to any obstacle and
-//!   `f(d) = 1/2 (1/d - 1/d_0)^2` inside the activation distance `d_0` (Khatib 1986), zero
-//!   outside. Its gradient acts on the base position and attitude.
+//!   z_R through the CoM); `H2 = k2 f(d)` with `d` the clearance to each obstacle and, as the
+//!   paper asks, a virtual force whose magnitude is inverse to the distance:
+//!   `f'(d) = -(1/d - 1/d_0)` inside the activation distance `d_0`, so
+//!   `f(d) = ln(d_0 / d) + d / d_0 - 1`, zero (with its slope) at `d_0` and beyond. Its
+//!   gradient acts on the base position and attitude.
 //! - H3 (eq. 20), arm joint limits: `k3 / (2 m) sum tan^2(gamma_i (q_i - mid_i))` over the
 //!   limited joints, `gamma_i = pi / (upper - lower)`, so the barrier sits at the limits.
 //!
@@ -41,6 +43,10 @@ pub struct ObstacleAvoidance {
     /// Virtual cylinder around the platform, m.
     pub cylinder_radius: f64,
     pub cylinder_half_height: f64,
+    /// Weight of the attitude part of `grad H2` (1: the plain gradient). Pushing the
+    /// platform's rim away by tilting fights H1 and the rotor bounds; a small weight leaves
+    /// the dodge to the base position, which the arm absorbs.
+    pub attitude_weight: f64,
     pub obstacles: Vec<Obstacle>,
 }
 
@@ -65,9 +71,16 @@ impl Redundancy {
         let reach = model.rotors.iter().map(|r| (r.position.0[0].powi(2) + r.position.0[1].powi(2)).sqrt()).fold(0.0, f64::max);
         Redundancy {
             level: Some(LevelPlatform { gain: 60.0, max_tilt: 0.6 }),
-            obstacles: Some(ObstacleAvoidance { gain: 0.02, activation_distance: 0.3, cylinder_radius: reach + 0.12, cylinder_half_height: 0.05, obstacles: Vec::new() }),
+            obstacles: Some(ObstacleAvoidance {
+                gain: 0.5,
+                activation_distance: 0.5,
+                cylinder_radius: reach + 0.12,
+                cylinder_half_height: 0.05,
+                attitude_weight: 1.0,
+                obstacles: Vec::new(),
+            }),
             joint_limits: Some(JointLimits { gain: 1.0 }),
-            null_damping: 8.0,
+            null_damping: 25.0,
         }
     }
 }
@@ -121,6 +134,17 @@ fn cylinder_distance(p: Vec3<f64>, r: f64, h: f64) -> (f64, Vec3<f64>) {
     }
 }
 
+/// The smallest clearance between the platform's virtual cylinder at `q` and `obstacles`
+/// (negative when they overlap); +inf without obstacles.
+pub fn clearance(q: &[f64], cylinder_radius: f64, cylinder_half_height: f64, obstacles: &[Obstacle]) -> f64 {
+    let rot = base_rotation([q[3], q[4], q[5]]);
+    let base = Vec3::new(q[0], q[1], q[2]);
+    obstacles
+        .iter()
+        .map(|o| cylinder_distance(rot.tr_mul_vec(Vec3(o.center) - base), cylinder_radius, cylinder_half_height).0 - o.radius)
+        .fold(f64::INFINITY, f64::min)
+}
+
 impl Redundancy {
     /// `grad (H1 + H2 + H3)` at `q`, written into `grad` (length nq).
     pub fn gradient(&self, model: &Model, q: &[f64], grad: &mut [f64]) -> Objectives {
@@ -161,14 +185,14 @@ impl Redundancy {
             }
             // Inside or touching: act as if just outside, with the strongest finite push.
             let d_eff = d.max(1e-3);
-            let dh_dd = -h2.gain * (1.0 / d_eff - 1.0 / h2.activation_distance) / (d_eff * d_eff);
+            let dh_dd = -h2.gain * (1.0 / d_eff - 1.0 / h2.activation_distance);
             let n_world = rot.mul_vec(normal);
             // d depends on the point o_R = R_r^T (o - p): dd/dp = -R_r n, dd/domega = (R_r n) x v.
             let d_position = -n_world;
             let d_eta = rates.tr_mul_vec(n_world.cross(v));
             for k in 0..3 {
                 grad[k] += dh_dd * d_position.0[k];
-                grad[3 + k] += dh_dd * d_eta.0[k];
+                grad[3 + k] += h2.attitude_weight * dh_dd * d_eta.0[k];
             }
         }
     }
@@ -198,8 +222,9 @@ mod tests {
             for o in &h2.obstacles {
                 let v = Vec3(o.center) - Vec3::new(q[0], q[1], q[2]);
                 let d = cylinder_distance(base_rotation(eta).tr_mul_vec(v), h2.cylinder_radius, h2.cylinder_half_height).0 - o.radius;
-                if d < h2.activation_distance {
-                    h += h2.gain * 0.5 * (1.0 / d - 1.0 / h2.activation_distance).powi(2);
+                let d0 = h2.activation_distance;
+                if d < d0 {
+                    h += h2.gain * ((d0 / d).ln() + d / d0 - 1.0);
                 }
             }
         }
@@ -211,6 +236,9 @@ mod tests {
         let mut rng = Rng::new(5);
         let model = skyarm_spec::parse_str(&random_spec_text(&mut rng, "r", 3), "r").unwrap();
         let mut r = Redundancy::for_model(&model);
+        if let Some(h2) = r.obstacles.as_mut() {
+            h2.attitude_weight = 1.0; // the plain gradient of H2
+        }
         for case in 0..40 {
             let q: Vec<f64> = (0..model.nq())
                 .map(|k| match k {

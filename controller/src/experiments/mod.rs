@@ -1,4 +1,9 @@
-//! The paper's experiments (Sec. 5): I, a full turn of the end-effector in place; II, a
-//! translation past an obstacle; III, the Monte Carlo study (montecarlo.rs).
+//! The paper's experiments (Sec. 5): I and II (paper.rs) and the Monte Carlo study III
+//! (montecarlo.rs), with their figures (plot.rs) and the report (report.rs).
 
+pub mod montecarlo;
+pub mod paper;
+pub mod plot;
+pub mod report;
 pub mod setup;
+pub mod stats;

@@ -40,26 +40,44 @@ pub fn start_state(model: &Model, height: f64, joints: &[f64]) -> Vec<f64> {
 pub struct RunOptions {
     pub scenario: Scenario,
     pub bounds: Bounds,
+    /// H1 on.
     pub level: bool,
-    pub obstacles: Option<Vec<Obstacle>>,
+    /// Obstacles in the world.
+    pub obstacles: Vec<Obstacle>,
+    /// H2 on.
+    pub avoid: bool,
     pub record_every: usize,
     pub stop_at_bounds: bool,
+    /// Experiment-specific controller settings, applied after the defaults.
+    pub configure: Option<fn(&mut Controller)>,
 }
 
 /// Runs `trajectory` from `q0` on `plantable` with `options`.
 pub fn run(plantable: &Plantable, q0: &[f64], trajectory: Trajectory, options: RunOptions) -> Run {
     let mut controller = Controller::new(plantable.info, &plantable.model);
+    if let Some(configure) = options.configure {
+        configure(&mut controller);
+    }
     if !options.level {
         controller.redundancy.level = None;
     }
-    match options.obstacles {
-        Some(list) => {
-            if let Some(h2) = controller.redundancy.obstacles.as_mut() {
-                h2.obstacles = list;
-            }
+    let cylinder = controller.redundancy.obstacles.as_ref().map_or((0.0, 0.0), |h2| (h2.cylinder_radius, h2.cylinder_half_height));
+    if options.avoid {
+        if let Some(h2) = controller.redundancy.obstacles.as_mut() {
+            h2.obstacles = options.obstacles.clone();
         }
-        None => controller.redundancy.obstacles = None,
+    } else {
+        controller.redundancy.obstacles = None;
     }
-    let mut sim = Simulation { scenario: options.scenario, bounds: options.bounds, controller: &mut controller, trajectory, record_every: options.record_every, stop_at_bounds: options.stop_at_bounds };
+    let mut sim = Simulation {
+        scenario: options.scenario,
+        bounds: options.bounds,
+        controller: &mut controller,
+        trajectory,
+        record_every: options.record_every,
+        stop_at_bounds: options.stop_at_bounds,
+        obstacles: options.obstacles,
+        cylinder,
+    };
     sim.run(q0)
 }

@@ -68,10 +68,10 @@ impl Default for Scenario {
             delay: 0.004,
             quantization: true,
             rotor_speed_step: 0.5,
-            torque_step: 1e-3,
+            torque_step: 1e-4,
             actuation_noise: true,
             rotor_speed_noise: 1.0,
-            torque_noise: 1e-3,
+            torque_noise: 1e-4,
             sensor_noise: true,
             base_position_noise: 3e-4,
             base_attitude_noise: 1e-3,
@@ -88,7 +88,15 @@ impl Default for Scenario {
 impl Scenario {
     /// Every effect off: the plant is the nominal model, perfectly sensed and actuated.
     pub fn ideal() -> Scenario {
-        Scenario { parameter_errors: false, delay: 0.0, quantization: false, actuation_noise: false, sensor_noise: false, rotor_dynamics: false, ..Scenario::default() }
+        Scenario {
+            parameter_errors: false,
+            delay: 0.0,
+            quantization: false,
+            actuation_noise: false,
+            sensor_noise: false,
+            rotor_dynamics: false,
+            ..Scenario::default()
+        }
     }
 }
 
@@ -176,6 +184,9 @@ pub struct Summary {
 struct Plant {
     reference: Reference,
     model: Model,
+    /// First-order rotor dynamics on, with this time constant.
+    rotor_dynamics: bool,
+    rotor_time_constant: f64,
     q: Vec<f64>,
     qd: Vec<f64>,
     rotor_speed: Vec<f64>,
@@ -193,9 +204,18 @@ struct Applied {
 }
 
 impl Plant {
-    fn derivative(&mut self, q: &[f64], qd: &[f64], w: &[f64], command: &Applied, rotor_dynamics: bool, tau_m: f64, out_qdd: &mut [f64], out_wd: &mut [f64]) -> Result<(), Stop> {
+    fn derivative(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        w: &[f64],
+        command: &Applied,
+        out_qdd: &mut [f64],
+        out_wd: &mut [f64],
+    ) -> Result<(), Stop> {
         let nu = self.model.nu();
         allocation(&self.model, [q[3], q[4], q[5]], &mut self.gw);
+        let (rotor_dynamics, tau_m) = (self.rotor_dynamics, self.rotor_time_constant);
         let speeds = if rotor_dynamics { w } else { &command.rotor_speed };
         for r in 0..6 {
             self.tau[r] = (0..nu).map(|k| self.gw[r * nu + k] * speeds[k] * speeds[k]).sum();
@@ -209,7 +229,7 @@ impl Plant {
     }
 
     /// One RK4 step of `[q, qd, w]` with the command held.
-    fn step(&mut self, dt: f64, command: &Applied, rotor_dynamics: bool, tau_m: f64) -> Result<(), Stop> {
+    fn step(&mut self, dt: f64, command: &Applied) -> Result<(), Stop> {
         let (n, nu) = (self.q.len(), self.model.nu());
         let x0: Vec<f64> = self.q.iter().chain(&self.qd).chain(&self.rotor_speed).copied().collect();
         let mut k = [vec![0.0; x0.len()], vec![0.0; x0.len()], vec![0.0; x0.len()], vec![0.0; x0.len()]];
@@ -226,7 +246,7 @@ impl Plant {
             let (kq, krest) = k[stage].split_at_mut(n);
             kq.copy_from_slice(qd);
             let (kqd, kw) = krest.split_at_mut(n);
-            self.derivative(q, qd, w, command, rotor_dynamics, tau_m, kqd, kw)?;
+            self.derivative(q, qd, w, command, kqd, kw)?;
         }
         for i in 0..x0.len() {
             x[i] = x0[i] + dt / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
@@ -251,6 +271,10 @@ pub struct Simulation<'a> {
     pub record_every: usize,
     /// Stop at the bounds (Monte Carlo) or only record them (experiments).
     pub stop_at_bounds: bool,
+    /// Obstacles in the world, whether or not the controller avoids them, and the platform's
+    /// cylinder (radius, half height): the true clearance is measured on the plant.
+    pub obstacles: Vec<crate::control::Obstacle>,
+    pub cylinder: (f64, f64),
 }
 
 /// A run: its summary, samples and the parameter factors of its plant.
@@ -281,8 +305,22 @@ impl Simulation<'_> {
         let (nq, nu) = (nominal.nq(), nominal.nu());
         let root = Rng::new(s.seed);
         let (mut param_rng, mut sensor_rng, mut actuation_rng) = (root.fork(1), root.fork(2), root.fork(3));
-        let (plant_model, draw) = if s.parameter_errors { perturb(&nominal, &s.errors, s.uncertainty_k, &mut param_rng) } else { (nominal.clone(), Draw::default()) };
-        let mut plant = Plant { reference: Reference::new(&plant_model), model: plant_model, q: q0.to_vec(), qd: vec![0.0; nq], rotor_speed: vec![0.0; nu], gw: vec![0.0; 6 * nu], tau: vec![0.0; nq] };
+        let (plant_model, draw) = if s.parameter_errors {
+            perturb(&nominal, &s.errors, s.uncertainty_k, &mut param_rng)
+        } else {
+            (nominal.clone(), Draw::default())
+        };
+        let mut plant = Plant {
+            reference: Reference::new(&plant_model),
+            model: plant_model,
+            rotor_dynamics: s.rotor_dynamics,
+            rotor_time_constant: s.rotor_time_constant,
+            q: q0.to_vec(),
+            qd: vec![0.0; nq],
+            rotor_speed: vec![0.0; nu],
+            gw: vec![0.0; 6 * nu],
+            tau: vec![0.0; nq],
+        };
         let steps_per_control = ((s.control_period / s.sim_dt).round() as usize).max(1);
         let total_steps = (self.trajectory.duration() / s.sim_dt).round() as usize;
         let mut queue: VecDeque<Applied> = VecDeque::new();
@@ -345,8 +383,10 @@ impl Simulation<'_> {
                 // The true errors, from the plant's own kinematics (the controller only sees its
                 // nominal model and noisy sensors), and the bounds.
                 let truth = true_errors(&mut plant, &desired);
+                let true_clearance = crate::control::redundancy::clearance(&plant.q, self.cylinder.0, self.cylinder.1, &self.obstacles);
                 if let Some(cmd) = last_command.as_mut() {
                     (cmd.position_error, cmd.orientation_error) = truth;
+                    cmd.clearance = true_clearance;
                 }
                 if let Some(cmd) = &last_command {
                     control_steps += 1;
@@ -379,16 +419,18 @@ impl Simulation<'_> {
             if step == 0 && applied.is_none() {
                 // Before the first delayed command arrives, the rotors hold the first command.
                 applied = queue.front().cloned();
-                if !s.rotor_dynamics || step == 0 {
-                    if let Some(a) = &applied {
-                        plant.rotor_speed.copy_from_slice(&a.rotor_speed);
-                    }
+                if let Some(a) = &applied {
+                    plant.rotor_speed.copy_from_slice(&a.rotor_speed);
                 }
             }
             let tilt = plant.q[3].abs().max(plant.q[4].abs());
             summary.max_tilt = summary.max_tilt.max(tilt);
             summary.max_pitch = summary.max_pitch.max(plant.q[4].abs());
-            let speeds = if s.rotor_dynamics { plant.rotor_speed.clone() } else { applied.as_ref().map(|a| a.rotor_speed.clone()).unwrap_or_default() };
+            let speeds = if s.rotor_dynamics {
+                plant.rotor_speed.clone()
+            } else {
+                applied.as_ref().map(|a| a.rotor_speed.clone()).unwrap_or_default()
+            };
             for w in speeds {
                 summary.min_rotor_speed = summary.min_rotor_speed.min(w);
                 summary.max_rotor_speed = summary.max_rotor_speed.max(w);
@@ -397,7 +439,7 @@ impl Simulation<'_> {
                 break;
             }
             let Some(command) = applied.clone() else { continue };
-            if let Err(stop) = plant.step(s.sim_dt, &command, s.rotor_dynamics, s.rotor_time_constant) {
+            if let Err(stop) = plant.step(s.sim_dt, &command) {
                 summary.stop = Some((t, stop));
                 break;
             }
@@ -455,7 +497,11 @@ impl Simulation<'_> {
             desired_rotation: desired.rotation,
             position_error: cmd.position_error,
             orientation_error: cmd.orientation_error,
-            rotor_speeds: if self.scenario.rotor_dynamics { plant.rotor_speed.clone() } else { cmd.rotors.iter().map(|u| u.sqrt()).collect() },
+            rotor_speeds: if self.scenario.rotor_dynamics {
+                plant.rotor_speed.clone()
+            } else {
+                cmd.rotors.iter().map(|u| u.sqrt()).collect()
+            },
             clearance: cmd.clearance,
         }
     }

@@ -14,13 +14,16 @@ pub struct ParameterErrors {
     pub mass: f64,
     pub length: f64,
     pub inertia: f64,
+    /// Relative error of the rotor positions: a length like the others by default; a frame
+    /// machined from CAD is known better, and a scenario may say so.
+    pub rotor_position: f64,
     /// In standard deviations.
     pub truncation: f64,
 }
 
 impl Default for ParameterErrors {
     fn default() -> Self {
-        ParameterErrors { mass: 0.01, length: 0.02, inertia: 0.05, truncation: 2.0 }
+        ParameterErrors { mass: 0.01, length: 0.02, inertia: 0.05, rotor_position: 0.02, truncation: 2.0 }
     }
 }
 
@@ -66,7 +69,7 @@ pub fn perturb(model: &Model, errors: &ParameterErrors, k: f64, rng: &mut Rng) -
     }
     for (i, r) in m.rotors.iter_mut().enumerate() {
         for c in 0..3 {
-            r.position.0[c] *= factor(format!("length.rotor{}.{c}", i + 1), errors.length, rng);
+            r.position.0[c] *= factor(format!("length.rotor{}.{c}", i + 1), errors.rotor_position, rng);
         }
     }
     (m, draw)

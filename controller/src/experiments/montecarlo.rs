@@ -1,0 +1,232 @@
+//! Experiment III (Sec. 5.2, Fig. 7): robustness to model errors. For each uncertainty factor
+//! `k` the parameter errors of Sec. 4.1 are scaled by `k` (truncated at two standard
+//! deviations) with every other effect on, and `trials` plants are drawn and flown along a
+//! figure eight. A trial is unstable when its state goes non-finite, its inertia matrix stops
+//! being positive definite (a drawn inertia below zero), the end-effector error exceeds
+//! 0.5 m, the platform tilts past 60 deg, or a rotor stays clamped for 1 s; the first bound
+//! to fire is recorded. Trials run in parallel; each draws from its own seeded stream, so the
+//! numbers do not depend on the thread count.
+
+use std::fmt::Write as _;
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::plot;
+use super::setup::{RunOptions, model, run, start_state};
+use super::stats::{Quartiles, quartiles};
+use crate::control::Controller;
+use crate::sim::{Bounds, Scenario};
+use crate::trajectory::Trajectory;
+
+/// What to run.
+#[derive(Clone, Debug)]
+pub struct Study {
+    pub model: String,
+    pub trials: usize,
+    pub conditions: Vec<f64>,
+    pub seed: u64,
+    pub threads: usize,
+    /// Every trial starts from this scenario (its seed and k are set per trial).
+    pub scenario: Scenario,
+    pub bounds: Bounds,
+}
+
+impl Default for Study {
+    fn default() -> Self {
+        Study {
+            model: "tilthex_arm4".into(),
+            trials: 100,
+            conditions: vec![0.0, 1.0, 2.0, 3.0, 5.0, 10.0, 15.0],
+            seed: 2018,
+            threads: 0,
+            scenario: Scenario::default(),
+            bounds: Bounds::default(),
+        }
+    }
+}
+
+/// One trial's outcome.
+#[derive(Clone, Debug, Serialize)]
+pub struct Trial {
+    pub k: f64,
+    pub index: usize,
+    pub seed: u64,
+    pub stable: bool,
+    pub reason: String,
+    pub stop_time: Option<f64>,
+    pub rms_position_error: f64,
+    pub max_position_error: f64,
+    pub max_tilt: f64,
+    pub factors: Vec<(String, f64)>,
+}
+
+/// Per-condition statistics (`summary.json`).
+#[derive(Clone, Debug, Serialize)]
+pub struct Condition {
+    pub k: f64,
+    pub trials: usize,
+    pub unstable: usize,
+    /// How many trials each instability criterion ended.
+    pub reasons: Vec<(String, usize)>,
+    /// Over the stable trials.
+    pub rms_position_error_m: Quartiles,
+    pub max_position_error_m: Quartiles,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    pub model: String,
+    pub trajectory: String,
+    pub seed: u64,
+    pub trials_per_condition: usize,
+    pub bounds: Bounds,
+    pub conditions: Vec<Condition>,
+    pub seconds: f64,
+}
+
+/// The trial seed: a hash of the study seed, the condition and the trial index.
+fn trial_seed(seed: u64, condition: usize, index: usize) -> u64 {
+    skyarm_spec::fnv1a(&format!("{seed}/{condition}/{index}"))
+}
+
+/// The figure eight of experiment III: 1.2 m by 0.4 m in the horizontal plane, 16 s.
+pub fn eight(position: [f64; 3], rotation: [[f64; 3]; 3]) -> Trajectory {
+    Trajectory::Eight { position, rotation, a: 0.6, b: 0.4, loops: 1.0, start: 1.0, duration: 16.0 }
+}
+
+/// Runs the study and writes `summary.json`, `trials.csv` and `fig7.png` into `dir`.
+pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, String> {
+    let start = std::time::Instant::now();
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let plantable = model(&study.model)?;
+    let joints: Vec<f64> = (0..plantable.model.joints.len()).map(|i| if i == 1 { 0.3 } else { 0.0 }).collect();
+    let q0 = start_state(&plantable.model, 1.5, &joints);
+    let (position, rotation) = Controller::new(plantable.info, &plantable.model).end_effector(&q0);
+    let trajectory = eight(position, rotation);
+    let jobs: Vec<(usize, usize)> = (0..study.conditions.len()).flat_map(|c| (0..study.trials).map(move |i| (c, i))).collect();
+    let done = AtomicUsize::new(0);
+    let bar = progress.then(|| {
+        let bar = indicatif::ProgressBar::new(jobs.len() as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} trials, {per_sec}, {eta} left")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar
+    });
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(study.threads).build().map_err(|e| e.to_string())?;
+    let trials: Vec<Trial> = pool.install(|| {
+        jobs.par_iter()
+            .map(|&(c, i)| {
+                let k = study.conditions[c];
+                let seed = trial_seed(study.seed, c, i);
+                let scenario = Scenario { seed, uncertainty_k: k, ..study.scenario.clone() };
+                let options = RunOptions {
+                    scenario,
+                    bounds: study.bounds,
+                    level: true,
+                    obstacles: vec![],
+                    avoid: false,
+                    record_every: 0,
+                    stop_at_bounds: true,
+                    configure: None,
+                };
+                let r = run(&plantable, &q0, trajectory.clone(), options);
+                done.fetch_add(1, Ordering::Relaxed);
+                if let Some(bar) = &bar {
+                    bar.inc(1);
+                }
+                let s = &r.summary;
+                Trial {
+                    k,
+                    index: i,
+                    seed,
+                    stable: s.stop.is_none(),
+                    reason: s.stop.as_ref().map_or("stable".into(), |(_, why)| why.label().into()),
+                    stop_time: s.stop.as_ref().map(|(t, _)| *t),
+                    rms_position_error: s.rms_position_error,
+                    max_position_error: s.max_position_error,
+                    max_tilt: s.max_tilt,
+                    factors: r.draw.factors,
+                }
+            })
+            .collect()
+    });
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    let conditions: Vec<Condition> = study
+        .conditions
+        .iter()
+        .map(|&k| {
+            let of_k: Vec<&Trial> = trials.iter().filter(|t| t.k == k).collect();
+            let stable: Vec<&&Trial> = of_k.iter().filter(|t| t.stable).collect();
+            let mut reasons: Vec<(String, usize)> = Vec::new();
+            for t in of_k.iter().filter(|t| !t.stable) {
+                match reasons.iter_mut().find(|(r, _)| *r == t.reason) {
+                    Some(entry) => entry.1 += 1,
+                    None => reasons.push((t.reason.clone(), 1)),
+                }
+            }
+            Condition {
+                k,
+                trials: of_k.len(),
+                unstable: of_k.len() - stable.len(),
+                reasons,
+                rms_position_error_m: quartiles(&stable.iter().map(|t| t.rms_position_error).collect::<Vec<_>>()),
+                max_position_error_m: quartiles(&stable.iter().map(|t| t.max_position_error).collect::<Vec<_>>()),
+            }
+        })
+        .collect();
+    let summary = Summary {
+        model: study.model.clone(),
+        trajectory: "figure eight, 1.2 m x 0.4 m, 16 s".into(),
+        seed: study.seed,
+        trials_per_condition: study.trials,
+        bounds: study.bounds,
+        conditions,
+        seconds: start.elapsed().as_secs_f64(),
+    };
+    let text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
+    std::fs::write(dir.join("summary.json"), text + "\n").map_err(|e| e.to_string())?;
+    write_trials(&dir.join("trials.csv"), &trials)?;
+    let figure: Vec<(f64, usize, usize, Vec<f64>)> = summary
+        .conditions
+        .iter()
+        .map(|c| (c.k, c.trials, c.unstable, trials.iter().filter(|t| t.k == c.k && t.stable).map(|t| t.rms_position_error).collect()))
+        .collect();
+    plot::monte_carlo(&dir.join("fig7.png"), &figure, "RMS position error [m]")?;
+    Ok(summary)
+}
+
+fn write_trials(path: &Path, trials: &[Trial]) -> Result<(), String> {
+    let names: Vec<String> = trials.first().map(|t| t.factors.iter().map(|(n, _)| n.clone()).collect()).unwrap_or_default();
+    let mut out = String::from("k,trial,seed,stable,reason,stop_time_s,rms_position_error_m,max_position_error_m,max_tilt_rad");
+    for n in &names {
+        let _ = write!(out, ",{n}");
+    }
+    out.push('\n');
+    for t in trials {
+        let _ = write!(
+            out,
+            "{},{},{},{},{},{},{:.6e},{:.6e},{:.6e}",
+            t.k,
+            t.index,
+            t.seed,
+            t.stable,
+            t.reason,
+            t.stop_time.map_or(String::new(), |s| format!("{s:.3}")),
+            t.rms_position_error,
+            t.max_position_error,
+            t.max_tilt
+        );
+        for n in &names {
+            let f = t.factors.iter().find(|(m, _)| m == n).map_or(1.0, |(_, f)| *f);
+            let _ = write!(out, ",{f:.6}");
+        }
+        out.push('\n');
+    }
+    std::fs::write(path, out).map_err(|e| format!("{}: {e}", path.display()))
+}

@@ -1,0 +1,369 @@
+//! Experiments I and II of Sec. 5.1 on tilthex_arm2, each run twice: with the redundancy
+//! objective under test and without it, to show what it buys.
+//!
+//! I: the end-effector holds its position while turning 360 deg about its own y axis (2 s
+//! hold, 10 s turn on a C3 profile, 2 s hold). II: the end-effector translates 2 m along x_W
+//! at constant orientation while a 5 cm sphere stands 7 cm above the platform's path,
+//! 1.6 m ahead: without H2 the platform's rim runs into it.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use serde::Serialize;
+use skyarm_spec::reference::Reference;
+
+use super::plot::{self, Panel, Pose2d, Series};
+use super::setup::{Plantable, RunOptions, model, run, start_state};
+use crate::control::{Controller, Obstacle};
+use crate::sim::{Bounds, Run, Scenario};
+use crate::trajectory::Trajectory;
+
+/// The figures every experiment reports (`metrics.json`).
+#[derive(Clone, Debug, Serialize)]
+pub struct Metrics {
+    pub max_position_error_m: f64,
+    pub rms_position_error_m: f64,
+    pub max_orientation_error_rad: f64,
+    /// max of |roll|, |pitch|
+    pub max_platform_tilt_rad: f64,
+    pub max_platform_pitch_rad: f64,
+    pub min_rotor_speed_rad_s: f64,
+    pub max_rotor_speed_rad_s: f64,
+    pub rotor_speed_bounds_rad_s: [f64; 2],
+    pub rotor_clamps: usize,
+    pub min_clearance_m: Option<f64>,
+    pub uncertainty_k: f64,
+    pub seed: u64,
+    pub duration_s: f64,
+    /// Why and when the run stopped early, if it did.
+    pub stop: Option<String>,
+}
+
+impl Metrics {
+    pub fn of(run: &Run, scenario: &Scenario, plantable: &Plantable, with_obstacles: bool) -> Metrics {
+        let s = &run.summary;
+        Metrics {
+            max_position_error_m: s.max_position_error,
+            rms_position_error_m: s.rms_position_error,
+            max_orientation_error_rad: s.max_orientation_error,
+            max_platform_tilt_rad: s.max_tilt,
+            max_platform_pitch_rad: s.max_pitch,
+            min_rotor_speed_rad_s: s.min_rotor_speed,
+            max_rotor_speed_rad_s: s.max_rotor_speed,
+            rotor_speed_bounds_rad_s: [plantable.model.u_min.sqrt(), plantable.model.u_max.sqrt()],
+            rotor_clamps: s.rotor_clamps,
+            min_clearance_m: with_obstacles.then_some(s.min_clearance),
+            uncertainty_k: if scenario.parameter_errors { scenario.uncertainty_k } else { 0.0 },
+            seed: scenario.seed,
+            duration_s: s.duration,
+            stop: s.stop.as_ref().map(|(t, why)| format!("{} at t = {t:.3} s", why.label())),
+        }
+    }
+}
+
+/// One experiment's two runs and its metrics.
+pub struct Outcome {
+    pub name: &'static str,
+    pub with: Metrics,
+    pub without: Metrics,
+    /// The objective switched off in the second run.
+    pub objective: &'static str,
+}
+
+fn euler(r: &[[f64; 3]; 3]) -> [f64; 3] {
+    [r[2][1].atan2(r[2][2]), (-r[2][0]).clamp(-1.0, 1.0).asin(), r[1][0].atan2(r[0][0])]
+}
+
+/// Removes 2 pi jumps so that a full turn plots as a ramp.
+fn unwrap(values: &mut [f64]) {
+    for i in 1..values.len() {
+        let d = values[i] - values[i - 1];
+        let k = (d / std::f64::consts::TAU).round();
+        for v in values[i..].iter_mut() {
+            *v -= k * std::f64::consts::TAU;
+        }
+    }
+}
+
+fn series(label: &str, run: &Run, f: impl Fn(&crate::sim::Sample) -> f64) -> Series {
+    Series { label: label.into(), points: run.samples.iter().map(|s| (s.t, f(s))).collect() }
+}
+
+fn write_csv(path: &Path, run: &Run, nq: usize) -> Result<(), String> {
+    let mut out = String::from("t,pe_x,pe_y,pe_z,pd_x,pd_y,pd_z,position_error,orientation_error,clearance");
+    for k in 0..nq {
+        let _ = write!(out, ",q{k}");
+    }
+    let nu = run.samples.first().map_or(0, |s| s.rotor_speeds.len());
+    for k in 0..nu {
+        let _ = write!(out, ",rotor{}_rad_s", k + 1);
+    }
+    out.push('\n');
+    for s in &run.samples {
+        let _ = write!(out, "{:.4}", s.t);
+        for v in s
+            .end_effector
+            .iter()
+            .chain(&s.desired)
+            .chain([s.position_error, s.orientation_error, s.clearance].iter())
+            .chain(&s.q)
+            .chain(&s.rotor_speeds)
+        {
+            let _ = write!(out, ",{v:.6e}");
+        }
+        out.push('\n');
+    }
+    std::fs::write(path, out).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// The robot at `q` in the x-z plane of W.
+fn pose_2d(reference: &mut Reference, q: &[f64], platform_radius: f64) -> Pose2d {
+    let poses = reference.link_poses(q).to_vec();
+    let base = poses[5];
+    let x_axis = base.rot.column(0);
+    let platform = [
+        (base.pos.0[0] - platform_radius * x_axis.0[0], base.pos.0[2] - platform_radius * x_axis.0[2]),
+        (base.pos.0[0] + platform_radius * x_axis.0[0], base.pos.0[2] + platform_radius * x_axis.0[2]),
+    ];
+    let model = reference.model().clone();
+    let mount = base.compose(model.mount).pos;
+    let mut arm = vec![(base.pos.0[0], base.pos.0[2]), (mount.0[0], mount.0[2])];
+    arm.extend(poses[6..].iter().map(|p| (p.pos.0[0], p.pos.0[2])));
+    let e = reference.end_effector(q).pos;
+    arm.push((e.0[0], e.0[2]));
+    Pose2d { platform, arm }
+}
+
+fn snapshots(p: &Plantable, run: &Run, count: usize) -> Vec<Pose2d> {
+    let mut reference = Reference::new(&p.model);
+    let radius = p.model.rotors.iter().map(|r| r.position.0[0].hypot(r.position.0[1])).fold(0.0, f64::max);
+    let n = run.samples.len();
+    (0..count)
+        .filter_map(|i| run.samples.get(i * (n.saturating_sub(1)) / (count - 1).max(1)))
+        .map(|s| pose_2d(&mut reference, &s.q, radius))
+        .collect()
+}
+
+/// The six panels shared by Fig. 4 and Fig. 6 (the last one differs).
+fn common_panels(run: &Run, first: Panel, last: Panel) -> Vec<Panel> {
+    let deg = 180.0 / std::f64::consts::PI;
+    vec![
+        first,
+        Panel {
+            title: "(b) end-effector position error".into(),
+            x_label: "t [s]".into(),
+            y_label: "|e_p| [m]".into(),
+            series: vec![series("|e_p|", run, |s| s.position_error)],
+        },
+        Panel {
+            title: "(c) end-effector orientation error".into(),
+            x_label: "t [s]".into(),
+            y_label: "angle [deg]".into(),
+            series: vec![series("|e_R|", run, |s| s.orientation_error * deg)],
+        },
+        Panel {
+            title: "(d) platform orientation".into(),
+            x_label: "t [s]".into(),
+            y_label: "[deg]".into(),
+            series: vec![
+                series("roll", run, |s| s.q[3] * deg),
+                series("pitch", run, |s| s.q[4] * deg),
+                series("yaw", run, |s| s.q[5] * deg),
+            ],
+        },
+        Panel {
+            title: "(e) joint angles".into(),
+            x_label: "t [s]".into(),
+            y_label: "[rad]".into(),
+            series: (6..run.samples.first().map_or(6, |s| s.q.len())).map(|k| series(&format!("q{}", k - 5), run, |s| s.q[k])).collect(),
+        },
+        last,
+    ]
+}
+
+fn rotor_panel(run: &Run, title: &str) -> Panel {
+    let nu = run.samples.first().map_or(0, |s| s.rotor_speeds.len());
+    Panel {
+        title: title.into(),
+        x_label: "t [s]".into(),
+        y_label: "[rad/s]".into(),
+        series: (0..nu).map(|k| series(&format!("rotor {}", k + 1), run, |s| s.rotor_speeds[k])).collect(),
+    }
+}
+
+fn options(scenario: &Scenario, level: bool, obstacles: Vec<Obstacle>, avoid: bool) -> RunOptions {
+    RunOptions {
+        scenario: scenario.clone(),
+        bounds: Bounds::default(),
+        level,
+        obstacles,
+        avoid,
+        record_every: 5,
+        stop_at_bounds: false,
+        configure: None,
+    }
+}
+
+/// Experiment II's controller: the paper's inner loop (eq. 8, no disturbance observer) and a
+/// light self-motion damping (`K_N = 8`). The defaults (observer, `K_N = 25`) are tuned for
+/// robustness to model errors (experiment III) and make the null space too sluggish to dodge:
+/// the damping resists the very self-motion H2 asks for.
+fn dodging_controller(c: &mut Controller) {
+    c.observer = None;
+    c.redundancy.null_damping = 8.0;
+}
+
+fn save(dir: &Path, name: &str, metrics: &impl Serialize) -> Result<(), String> {
+    let text = serde_json::to_string_pretty(metrics).map_err(|e| e.to_string())?;
+    std::fs::write(dir.join(name), text + "\n").map_err(|e| format!("{}: {e}", dir.join(name).display()))
+}
+
+#[derive(Serialize)]
+struct Report<'a> {
+    #[serde(flatten)]
+    with: &'a Metrics,
+    /// The same run with the objective under test switched off.
+    without: &'a Metrics,
+    objective: &'a str,
+}
+
+/// Experiment I into `dir`.
+pub fn experiment1(dir: &Path, scenario: &Scenario) -> Result<Outcome, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let p = model("tilthex_arm2")?;
+    let q0 = start_state(&p.model, 1.5, &[0.0, 0.3]);
+    let (position, rotation) = Controller::new(p.info, &p.model).end_effector(&q0);
+    let trajectory = Trajectory::TurnInPlace { position, rotation, angle: std::f64::consts::TAU, start: 2.0, duration: 10.0 };
+    let with = run(&p, &q0, trajectory.clone(), options(scenario, true, vec![], false));
+    let without = run(&p, &q0, trajectory.clone(), options(scenario, false, vec![], false));
+    let deg = 180.0 / std::f64::consts::PI;
+    let mut desired: Vec<[f64; 3]> = with.samples.iter().map(|s| euler(&s.desired_rotation)).collect();
+    for k in 0..3 {
+        let mut col: Vec<f64> = desired.iter().map(|e| e[k]).collect();
+        unwrap(&mut col);
+        for (d, v) in desired.iter_mut().zip(col) {
+            d[k] = v;
+        }
+    }
+    let times: Vec<f64> = with.samples.iter().map(|s| s.t).collect();
+    let first = Panel {
+        title: "(a) desired end-effector orientation".into(),
+        x_label: "t [s]".into(),
+        y_label: "[deg]".into(),
+        series: ["roll", "pitch", "yaw"]
+            .iter()
+            .enumerate()
+            .map(|(k, l)| Series { label: (*l).into(), points: times.iter().zip(&desired).map(|(t, e)| (*t, e[k] * deg)).collect() })
+            .collect(),
+    };
+    let panels = common_panels(&with, first, rotor_panel(&with, "(f) rotor speeds"));
+    plot::panels(&dir.join("fig4.png"), "Experiment I: full turn of the end-effector in place (with H1)", &panels, 2)?;
+    let lapse = snapshots(&p, &with, 9);
+    let ee: Vec<(f64, f64)> = with.samples.iter().map(|s| (s.desired[0], s.desired[2])).collect();
+    plot::time_lapse(&dir.join("fig3.png"), "Experiment I: time lapse in the x-z plane (red: arm, black: platform)", &lapse, &[], &ee)?;
+    let tilt = |run: &Run, label: &str| series(label, run, |s| s.q[3].abs().max(s.q[4].abs()) * deg);
+    let compare = vec![Panel {
+        title: "platform tilt max(|roll|, |pitch|)".into(),
+        x_label: "t [s]".into(),
+        y_label: "[deg]".into(),
+        series: vec![tilt(&with, "with H1"), tilt(&without, "without H1")],
+    }];
+    plot::panels(&dir.join("tilt_with_and_without_h1.png"), "Experiment I: what H1 buys", &compare, 1)?;
+    write_csv(&dir.join("timeseries.csv"), &with, p.model.nq())?;
+    write_csv(&dir.join("timeseries_without_h1.csv"), &without, p.model.nq())?;
+    let outcome = Outcome {
+        name: "I",
+        with: Metrics::of(&with, scenario, &p, false),
+        without: Metrics::of(&without, scenario, &p, false),
+        objective: "H1",
+    };
+    save(dir, "metrics.json", &Report { with: &outcome.with, without: &outcome.without, objective: "H1 (level platform)" })?;
+    Ok(outcome)
+}
+
+/// The obstacle of experiment II, relative to the start of the platform.
+pub fn experiment2_obstacle(base: [f64; 3]) -> Obstacle {
+    Obstacle { center: [base[0] + 1.6, base[1], base[2] + 0.07], radius: 0.05 }
+}
+
+/// Experiment II into `dir`.
+pub fn experiment2(dir: &Path, scenario: &Scenario) -> Result<Outcome, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let p = model("tilthex_arm2")?;
+    let q0 = start_state(&p.model, 1.5, &[0.0, 0.3]);
+    let (position, rotation) = Controller::new(p.info, &p.model).end_effector(&q0);
+    let trajectory = Trajectory::Translate { position, rotation, offset: [2.0, 0.0, 0.0], start: 1.0, duration: 10.0 };
+    let obstacle = experiment2_obstacle([q0[0], q0[1], q0[2]]);
+    let with = run(
+        &p,
+        &q0,
+        trajectory.clone(),
+        RunOptions { configure: Some(dodging_controller), ..options(scenario, true, vec![obstacle], true) },
+    );
+    let without = run(
+        &p,
+        &q0,
+        trajectory.clone(),
+        RunOptions { configure: Some(dodging_controller), ..options(scenario, true, vec![obstacle], false) },
+    );
+    let first = Panel {
+        title: "(a) desired end-effector position".into(),
+        x_label: "t [s]".into(),
+        y_label: "[m]".into(),
+        series: ["x", "y", "z"].iter().enumerate().map(|(k, l)| series(l, &with, |s| s.desired[k])).collect(),
+    };
+    let paths = |run: &Run, who: &str| -> Vec<Series> {
+        vec![
+            Series {
+                label: format!("end-effector ({who})"),
+                points: run.samples.iter().map(|s| (s.end_effector[0], s.end_effector[2])).collect(),
+            },
+            Series { label: format!("platform ({who})"), points: run.samples.iter().map(|s| (s.q[0], s.q[2])).collect() },
+        ]
+    };
+    let mut xz = paths(&with, "with H2");
+    xz.extend(paths(&without, "without H2"));
+    xz.push(Series {
+        label: "obstacle".into(),
+        points: (0..=24)
+            .map(|k| {
+                let a = k as f64 / 24.0 * std::f64::consts::TAU;
+                (obstacle.center[0] + obstacle.radius * a.cos(), obstacle.center[2] + obstacle.radius * a.sin())
+            })
+            .collect(),
+    });
+    let last = Panel { title: "(f) x-z paths".into(), x_label: "x [m]".into(), y_label: "z [m]".into(), series: xz };
+    let mut panels = common_panels(&with, first, last);
+    panels[4] = rotor_panel(&with, "(e) rotor speeds");
+    plot::panels(&dir.join("fig6.png"), "Experiment II: translation past an obstacle (with H2)", &panels, 2)?;
+    let lapse = snapshots(&p, &with, 9);
+    let ee: Vec<(f64, f64)> = with.samples.iter().map(|s| (s.desired[0], s.desired[2])).collect();
+    plot::time_lapse(
+        &dir.join("fig5.png"),
+        "Experiment II: time lapse (grey: obstacle, blue: desired end-effector path)",
+        &lapse,
+        &[(obstacle.center[0], obstacle.center[2], obstacle.radius)],
+        &ee,
+    )?;
+    let clearance = |run: &Run, label: &str| Series {
+        label: label.into(),
+        points: run.samples.iter().filter(|s| s.clearance < 0.6).map(|s| (s.t, s.clearance)).collect(),
+    };
+    let compare = vec![Panel {
+        title: "clearance between platform cylinder and obstacle (< 0: contact)".into(),
+        x_label: "t [s]".into(),
+        y_label: "[m]".into(),
+        series: vec![clearance(&with, "with H2"), clearance(&without, "without H2")],
+    }];
+    plot::panels(&dir.join("clearance_with_and_without_h2.png"), "Experiment II: what H2 buys", &compare, 1)?;
+    write_csv(&dir.join("timeseries.csv"), &with, p.model.nq())?;
+    write_csv(&dir.join("timeseries_without_h2.csv"), &without, p.model.nq())?;
+    let outcome = Outcome {
+        name: "II",
+        with: Metrics::of(&with, scenario, &p, true),
+        without: Metrics::of(&without, scenario, &p, true),
+        objective: "H2",
+    };
+    save(dir, "metrics.json", &Report { with: &outcome.with, without: &outcome.without, objective: "H2 (obstacle avoidance)" })?;
+    Ok(outcome)
+}

@@ -1,0 +1,138 @@
+//! `results/report.md`: every experiment's figures beside the paper's.
+
+use std::fmt::Write as _;
+
+use super::montecarlo::Summary;
+use super::paper::Outcome;
+
+fn deg(rad: f64) -> f64 {
+    rad.to_degrees()
+}
+
+/// The report of experiments I, II and III.
+pub fn write(path: &std::path::Path, one: &Outcome, two: &Outcome, three: &[(String, Summary)], seconds: f64) -> Result<(), String> {
+    let mut r = String::new();
+    let _ = writeln!(r, "# skyarm: the paper's experiments\n");
+    let _ = writeln!(
+        r,
+        "Ryll et al., IFAC SYROCO 2018, Sec. 5, reproduced by `skyarm run` in {seconds:.0} s (simulation and figures). Every Sec. 4.1 effect is on at k = {} (seed {}): parameter errors, {} ms delay, quantised commands, actuation and sensor noise, first-order rotor dynamics. All errors are measured on the plant (the perturbed model), not on the controller's belief.\n",
+        one.with.uncertainty_k, one.with.seed, 4
+    );
+    let _ = writeln!(r, "## Experiment I: full turn of the end-effector in place (tilthex_arm2)\n");
+    let _ = writeln!(r, "| | paper | skyarm with H1 | skyarm without H1 |\n|---|---|---|---|");
+    let row = |r: &mut String, name: &str, paper: &str, a: String, b: String| {
+        let _ = writeln!(r, "| {name} | {paper} | {a} | {b} |");
+    };
+    let stop = |o: &super::paper::Metrics| o.stop.clone().map_or(String::new(), |s| format!(" (stopped: {s})"));
+    row(
+        &mut r,
+        "max position error",
+        "< 0.02 m",
+        format!("{:.4} m", one.with.max_position_error_m),
+        format!("{:.4} m{}", one.without.max_position_error_m, stop(&one.without)),
+    );
+    row(
+        &mut r,
+        "max orientation error",
+        "small (Fig. 4c)",
+        format!("{:.2} deg", deg(one.with.max_orientation_error_rad)),
+        format!("{:.2} deg", deg(one.without.max_orientation_error_rad)),
+    );
+    row(
+        &mut r,
+        "max platform tilt",
+        "small (Fig. 4d)",
+        format!("{:.2} deg", deg(one.with.max_platform_tilt_rad)),
+        format!("{:.2} deg", deg(one.without.max_platform_tilt_rad)),
+    );
+    row(
+        &mut r,
+        "rotor speeds",
+        "bounded (Fig. 4f)",
+        format!("{:.0} .. {:.0} rad/s", one.with.min_rotor_speed_rad_s, one.with.max_rotor_speed_rad_s),
+        format!("{:.0} .. {:.0} rad/s", one.without.min_rotor_speed_rad_s, one.without.max_rotor_speed_rad_s),
+    );
+    row(&mut r, "rotor clamps", "-", one.with.rotor_clamps.to_string(), one.without.rotor_clamps.to_string());
+    let _ = writeln!(
+        r,
+        "\nRotor bounds of the spec: {:.0} .. {:.0} rad/s.\n",
+        one.with.rotor_speed_bounds_rad_s[0], one.with.rotor_speed_bounds_rad_s[1]
+    );
+    let _ = writeln!(
+        r,
+        "![Fig. 4](experiment1/fig4.png)\n\n![Fig. 3](experiment1/fig3.png)\n\n![tilt](experiment1/tilt_with_and_without_h1.png)\n"
+    );
+    let _ = writeln!(r, "## Experiment II: translation past an obstacle (tilthex_arm2)\n");
+    let _ = writeln!(r, "| | paper | skyarm with H2 | skyarm without H2 |\n|---|---|---|---|");
+    row(
+        &mut r,
+        "min clearance",
+        "> 0 (Fig. 5)",
+        format!("{:.4} m", two.with.min_clearance_m.unwrap_or(f64::NAN)),
+        format!(
+            "{:.4} m{}",
+            two.without.min_clearance_m.unwrap_or(f64::NAN),
+            if two.without.min_clearance_m.is_some_and(|c| c <= 0.0) { " (contact)" } else { "" }
+        ),
+    );
+    row(
+        &mut r,
+        "max pitch",
+        "6 deg",
+        format!("{:.2} deg", deg(two.with.max_platform_pitch_rad)),
+        format!("{:.2} deg", deg(two.without.max_platform_pitch_rad)),
+    );
+    row(
+        &mut r,
+        "max position error",
+        "very small (Fig. 6b)",
+        format!("{:.4} m", two.with.max_position_error_m),
+        format!("{:.4} m", two.without.max_position_error_m),
+    );
+    row(
+        &mut r,
+        "max orientation error",
+        "very small (Fig. 6c)",
+        format!("{:.2} deg", deg(two.with.max_orientation_error_rad)),
+        format!("{:.2} deg", deg(two.without.max_orientation_error_rad)),
+    );
+    row(
+        &mut r,
+        "rotor speeds",
+        "positive, near hover (Fig. 6e)",
+        format!("{:.0} .. {:.0} rad/s", two.with.min_rotor_speed_rad_s, two.with.max_rotor_speed_rad_s),
+        format!("{:.0} .. {:.0} rad/s", two.without.min_rotor_speed_rad_s, two.without.max_rotor_speed_rad_s),
+    );
+    let _ = writeln!(
+        r,
+        "\n![Fig. 6](experiment2/fig6.png)\n\n![Fig. 5](experiment2/fig5.png)\n\n![clearance](experiment2/clearance_with_and_without_h2.png)\n"
+    );
+    for (title, s) in three {
+        let _ = writeln!(r, "## Experiment III: Monte Carlo ({title})\n");
+        let _ = writeln!(
+            r,
+            "{} trials per condition on {}, {}; seed {}; {:.0} s. Paper (Fig. 7): no unstable trial up to k = 10, some at k = 15; the error grows with k.\n",
+            s.trials_per_condition, s.model, s.trajectory, s.seed, s.seconds
+        );
+        let _ = writeln!(r, "| k | unstable | why | RMS error median [m] | quartiles | max of max error [m] |\n|---|---|---|---|---|---|");
+        for c in &s.conditions {
+            let why: Vec<String> = c.reasons.iter().map(|(n, k)| format!("{n}: {k}")).collect();
+            let q = &c.rms_position_error_m;
+            let _ = writeln!(
+                r,
+                "| {} | {} / {} | {} | {:.4} | {:.4} .. {:.4} | {:.4} |",
+                c.k,
+                c.unstable,
+                c.trials,
+                why.join(", "),
+                q.median,
+                q.q1,
+                q.q3,
+                c.max_position_error_m.max
+            );
+        }
+        let dir = if title.contains("default") { "montecarlo" } else { "montecarlo_rotor_geometry_known" };
+        let _ = writeln!(r, "\n![Fig. 7]({dir}/fig7.png)\n");
+    }
+    std::fs::write(path, r).map_err(|e| format!("{}: {e}", path.display()))
+}
