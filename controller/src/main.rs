@@ -77,6 +77,18 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         threads: usize,
     },
+    /// Time generated (f64, f32) against numeric dynamics, the controller and simulator steps.
+    Bench {
+        #[arg(long, default_value = "tilthex_arm4")]
+        model: String,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+        #[arg(long, default_value_t = 1000)]
+        states: usize,
+        #[arg(long, default_value_t = 21)]
+        rounds: usize,
+    },
     /// Operation counts per quantity before and after optimisation, and generation time.
     Stats {
         file: String,
@@ -157,6 +169,19 @@ fn run(args: Args) -> Result<(), String> {
             Ok(())
         }
         Command::Run { out, trials, threads } => cli::run::run_all(std::path::Path::new(&out), trials, threads),
+        Command::Bench { model, json, states, rounds } => {
+            if states == 0 || rounds == 0 {
+                return Err("--states and --rounds must be at least 1".into());
+            }
+            let info = cli::eval::compiled_model(&model)?;
+            let report = cli::bench::bench(info, states, rounds)?;
+            if json {
+                println!("{}", serde_json::to_string(&report).map_err(|e| e.to_string())?);
+            } else {
+                print!("{}", cli::bench::render(&report));
+            }
+            Ok(())
+        }
         Command::Stats { file, json } => {
             let model = skyarm_spec::load(&file).map_err(|e| e.to_string())?;
             let (stats, _) = cli::codegen::stats(&model);

@@ -16,6 +16,7 @@ mod gravity;
 mod jacobian;
 mod kinematics;
 mod mass_matrix;
+mod newton_euler;
 
 use std::collections::HashMap;
 
@@ -61,7 +62,7 @@ pub fn derive(model: &Model) -> Derivation {
         let (position, rotation) = jacobian::end_effector_pose(&kin);
         vec![
             quantity("mass_matrix", nq, nq, mass_matrix::mass_matrix(&kin)),
-            quantity("coriolis", nq, 1, coriolis::coriolis(&kin)),
+            quantity("coriolis", nq, 1, fewest_operations(coriolis::coriolis(&kin), newton_euler::coriolis(&kin, model))),
             quantity("gravity", nq, 1, gravity::gravity(&kin, model)),
             quantity("jacobian", 6, nq, jacobian),
             quantity("jacobian_dot", 6, nq, jacobian_dot),
@@ -71,6 +72,12 @@ pub fn derive(model: &Model) -> Derivation {
         ]
     });
     Derivation { graph, nq: model.nq(), nu: model.nu(), quantities }
+}
+
+/// Of two derivations of the same quantity, the one whose emitted code is shorter.
+fn fewest_operations(a: Vec<Sym>, b: Vec<Sym>) -> Vec<Sym> {
+    let count = |v: &[Sym]| graph(|g| crate::stats::after(g, &v.iter().map(|s| s.0).collect::<Vec<_>>()).total());
+    if count(&b) < count(&a) { b } else { a }
 }
 
 /// `de/dq_k`, sharing work with earlier calls through `memo` (one memo per `k`).

@@ -6,7 +6,7 @@ use skyarm_codegen::{EmitOptions, Generated, generate};
 use skyarm_spec::Model;
 
 /// Operation counts of one quantity.
-#[derive(Debug, Serialize)]
+#[derive(Clone, Debug, Serialize)]
 pub struct QuantityStats {
     pub quantity: String,
     pub before: OpCount,

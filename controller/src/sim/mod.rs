@@ -195,6 +195,40 @@ struct Plant {
     tau: Vec<f64>,
 }
 
+/// One plant integration step on its own, for benchmarks: the nominal model, first-order
+/// rotors, every rotor at `speed`.
+pub struct PlantStep {
+    plant: Plant,
+    command: Applied,
+}
+
+impl PlantStep {
+    pub fn new(model: &Model, q0: &[f64], speed: f64) -> PlantStep {
+        let (nq, nu) = (model.nq(), model.nu());
+        let plant = Plant {
+            reference: Reference::new(model),
+            model: model.clone(),
+            rotor_dynamics: true,
+            rotor_time_constant: 0.025,
+            q: q0.to_vec(),
+            qd: vec![0.0; nq],
+            rotor_speed: vec![speed; nu],
+            gw: vec![0.0; 6 * nu],
+            tau: vec![0.0; nq],
+        };
+        PlantStep { plant, command: Applied { at: 0.0, rotor_speed: vec![speed; nu], joints: vec![0.0; nq - 6] } }
+    }
+
+    /// One RK4 step of `dt`; `false` when the state stopped being finite.
+    pub fn step(&mut self, dt: f64) -> bool {
+        self.plant.step(dt, &self.command).is_ok()
+    }
+
+    pub fn q(&self) -> &[f64] {
+        &self.plant.q
+    }
+}
+
 /// Actuator command as it reaches the plant.
 #[derive(Clone, Debug)]
 struct Applied {
