@@ -30,7 +30,7 @@ pub fn angular_column(body: &Body, i: usize) -> Vec3<Sym> {
 }
 
 /// `M_R(q_m)`, the inertia matrix in quasi-velocities (row-major, `nq x nq`).
-fn quasi_velocity_mass_matrix(kin: &Kinematics) -> Vec<Sym> {
+pub fn quasi_velocity_mass_matrix(kin: &Kinematics) -> Vec<Sym> {
     let nq = kin.nq;
     let mut m = vec![Sym::zero(); nq * nq];
     for body in &kin.bodies {
@@ -55,9 +55,8 @@ fn quasi_velocity_mass_matrix(kin: &Kinematics) -> Vec<Sym> {
 }
 
 /// `M(q) = S^T M_R S`, `S = blockdiag(R_r^T, W, I)`, written out by blocks.
-pub fn mass_matrix(kin: &Kinematics) -> Vec<Sym> {
+pub fn mass_matrix(kin: &Kinematics, mr: &[Sym]) -> Vec<Sym> {
     let nq = kin.nq;
-    let mr = quasi_velocity_mass_matrix(kin);
     let at = |i: usize, j: usize| mr[i * nq + j];
     let block = |r: usize, c: usize| Mat3([0, 1, 2].map(|i| [0, 1, 2].map(|j| at(r + i, c + j))));
     let (rot, w) = (kin.base.rotation, kin.base.body_rates);

@@ -11,12 +11,14 @@
 //! with the numeric reference (RNEA, CRBA), which stays an independent check.
 
 mod allocation;
+mod composite_inertia;
 mod coriolis;
 mod gravity;
 mod jacobian;
 mod kinematics;
 mod mass_matrix;
 mod newton_euler;
+mod spatial;
 
 use std::collections::HashMap;
 
@@ -61,7 +63,11 @@ pub fn derive(model: &Model) -> Derivation {
         let (jacobian, jacobian_dot) = jacobian::jacobian_and_derivative(&kin);
         let (position, rotation) = jacobian::end_effector_pose(&kin);
         vec![
-            quantity("mass_matrix", nq, nq, mass_matrix::mass_matrix(&kin)),
+            quantity("mass_matrix", nq, nq, {
+                let by_energy = mass_matrix::mass_matrix(&kin, &mass_matrix::quasi_velocity_mass_matrix(&kin));
+                let by_composites = mass_matrix::mass_matrix(&kin, &composite_inertia::quasi_velocity_mass_matrix(model));
+                fewest_operations(by_energy, by_composites)
+            }),
             quantity("coriolis", nq, 1, fewest_operations(coriolis::coriolis(&kin), newton_euler::coriolis(&kin, model))),
             quantity("gravity", nq, 1, gravity::gravity(&kin, model)),
             quantity("jacobian", 6, nq, jacobian),
