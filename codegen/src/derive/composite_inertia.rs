@@ -20,7 +20,7 @@ pub fn quasi_velocity_mass_matrix(model: &Model) -> Vec<Sym> {
     let mut composite = chain.inertias.clone();
     let mut base = chain.base_inertia;
     for i in (0..n).rev() {
-        let up = composite[i].to_parent(&chain.transforms[i]);
+        let up = composite[i].in_parent(&chain.transforms[i]);
         if i == 0 {
             base = base.add(&up);
         } else {
@@ -43,8 +43,8 @@ pub fn quasi_velocity_mass_matrix(model: &Model) -> Vec<Sym> {
             }
         }
     }
-    for i in 0..n {
-        let mut force = composite[i].apply(chain.subspaces[i]);
+    for (i, body) in composite.iter().enumerate() {
+        let mut force = body.apply(chain.subspaces[i]);
         set(6 + i, 6 + i, chain.subspaces[i].dot(force));
         for j in (0..i).rev() {
             force = chain.transforms[j + 1].transpose_apply(force);

@@ -89,7 +89,7 @@ impl Inertia {
     /// `X^T I X`: this inertia (in child coordinates) in the parent's, with
     /// `h' = R h + m p` and `Ibar' = R Ibar R^T + (2 h''.p + m |p|^2) 1 - (h'' p^T + p h''^T) - m p p^T`,
     /// `h'' = R h` (the parallel-axis theorem for a first moment off the origin).
-    pub fn to_parent(&self, x: &Transform) -> Inertia {
+    pub fn in_parent(self, x: &Transform) -> Inertia {
         let rot = x.e.transpose();
         let p = x.r;
         let h = rot.mul_vec(self.first_moment);
