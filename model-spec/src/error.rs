@@ -30,10 +30,11 @@ impl SpecErrors {
 
 impl fmt::Display for SpecError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "error: {}: {}", self.field, self.message)?;
         if self.line == 0 {
-            return write!(f, "  --> {}", self.file);
+            // The file as a whole (missing, unreadable): one line says it all.
+            return write!(f, "error: {}: {}", self.file, self.message);
         }
+        writeln!(f, "error: {}: {}", self.field, self.message)?;
         write!(f, "  --> {}:{}:{}", self.file, self.line, self.column)?;
         if let Some(src) = &self.source_line {
             let number = self.line.to_string();
@@ -47,6 +48,11 @@ impl fmt::Display for SpecError {
 
 impl fmt::Display for SpecErrors {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if let [only] = self.0.as_slice()
+            && only.line == 0
+        {
+            return write!(f, "{only}");
+        }
         for (i, e) in self.0.iter().enumerate() {
             if i > 0 {
                 writeln!(f)?;

@@ -167,6 +167,17 @@ impl Checker<'_> {
 
     fn name(&mut self, v: &Spanned<String>, field: &str, allow_upper: bool) {
         let s = &v.value;
+        // The model's name becomes a Rust module: it must not be a keyword.
+        const KEYWORDS: &[&str] = &[
+            "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern", "false", "fn", "for", "gen",
+            "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return", "self", "static", "struct", "super",
+            "trait", "true", "type", "unsafe", "use", "where", "while", "abstract", "become", "box", "do", "final", "macro", "override",
+            "priv", "try", "typeof", "unsized", "virtual", "yield", "f32", "f64",
+        ];
+        if !allow_upper && KEYWORDS.contains(&s.as_str()) {
+            self.error_at(v.referenced, field, format!("name {s:?} is reserved in Rust and cannot name the generated module"));
+            return;
+        }
         let mut chars = s.chars();
         let first_ok = chars.next().is_some_and(|c| c.is_ascii_lowercase() || (allow_upper && c.is_ascii_uppercase()));
         let rest_ok = chars.all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_' || (allow_upper && c.is_ascii_uppercase()));

@@ -50,6 +50,9 @@ pub fn validate(s: &Scenario) -> Result<(), String> {
     if s.control_period < s.sim_dt {
         return Err(format!("control_period ({}) is shorter than sim_dt ({})", s.control_period, s.sim_dt));
     }
+    if let Some(w) = s.sensor_dropouts.iter().find(|w| !(w[0].is_finite() && w[1].is_finite() && w[0] <= w[1])) {
+        return Err(format!("sensor_dropouts: window {w:?} must be [start, end] with start <= end"));
+    }
     if s.delay > 1.0 {
         return Err(format!("delay of {} s is longer than any trajectory can tolerate", s.delay));
     }

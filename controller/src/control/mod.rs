@@ -67,6 +67,9 @@ pub struct Command {
     pub damping: f64,
     pub clearance: f64,
     pub barrier_saturated: bool,
+    /// `|cos theta|` is below [`Controller::singularity_warning`]: roll-pitch-yaw is near its
+    /// singularity (`det T = cos theta`, eq. 16), where `M` and `G_w` lose rank.
+    pub near_singularity: bool,
 }
 
 /// Why a step could not produce a command.
@@ -78,6 +81,8 @@ pub enum ControlFault {
     Jacobian,
     #[error("the allocation matrix is singular at this attitude")]
     Allocation,
+    #[error("pitch {pitch:.4} rad is at the roll-pitch-yaw singularity (cos theta = {cos:.1e}, eq. 16)")]
+    EulerSingularity { pitch: f64, cos: f64 },
 }
 
 /// An extended-state observer per coordinate (Han 2009, "From PID to active disturbance
@@ -113,6 +118,10 @@ pub struct Controller {
     pub observer: Option<Observer>,
     /// Control period (s), for the observer's integration.
     pub period: f64,
+    /// `|cos theta|` below which commands are flagged `near_singularity` (0.1: 84 deg).
+    pub singularity_warning: f64,
+    /// `|cos theta|` below which no command is computed (1e-3: 89.94 deg).
+    pub singularity_limit: f64,
     quantities: Vec<f64>,
     gradient: Vec<f64>,
     velocity_estimate: Vec<f64>,
@@ -145,6 +154,8 @@ impl Controller {
             damping: Damping::default(),
             observer: Some(Observer::default()),
             period: 0.002,
+            singularity_warning: 0.1,
+            singularity_limit: 1e-3,
             quantities: vec![0.0; kernels.layout().len()],
             gradient: vec![0.0; kernels.nq],
             velocity_estimate: vec![0.0; kernels.nq],
@@ -194,6 +205,10 @@ impl Controller {
             if let Some(k) = v.iter().position(|x| !x.is_finite()) {
                 return Err(ControlFault::NonFiniteMeasurement(name, k));
             }
+        }
+        let cos_pitch = q[4].cos().abs();
+        if cos_pitch < self.singularity_limit {
+            return Err(ControlFault::EulerSingularity { pitch: q[4], cos: cos_pitch });
         }
         self.observe(qd);
         let layout = self.kernels.layout();
@@ -268,6 +283,7 @@ impl Controller {
             damping: pinv.lambda,
             clearance: objectives.clearance,
             barrier_saturated: objectives.barrier_saturated,
+            near_singularity: cos_pitch < self.singularity_warning,
         })
     }
 }

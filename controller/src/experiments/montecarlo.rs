@@ -84,6 +84,7 @@ pub struct Summary {
     pub trials_per_condition: usize,
     pub bounds: Bounds,
     pub conditions: Vec<Condition>,
+    /// Wall-clock time (not part of the results proper: it differs run to run).
     pub seconds: f64,
 }
 

@@ -54,6 +54,8 @@ pub struct Scenario {
     pub rotor_dynamics: bool,
     /// First-order time constant of ESC, motor and propeller, s.
     pub rotor_time_constant: f64,
+    /// Fault injection: time windows `[start, end]` (s) in which every sensor reads NaN.
+    pub sensor_dropouts: Vec<[f64; 2]>,
 }
 
 impl Default for Scenario {
@@ -81,6 +83,7 @@ impl Default for Scenario {
             joint_velocity_noise: 5e-3,
             rotor_dynamics: true,
             rotor_time_constant: 0.025,
+            sensor_dropouts: Vec::new(),
         }
     }
 }
@@ -173,8 +176,10 @@ pub struct Summary {
     pub rotor_clamps: usize,
     pub longest_saturation: f64,
     pub min_clearance: f64,
-    /// Control steps that met a non-finite measurement and held the previous command.
+    /// Control steps that met a non-finite measurement and held the previous command, and
+    /// when the first was.
     pub rejected_measurements: usize,
+    pub first_rejected_measurement: Option<f64>,
     /// Control steps where J was near singular and its inverse damped.
     pub damped_steps: usize,
     pub stop: Option<(f64, Stop)>,
@@ -374,6 +379,7 @@ impl Simulation<'_> {
             longest_saturation: 0.0,
             min_clearance: f64::INFINITY,
             rejected_measurements: 0,
+            first_rejected_measurement: None,
             damped_steps: 0,
             stop: None,
         };
@@ -384,7 +390,11 @@ impl Simulation<'_> {
         for step in 0..=total_steps {
             let t = step as f64 * s.sim_dt;
             if step % steps_per_control == 0 {
-                let (qm, qdm) = self.measure(&plant, &s, &mut sensor_rng);
+                let (mut qm, mut qdm) = self.measure(&plant, &s, &mut sensor_rng);
+                if s.sensor_dropouts.iter().any(|w| t >= w[0] && t <= w[1]) {
+                    qm.fill(f64::NAN);
+                    qdm.fill(f64::NAN);
+                }
                 let desired = self.trajectory.at(t);
                 match self.controller.step(&qm, &qdm, &desired) {
                     Ok(cmd) => {
@@ -408,7 +418,10 @@ impl Simulation<'_> {
                         queue.push_back(Applied { at: t + s.delay, rotor_speed: speeds, joints });
                         last_command = Some(cmd);
                     }
-                    Err(ControlFault::NonFiniteMeasurement(..)) => summary.rejected_measurements += 1,
+                    Err(ControlFault::NonFiniteMeasurement(..)) => {
+                        summary.rejected_measurements += 1;
+                        summary.first_rejected_measurement.get_or_insert(t);
+                    }
                     Err(fault) => {
                         summary.stop = Some((t, Stop::ControlFault(fault.to_string())));
                         break;

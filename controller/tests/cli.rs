@@ -1,0 +1,104 @@
+//! The command line on bad input: a one-line cause naming the culprit and a non-zero exit
+//! code, never a panic. (Spec errors are covered in model-spec's corpus; here the files,
+//! model names and STATES.json the CLI reads itself.)
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn skyarm(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_skyarm")).args(args).output().expect("run skyarm");
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+fn scratch(name: &str, contents: &[u8]) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("skyarm-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, contents).unwrap();
+    path
+}
+
+fn models() -> String {
+    concat!(env!("CARGO_MANIFEST_DIR"), "/../model-spec/models").to_string()
+}
+
+fn refuses(args: &[&str], cause: &str) {
+    let (code, _, err) = skyarm(args);
+    assert_ne!(code, 0, "{args:?} succeeded");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: expected one line, got:\n{err}");
+    assert!(err.contains(cause), "{args:?}: {err:?} lacks {cause:?}");
+}
+
+#[test]
+fn missing_directory_and_binary_files_are_refused_in_one_line() {
+    refuses(&["check", "/nonexistent/model.yaml"], "/nonexistent/model.yaml");
+    let dir = models();
+    refuses(&["check", &dir], "directory");
+    let binary = scratch("binary.yaml", &[0xff, 0xfe, 0x00, 0x80]);
+    refuses(&["check", binary.to_str().unwrap()], "UTF-8");
+}
+
+#[test]
+fn unknown_model_names_list_the_known_ones() {
+    let states = scratch("one.json", br#"[{"q": [0,0,0,0,0,0,0,0], "qd": [0,0,0,0,0,0,0,0]}]"#);
+    refuses(&["eval", "--model", "nosuch", "--states", states.to_str().unwrap()], "tilthex_arm2");
+    refuses(&["bench", "--model", "nosuch"], "unknown model");
+}
+
+#[test]
+fn malformed_states_are_refused_with_the_cause() {
+    let spec = format!("{}/tilthex_arm2.yaml", models());
+    let cases: [(&str, &[u8], &str); 5] = [
+        ("short.json", br#"[{"q": [0,0,0], "qd": [0,0,0,0,0,0,0,0]}]"#, "`q` has 3 entries"),
+        ("text.json", br#"[{"q": ["a",0,0,0,0,0,0,0], "qd": [0,0,0,0,0,0,0,0]}]"#, "not a list"),
+        ("object.json", br#"{"q": []}"#, "not a list"),
+        ("broken.json", b"[{", "not a list"),
+        ("extra.json", br#"[{"q": [0,0,0,0,0,0,0,0], "qd": [0,0,0,0,0,0,0,0], "qdd": []}]"#, "not a list"),
+    ];
+    for (name, body, cause) in cases {
+        let path = scratch(name, body);
+        refuses(&["eval", "--spec", &spec, "--states", path.to_str().unwrap()], cause);
+        refuses(&["eval", "--model", "tilthex_arm2", "--states", path.to_str().unwrap()], cause);
+    }
+    refuses(&["eval", "--spec", &spec, "--states", "/nonexistent/states.json"], "/nonexistent/states.json");
+}
+
+#[test]
+fn bad_scenarios_and_arguments_are_refused() {
+    let scenario = scratch("bad.yaml", b"sim_dt: -1.0\n");
+    refuses(&["experiment", "1", "--scenario", scenario.to_str().unwrap()], "sim_dt");
+    let unknown = scratch("unknown.yaml", b"colour: red\n");
+    refuses(&["experiment", "1", "--scenario", unknown.to_str().unwrap()], "unknown field");
+    refuses(&["montecarlo", "--trials", "0"], "--trials");
+    refuses(&["montecarlo", "--k", "1,nan"], "--k");
+}
+
+#[test]
+fn eval_by_spec_and_by_model_agree() {
+    let spec = format!("{}/tilthex_arm4.yaml", models());
+    let states =
+        scratch("two.json", br#"[{"q": [0.1,0.2,1.0,0.1,-0.2,0.3,0.4,0.5,-0.6,0.7], "qd": [0.5,-0.4,0.3,0.2,-0.6,0.9,1.5,-0.3,0.2,0.1]}]"#);
+    let (c1, a, _) = skyarm(&["eval", "--spec", &spec, "--states", states.to_str().unwrap()]);
+    let (c2, b, _) = skyarm(&["eval", "--model", "tilthex_arm4", "--states", states.to_str().unwrap()]);
+    assert_eq!((c1, c2), (0, 0));
+    let (a, b): (serde_json::Value, serde_json::Value) = (serde_json::from_str(&a).unwrap(), serde_json::from_str(&b).unwrap());
+    for key in ["M", "c", "g", "J", "Jdot", "Gw", "pe", "Re"] {
+        let flat = |v: &serde_json::Value| -> Vec<f64> {
+            let mut out = Vec::new();
+            let mut stack = vec![v.clone()];
+            while let Some(x) = stack.pop() {
+                match x {
+                    serde_json::Value::Array(items) => stack.extend(items.into_iter().rev()),
+                    serde_json::Value::Number(n) => out.push(n.as_f64().unwrap()),
+                    _ => panic!(),
+                }
+            }
+            out
+        };
+        let (x, y) = (flat(&a[0][key]), flat(&b[0][key]));
+        let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+        let err = x.iter().zip(&y).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / scale;
+        assert!(err < 1e-12, "{key}: {err:e}");
+    }
+}

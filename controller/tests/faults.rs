@@ -1,0 +1,133 @@
+//! What the controller and the simulator do when things go wrong: every fault is detected,
+//! reported with what happened and when, and the run goes on or stops cleanly.
+
+use skyarm_controller::control::{ControlFault, Controller, Desired};
+use skyarm_controller::experiments::montecarlo::{Study, run_study};
+use skyarm_controller::experiments::setup::{RunOptions, model, run, start_state};
+use skyarm_controller::sim::{Bounds, Scenario, Stop};
+use skyarm_controller::trajectory::Trajectory;
+
+fn hold(position: [f64; 3], rotation: [[f64; 3]; 3], seconds: f64) -> Trajectory {
+    Trajectory::Translate { position, rotation, offset: [0.0; 3], start: 0.0, duration: seconds }
+}
+
+fn options(scenario: Scenario) -> RunOptions {
+    RunOptions {
+        scenario,
+        bounds: Bounds::default(),
+        level: true,
+        obstacles: vec![],
+        avoid: false,
+        record_every: 0,
+        stop_at_bounds: true,
+        configure: None,
+    }
+}
+
+#[test]
+fn non_finite_measurements_are_refused_and_the_run_goes_on() {
+    let p = model("tilthex_arm2").unwrap();
+    let q0 = start_state(&p.model, 1.5, &[0.0, 0.3]);
+    let mut c = Controller::new(p.info, &p.model);
+    let (pos, rot) = c.end_effector(&q0);
+    let desired = Desired {
+        position: pos,
+        velocity: [0.0; 3],
+        acceleration: [0.0; 3],
+        rotation: rot,
+        angular_velocity: [0.0; 3],
+        angular_acceleration: [0.0; 3],
+    };
+    let mut bad = q0.clone();
+    bad[4] = f64::NAN;
+    assert_eq!(c.step(&bad, &vec![0.0; 8], &desired), Err(ControlFault::NonFiniteMeasurement("q", 4)));
+    // In closed loop: 40 ms of NaN sensors; the controller holds its last command.
+    let scenario = Scenario { sensor_dropouts: vec![[1.0, 1.04]], ..Scenario::default() };
+    let r = run(&p, &q0, hold(pos, rot, 3.0), options(scenario));
+    assert!(r.summary.stop.is_none(), "stopped: {:?}", r.summary.stop);
+    assert_eq!(r.summary.rejected_measurements, 21, "control steps in [1.0, 1.04] at 500 Hz");
+    assert!((r.summary.first_rejected_measurement.unwrap() - 1.0).abs() < 1e-9);
+    assert!(r.summary.max_position_error < 0.05, "recovered: {}", r.summary.max_position_error);
+}
+
+#[test]
+fn a_desired_pose_out_of_reach_stops_at_the_error_bound() {
+    let p = model("tilthex_arm2").unwrap();
+    let q0 = start_state(&p.model, 1.5, &[0.0, 0.3]);
+    let (pos, rot) = Controller::new(p.info, &p.model).end_effector(&q0);
+    let far = Trajectory::Translate { position: pos, rotation: rot, offset: [500.0, 0.0, 0.0], start: 0.5, duration: 1.0 };
+    let r = run(&p, &q0, far, options(Scenario::default()));
+    let (t, why) = r.summary.stop.clone().expect("must stop");
+    assert!(matches!(why, Stop::PositionErrorBound | Stop::SaturationBound | Stop::TiltBound), "{why:?}");
+    assert!(t > 0.5 && t < 2.0, "stopped at {t}");
+}
+
+#[test]
+fn approaching_the_euler_singularity_is_flagged_then_refused() {
+    let p = model("tilthex_arm4").unwrap();
+    let mut c = Controller::new(p.info, &p.model);
+    let mut at = |pitch_deg: f64| {
+        let mut q = start_state(&p.model, 1.5, &[0.0, 0.3, 0.0, 0.0]);
+        q[4] = pitch_deg.to_radians();
+        let (pos, rot) = c.end_effector(&q);
+        let desired = Desired {
+            position: pos,
+            velocity: [0.0; 3],
+            acceleration: [0.0; 3],
+            rotation: rot,
+            angular_velocity: [0.0; 3],
+            angular_acceleration: [0.0; 3],
+        };
+        c.step(&q, &vec![0.0; 10], &desired)
+    };
+    let level = at(10.0).unwrap();
+    assert!(!level.near_singularity);
+    let steep = at(86.0).unwrap();
+    assert!(steep.near_singularity, "86 deg must be flagged");
+    assert!(steep.rotors.iter().chain(&steep.joints).all(|x| x.is_finite()), "finite commands near the singularity");
+    match at(89.99) {
+        Err(ControlFault::EulerSingularity { pitch, cos }) => assert!((pitch - 89.99f64.to_radians()).abs() < 1e-12 && cos < 1e-3),
+        other => panic!("expected a refusal at the singularity, got {other:?}"),
+    }
+}
+
+#[test]
+fn permanently_saturated_rotors_stop_the_run_with_the_reason() {
+    let p = model("tilthex_arm2").unwrap();
+    let mut weak = p.model.clone();
+    weak.u_max = 0.5 * weak.u_max.min(1.3e5); // below hover: the rotors cannot carry the robot
+    let weak = skyarm_controller::experiments::setup::Plantable { info: p.info, model: weak };
+    let q0 = start_state(&weak.model, 1.5, &[0.0, 0.3]);
+    let (pos, rot) = Controller::new(weak.info, &weak.model).end_effector(&q0);
+    let r = run(&weak, &q0, hold(pos, rot, 5.0), options(Scenario::default()));
+    let (_, why) = r.summary.stop.clone().expect("must stop");
+    assert!(matches!(why, Stop::SaturationBound | Stop::PositionErrorBound | Stop::TiltBound), "{why:?}");
+    assert!(r.summary.rotor_clamps > 0);
+}
+
+#[test]
+fn a_study_at_extreme_uncertainty_completes_and_counts_its_failures() {
+    let dir = std::env::temp_dir().join(format!("skyarm-k50-{}", std::process::id()));
+    let study = Study { trials: 6, conditions: vec![50.0], threads: 2, ..Study::default() };
+    let summary = run_study(&study, &dir, false).unwrap();
+    let c = &summary.conditions[0];
+    assert_eq!(c.trials, 6);
+    assert!(c.unstable > 0, "k = 50 should break something");
+    assert_eq!(c.reasons.iter().map(|(_, n)| n).sum::<usize>(), c.unstable);
+    for f in ["summary.json", "trials.csv", "fig7.png"] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_numbers_on_any_thread_count() {
+    let dir = std::env::temp_dir().join(format!("skyarm-threads-{}", std::process::id()));
+    let one = run_study(&Study { trials: 3, conditions: vec![1.0, 5.0], threads: 1, ..Study::default() }, &dir.join("1"), false).unwrap();
+    let two = run_study(&Study { trials: 3, conditions: vec![1.0, 5.0], threads: 2, ..Study::default() }, &dir.join("2"), false).unwrap();
+    let key = |s: &skyarm_controller::experiments::montecarlo::Summary| serde_json::to_string(&s.conditions).unwrap();
+    assert_eq!(key(&one), key(&two));
+    let csv = |d: &str| std::fs::read_to_string(dir.join(d).join("trials.csv")).unwrap();
+    assert_eq!(csv("1"), csv("2"));
+    let _ = std::fs::remove_dir_all(dir);
+}
