@@ -40,7 +40,7 @@ fn non_finite_measurements_are_refused_and_the_run_goes_on() {
     };
     let mut bad = q0.clone();
     bad[4] = f64::NAN;
-    assert_eq!(c.step(&bad, &vec![0.0; 8], &desired), Err(ControlFault::NonFiniteMeasurement("q", 4)));
+    assert_eq!(c.step(&bad, &[0.0; 8], &desired), Err(ControlFault::NonFiniteMeasurement("q", 4)));
     // In closed loop: 40 ms of NaN sensors; the controller holds its last command.
     let scenario = Scenario { sensor_dropouts: vec![[1.0, 1.04]], ..Scenario::default() };
     let r = run(&p, &q0, hold(pos, rot, 3.0), options(scenario));
@@ -78,7 +78,7 @@ fn approaching_the_euler_singularity_is_flagged_then_refused() {
             angular_velocity: [0.0; 3],
             angular_acceleration: [0.0; 3],
         };
-        c.step(&q, &vec![0.0; 10], &desired)
+        c.step(&q, &[0.0; 10], &desired)
     };
     let level = at(10.0).unwrap();
     assert!(!level.near_singularity);
