@@ -1,0 +1,96 @@
+//! Developer benchmarks (divan): generated kernels against the numeric reference on
+//! tilthex_arm4, per quantity and all at once. `cargo bench -p skyarm-tests`.
+//! The figures in the README come from `skyarm bench`, which measures all of these in one
+//! run and prints them as ratios (JSON with `--json`).
+
+use std::hint::black_box;
+
+use skyarm_generated::{FlatKernel, ModelInfo};
+use skyarm_spec::reference::Reference;
+use skyarm_spec::sample::{Rng, random_state};
+
+fn main() {
+    divan::main();
+}
+
+fn setup() -> (&'static ModelInfo, skyarm_spec::Model, Vec<(Vec<f64>, Vec<f64>)>) {
+    let info = skyarm_generated::find("tilthex_arm4").or_else(|| skyarm_generated::MODELS.first()).expect("a compiled model");
+    let model = skyarm_spec::load(info.spec_file).expect("its spec");
+    let mut rng = Rng::new(1);
+    let states = (0..64).map(|_| random_state(&model, &mut rng, 1.0, 3.0)).collect();
+    (info, model, states)
+}
+
+fn run_generated(bencher: divan::Bencher, pick: fn(&ModelInfo) -> (FlatKernel<f64>, usize)) {
+    let (info, _, states) = setup();
+    let (kernel, len) = pick(info);
+    let mut out = vec![0.0; len];
+    let mut i = 0;
+    bencher.bench_local(|| {
+        let (q, qd) = &states[i % states.len()];
+        i += 1;
+        let _ = kernel(black_box(q), black_box(qd), &mut out);
+        black_box(&out);
+    });
+}
+
+#[divan::bench]
+fn generated_mass_matrix(b: divan::Bencher) {
+    run_generated(b, |m| (m.f64.mass_matrix, m.layout().mass_matrix().len()));
+}
+
+#[divan::bench]
+fn generated_coriolis(b: divan::Bencher) {
+    run_generated(b, |m| (m.f64.coriolis, m.layout().coriolis().len()));
+}
+
+#[divan::bench]
+fn generated_jacobian_dot(b: divan::Bencher) {
+    run_generated(b, |m| (m.f64.jacobian_dot, m.layout().jacobian_dot().len()));
+}
+
+#[divan::bench]
+fn generated_all(b: divan::Bencher) {
+    run_generated(b, |m| (m.f64.evaluate, m.layout().len()));
+}
+
+#[divan::bench]
+fn numeric_mass_matrix(b: divan::Bencher) {
+    let (_, model, states) = setup();
+    let mut r = Reference::new(&model);
+    let mut out = vec![0.0; model.nq() * model.nq()];
+    let mut i = 0;
+    b.bench_local(|| {
+        r.mass_matrix_into(&mut out, black_box(&states[i % states.len()].0));
+        i += 1;
+        black_box(&out);
+    });
+}
+
+#[divan::bench]
+fn numeric_coriolis(b: divan::Bencher) {
+    let (_, model, states) = setup();
+    let mut r = Reference::new(&model);
+    let mut out = vec![0.0; model.nq()];
+    let mut i = 0;
+    b.bench_local(|| {
+        let (q, qd) = &states[i % states.len()];
+        i += 1;
+        r.coriolis_into(&mut out, black_box(q), black_box(qd));
+        black_box(&out);
+    });
+}
+
+#[divan::bench]
+fn numeric_jacobian_dot(b: divan::Bencher) {
+    let (_, model, states) = setup();
+    let mut r = Reference::new(&model);
+    let mut out = vec![0.0; 6 * model.nq()];
+    let mut i = 0;
+    b.bench_local(|| {
+        let (q, qd) = &states[i % states.len()];
+        i += 1;
+        r.jacobian_dot_into(&mut out, black_box(q), black_box(qd));
+        black_box(&out);
+    });
+}
