@@ -235,7 +235,8 @@ pub fn experiment1(dir: &Path, scenario: &Scenario) -> Result<Outcome, String> {
     let (position, rotation) = Controller::new(p.info, &p.model).end_effector(&q0);
     let trajectory = Trajectory::TurnInPlace { position, rotation, angle: std::f64::consts::TAU, start: 2.0, duration: 10.0 };
     let with = run(&p, &q0, trajectory.clone(), options(scenario, true, vec![], false));
-    let without = run(&p, &q0, trajectory.clone(), options(scenario, false, vec![], false));
+    // Without H1 the platform may tip over: stop at the bounds so the figures stay meaningful.
+    let without = run(&p, &q0, trajectory.clone(), RunOptions { stop_at_bounds: true, ..options(scenario, false, vec![], false) });
     let deg = 180.0 / std::f64::consts::PI;
     let mut desired: Vec<[f64; 3]> = with.samples.iter().map(|s| euler(&s.desired_rotation)).collect();
     for k in 0..3 {
