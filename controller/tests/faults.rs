@@ -30,14 +30,7 @@ fn non_finite_measurements_are_refused_and_the_run_goes_on() {
     let q0 = start_state(&p.model, 1.5, &[0.0, 0.3]);
     let mut c = Controller::new(p.info, &p.model);
     let (pos, rot) = c.end_effector(&q0);
-    let desired = Desired {
-        position: pos,
-        velocity: [0.0; 3],
-        acceleration: [0.0; 3],
-        rotation: rot,
-        angular_velocity: [0.0; 3],
-        angular_acceleration: [0.0; 3],
-    };
+    let desired = Desired::at_rest(pos, rot);
     let mut bad = q0.clone();
     bad[4] = f64::NAN;
     assert_eq!(c.step(&bad, &[0.0; 8], &desired), Err(ControlFault::NonFiniteMeasurement("q", 4)));
@@ -70,14 +63,7 @@ fn approaching_the_euler_singularity_is_flagged_then_refused() {
         let mut q = start_state(&p.model, 1.5, &[0.0, 0.3, 0.0, 0.0]);
         q[4] = pitch_deg.to_radians();
         let (pos, rot) = c.end_effector(&q);
-        let desired = Desired {
-            position: pos,
-            velocity: [0.0; 3],
-            acceleration: [0.0; 3],
-            rotation: rot,
-            angular_velocity: [0.0; 3],
-            angular_acceleration: [0.0; 3],
-        };
+        let desired = Desired::at_rest(pos, rot);
         c.step(&q, &[0.0; 10], &desired)
     };
     let level = at(10.0).unwrap();

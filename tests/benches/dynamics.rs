@@ -13,7 +13,10 @@ fn main() {
     divan::main();
 }
 
-fn setup() -> (&'static ModelInfo, skyarm_spec::Model, Vec<(Vec<f64>, Vec<f64>)>) {
+/// Random `(q, qd)` pairs.
+type States = Vec<(Vec<f64>, Vec<f64>)>;
+
+fn setup() -> (&'static ModelInfo, skyarm_spec::Model, States) {
     let info = skyarm_generated::find("tilthex_arm4").or_else(|| skyarm_generated::MODELS.first()).expect("a compiled model");
     let model = skyarm_spec::load(info.spec_file).expect("its spec");
     let mut rng = Rng::new(1);

@@ -166,14 +166,7 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
         .iter()
         .map(|x| {
             let (p, r) = controller.end_effector(x);
-            Desired {
-                position: p,
-                velocity: [0.0; 3],
-                acceleration: [0.0; 3],
-                rotation: r,
-                angular_velocity: [0.0; 3],
-                angular_acceleration: [0.0; 3],
-            }
+            Desired::at_rest(p, r)
         })
         .collect();
     let controller_step = time(rounds, states, |i| {

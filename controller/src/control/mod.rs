@@ -50,6 +50,20 @@ pub struct Desired {
     pub angular_acceleration: [f64; 3],
 }
 
+impl Desired {
+    /// Holding `position` and `rotation` at rest.
+    pub fn at_rest(position: [f64; 3], rotation: [[f64; 3]; 3]) -> Desired {
+        Desired {
+            position,
+            velocity: [0.0; 3],
+            acceleration: [0.0; 3],
+            rotation,
+            angular_velocity: [0.0; 3],
+            angular_acceleration: [0.0; 3],
+        }
+    }
+}
+
 /// What one control step produced.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Command {
