@@ -415,6 +415,10 @@ impl Simulation<'_> {
                                 if s.actuation_noise { tq + s.torque_noise * actuation_rng.gaussian() } else { tq }
                             })
                             .collect();
+                        if step == 0 {
+                            // The run starts in hover: the rotors already spin at the first command.
+                            plant.rotor_speed.copy_from_slice(&speeds);
+                        }
                         queue.push_back(Applied { at: t + s.delay, rotor_speed: speeds, joints });
                         last_command = Some(cmd);
                     }
@@ -464,11 +468,8 @@ impl Simulation<'_> {
                 applied = queue.pop_front();
             }
             if step == 0 && applied.is_none() {
-                // Before the first delayed command arrives, the rotors hold the first command.
+                // Before the first delayed command arrives, the actuators hold the first command.
                 applied = queue.front().cloned();
-                if let Some(a) = &applied {
-                    plant.rotor_speed.copy_from_slice(&a.rotor_speed);
-                }
             }
             let tilt = plant.q[3].abs().max(plant.q[4].abs());
             summary.max_tilt = summary.max_tilt.max(tilt);
