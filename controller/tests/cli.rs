@@ -102,3 +102,22 @@ fn eval_by_spec_and_by_model_agree() {
         assert!(err < 1e-12, "{key}: {err:e}");
     }
 }
+
+#[test]
+fn bench_json_has_the_documented_keys() {
+    let (code, out, err) = skyarm(&["bench", "--model", "tilthex_arm2", "--json", "--states", "20", "--rounds", "1"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for key in
+        ["model", "nq", "nu", "states", "generated_f64", "generated_f32", "numeric", "controller_step", "sim_step", "codegen_ms", "ops"]
+    {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    for group in ["generated_f64", "generated_f32", "numeric"] {
+        for q in ["M", "c", "g", "J", "Jdot", "Gw", "all"] {
+            let t = v[group][q].as_f64().unwrap();
+            assert!(t.is_finite() && t > 0.0, "{group}.{q} = {t}");
+        }
+    }
+    assert!(v["ops"]["mass_matrix"]["after"]["mul"].as_f64().unwrap() > 0.0);
+}

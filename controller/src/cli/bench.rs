@@ -43,7 +43,8 @@ pub struct Report {
     pub controller_step: f64,
     pub sim_step: f64,
     pub codegen_ms: f64,
-    pub ops: Vec<super::codegen::QuantityStats>,
+    /// Operation counts by quantity, before and after optimisation (as `skyarm stats`).
+    pub ops: serde_json::Map<String, serde_json::Value>,
 }
 
 /// Median over `rounds` of the mean ns per state of `f` over `n` states.
@@ -190,7 +191,7 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
         controller_step,
         sim_step,
         codegen_ms: stats.generation_ms,
-        ops: stats.quantities,
+        ops: stats.quantities.iter().map(|q| (q.quantity.clone(), serde_json::json!({"before": q.before, "after": q.after}))).collect(),
     })
 }
 
