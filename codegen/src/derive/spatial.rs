@@ -39,14 +39,34 @@ impl Motion {
 }
 
 /// Parent-to-child transform of a pose `T_parent_child = (R, p)`: `E = R^T`, `r = p`.
-pub struct Transform {
+pub struct Stage {
     pub e: Mat3<Sym>,
     pub r: Vec3<Sym>,
 }
 
+/// A link's transform as the product of its stages (mount, joint motion, fixed DH part),
+/// applied one after the other: a rotation about z by `q` and a constant DH rotation cost a
+/// few products each, where their product as one symbolic matrix would cost a full 3x3.
+pub struct Transform {
+    pub stages: Vec<Stage>,
+}
+
 impl Transform {
-    pub fn from_pose(p: &Pose<Sym>) -> Transform {
-        Transform { e: p.rot.transpose(), r: p.pos }
+    /// `T_parent_child = poses[0] * poses[1] * ...`.
+    pub fn from_poses(poses: &[Pose<Sym>]) -> Transform {
+        Transform { stages: poses.iter().map(Stage::from_pose).collect() }
+    }
+    pub fn apply(&self, m: Motion) -> Motion {
+        self.stages.iter().fold(m, |m, s| s.apply(m))
+    }
+    pub fn transpose_apply(&self, f: Force) -> Force {
+        self.stages.iter().rev().fold(f, |f, s| s.transpose_apply(f))
+    }
+}
+
+impl Stage {
+    pub fn from_pose(p: &Pose<Sym>) -> Stage {
+        Stage { e: p.rot.transpose(), r: p.pos }
     }
     pub fn apply(&self, m: Motion) -> Motion {
         Motion { w: self.e.mul_vec(m.w), v: self.e.mul_vec(m.v - self.r.cross(m.w)) }
@@ -90,6 +110,10 @@ impl Inertia {
     /// `h' = R h + m p` and `Ibar' = R Ibar R^T + (2 h''.p + m |p|^2) 1 - (h'' p^T + p h''^T) - m p p^T`,
     /// `h'' = R h` (the parallel-axis theorem for a first moment off the origin).
     pub fn in_parent(self, x: &Transform) -> Inertia {
+        x.stages.iter().rev().fold(self, |i, s| i.through(s))
+    }
+
+    fn through(self, x: &Stage) -> Inertia {
         let rot = x.e.transpose();
         let p = x.r;
         let h = rot.mul_vec(self.first_moment);
@@ -135,8 +159,8 @@ impl Chain {
                 JointKind::Revolute => Motion { w: Vec3::unit(2), v: Vec3::zero() },
                 JointKind::Prismatic => Motion { w: Vec3::zero(), v: Vec3::unit(2) },
             };
-            subspaces.push(Transform::from_pose(&fixed).apply(along_z));
-            transforms.push(Transform::from_pose(&before.compose(motion).compose(fixed)));
+            subspaces.push(Stage::from_pose(&fixed).apply(along_z));
+            transforms.push(Transform::from_poses(&[before, motion, fixed]));
             inertias.push(Inertia::new(joint.mass, joint.com, joint.inertia));
         }
         Chain { transforms, subspaces, inertias, base_inertia: Inertia::new(model.base_mass, Vec3::zero(), model.base_inertia) }
