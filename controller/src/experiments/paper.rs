@@ -270,16 +270,7 @@ pub fn experiment1(dir: &Path, scenario: &Scenario) -> Result<Outcome, String> {
         series: vec![tilt(&with, "with H1"), tilt(&without, "without H1")],
     }];
     plot::panels(&dir.join("tilt_with_and_without_h1.png"), "Experiment I: what H1 buys", &compare, 1)?;
-    write_csv(&dir.join("timeseries.csv"), &with, p.model.nq())?;
-    write_csv(&dir.join("timeseries_without_h1.csv"), &without, p.model.nq())?;
-    let outcome = Outcome {
-        name: "I",
-        with: Metrics::of(&with, scenario, &p, false),
-        without: Metrics::of(&without, scenario, &p, false),
-        objective: "H1",
-    };
-    save(dir, "metrics.json", &Report { with: &outcome.with, without: &outcome.without, objective: "H1 (level platform)" })?;
-    Ok(outcome)
+    finish(dir, &p, scenario, [&with, &without], ("I", "H1", "H1 (level platform)"), false)
 }
 
 /// The obstacle of experiment II, relative to the start of the platform.
@@ -357,14 +348,24 @@ pub fn experiment2(dir: &Path, scenario: &Scenario) -> Result<Outcome, String> {
         series: vec![clearance(&with, "with H2"), clearance(&without, "without H2")],
     }];
     plot::panels(&dir.join("clearance_with_and_without_h2.png"), "Experiment II: what H2 buys", &compare, 1)?;
-    write_csv(&dir.join("timeseries.csv"), &with, p.model.nq())?;
-    write_csv(&dir.join("timeseries_without_h2.csv"), &without, p.model.nq())?;
-    let outcome = Outcome {
-        name: "II",
-        with: Metrics::of(&with, scenario, &p, true),
-        without: Metrics::of(&without, scenario, &p, true),
-        objective: "H2",
-    };
-    save(dir, "metrics.json", &Report { with: &outcome.with, without: &outcome.without, objective: "H2 (obstacle avoidance)" })?;
+    finish(dir, &p, scenario, [&with, &without], ("II", "H2", "H2 (obstacle avoidance)"), true)
+}
+
+/// Time series and `metrics.json` of an experiment's two runs (with and without the
+/// objective named by `names = (experiment, objective, description)`).
+fn finish(
+    dir: &Path,
+    p: &Plantable,
+    scenario: &Scenario,
+    [with, without]: [&Run; 2],
+    names: (&'static str, &'static str, &str),
+    obstacles: bool,
+) -> Result<Outcome, String> {
+    let (name, objective, description) = names;
+    write_csv(&dir.join("timeseries.csv"), with, p.model.nq())?;
+    write_csv(&dir.join(format!("timeseries_without_{}.csv", objective.to_lowercase())), without, p.model.nq())?;
+    let outcome =
+        Outcome { name, with: Metrics::of(with, scenario, p, obstacles), without: Metrics::of(without, scenario, p, obstacles), objective };
+    save(dir, "metrics.json", &Report { with: &outcome.with, without: &outcome.without, objective: description })?;
     Ok(outcome)
 }
