@@ -52,8 +52,15 @@ pub struct Kinematics {
     pub end_effector: Pose<Sym>,
 }
 
-fn constant_pose(p: Pose<f64>) -> Pose<Sym> {
-    Pose::from_f64(p.rot, p.pos)
+/// A constant pose as symbols, with the round-off of trigonometry removed: `cos(pi/2)` comes
+/// out of `f64` as 6.1e-17, not 0, and every such entry would cost a multiplication in every
+/// kernel. Rotation entries within 1e-15 of 0 or +-1 and offsets below 1e-15 m are made exact
+/// (a change of the model far below any tolerance, and what the spec's author meant).
+pub fn constant_pose(p: Pose<f64>) -> Pose<Sym> {
+    let snap = |x: f64, units: &[f64]| units.iter().copied().find(|u| (x - u).abs() < 1e-15).unwrap_or(x);
+    let rot = Mat3(p.rot.0.map(|row| row.map(|x| snap(x, &[0.0, 1.0, -1.0]))));
+    let pos = Vec3(p.pos.0.map(|x| snap(x, &[0.0])));
+    Pose::from_f64(rot, pos)
 }
 
 impl Kinematics {

@@ -6,6 +6,7 @@
 use skyarm_spec::linalg::{Mat3, Pose, Scalar, Vec3};
 use skyarm_spec::{JointKind, Model};
 
+use super::kinematics::constant_pose;
 use crate::sym::Sym;
 
 #[derive(Clone, Copy)]
@@ -151,9 +152,9 @@ impl Chain {
                 JointKind::Revolute => Pose { rot: Mat3::rotation(2, Sym::sin(k), Sym::cos(k)), pos: Vec3::zero() },
                 JointKind::Prismatic => Pose { rot: Mat3::identity(), pos: Vec3::new(Sym::zero(), Sym::zero(), Sym::coordinate(k)) },
             };
-            let before: Pose<Sym> = if i == 0 { Pose::from_f64(model.mount.rot, model.mount.pos) } else { Pose::identity() };
+            let before: Pose<Sym> = if i == 0 { constant_pose(model.mount) } else { Pose::identity() };
             let fixed = skyarm_spec::model::dh_transform(joint, 0.0);
-            let fixed: Pose<Sym> = Pose::from_f64(fixed.rot, fixed.pos);
+            let fixed: Pose<Sym> = constant_pose(fixed);
             // S in link coordinates: the joint's z axis seen through the fixed DH part.
             let along_z = match joint.kind {
                 JointKind::Revolute => Motion { w: Vec3::unit(2), v: Vec3::zero() },
