@@ -251,11 +251,26 @@ pub fn experiment1(dir: &Path, scenario: &Scenario) -> Result<Outcome, String> {
         title: "(a) desired end-effector orientation".into(),
         x_label: "t [s]".into(),
         y_label: "[deg]".into(),
-        series: ["roll", "pitch", "yaw"]
-            .iter()
-            .enumerate()
-            .map(|(k, l)| Series { label: (*l).into(), points: times.iter().zip(&desired).map(|(t, e)| (*t, e[k] * deg)).collect() })
-            .collect(),
+        series: {
+            let mut all: Vec<Series> = ["roll", "pitch", "yaw"]
+                .iter()
+                .enumerate()
+                .map(|(k, l)| Series { label: (*l).into(), points: times.iter().zip(&desired).map(|(t, e)| (*t, e[k] * deg)).collect() })
+                .collect();
+            // The turn itself: the angle of R_d(0)^T R_d(t) about y_E, which the Euler angles hide.
+            let r0 = with.samples.first().map_or(rotation, |s| s.desired_rotation);
+            let mut turn: Vec<f64> = with
+                .samples
+                .iter()
+                .map(|s| {
+                    let m = |i: usize, j: usize| (0..3).map(|k| r0[k][i] * s.desired_rotation[k][j]).sum::<f64>();
+                    m(0, 2).atan2(m(0, 0))
+                })
+                .collect();
+            unwrap(&mut turn);
+            all.push(Series { label: "turn about y_E".into(), points: times.iter().zip(&turn).map(|(t, a)| (*t, a * deg)).collect() });
+            all
+        },
     };
     let panels = common_panels(&with, first, rotor_panel(&with, "(f) rotor speeds"));
     plot::panels(&dir.join("fig4.png"), "Experiment I: full turn of the end-effector in place (with H1)", &panels, 2)?;
