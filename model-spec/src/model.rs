@@ -93,10 +93,6 @@ impl Model {
         let moment = r.position.cross(force) + r.axis.scale(r.spin * self.k_d);
         (force, moment)
     }
-    /// `true` when the arm has joint `i` limited.
-    pub fn joint_limits(&self, i: usize) -> Option<[f64; 2]> {
-        self.joints[i].limits
-    }
 }
 
 /// The DH transform of joint `j` at joint value `q` (SPEC.md, "Arm").

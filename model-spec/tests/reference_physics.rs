@@ -10,7 +10,7 @@
 
 use skyarm_spec::Model;
 use skyarm_spec::linalg::Mat3;
-use skyarm_spec::reference::{Reference, allocation, cholesky_solve};
+use skyarm_spec::reference::{Reference, allocation, cholesky_solve, minimum_norm_inputs};
 use skyarm_spec::sample::{Rng, random_spec_text, random_state};
 
 const EXACT: f64 = 1e-12;
@@ -171,13 +171,10 @@ fn hover_inputs_hold_the_robot_still() {
     for_each_state(|model, r, q, _| {
         let (n, nu) = (model.nq(), model.nu());
         let g = r.gravity(q);
-        // u = G^T (G G^T)^-1 g_base: the minimum-norm inputs that balance gravity.
+        // The minimum-norm inputs that balance gravity.
         let mut gw = vec![0.0; 6 * nu];
         allocation(model, [q[3], q[4], q[5]], &mut gw);
-        let mut gram: Vec<f64> = (0..36).map(|rc| (0..nu).map(|k| gw[(rc / 6) * nu + k] * gw[(rc % 6) * nu + k]).sum()).collect();
-        let mut y = g[..6].to_vec();
-        cholesky_solve(&mut gram, 6, &mut y).unwrap();
-        let u: Vec<f64> = (0..nu).map(|k| (0..6).map(|row| gw[row * nu + k] * y[row]).sum()).collect();
+        let u = minimum_norm_inputs(&gw, nu, &g[..6]).unwrap();
         let mut tau: Vec<f64> = (0..6).map(|row| (0..nu).map(|k| gw[row * nu + k] * u[k]).sum()).collect();
         tau.extend_from_slice(&g[6..]);
         assert_close("G_w u = g_base", &tau, &g, EXACT);

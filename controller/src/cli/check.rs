@@ -46,14 +46,5 @@ pub fn hover_inputs(model: &Model) -> Option<Vec<f64>> {
     let g = reference.gravity(&vec![0.0; model.nq()]);
     let mut gw = vec![0.0; 6 * nu];
     allocation(model, [0.0; 3], &mut gw);
-    // u = G^T (G G^T)^-1 g_base
-    let mut gram = vec![0.0; 36];
-    for r in 0..6 {
-        for c in 0..6 {
-            gram[r * 6 + c] = (0..nu).map(|k| gw[r * nu + k] * gw[c * nu + k]).sum();
-        }
-    }
-    let mut y = g[..6].to_vec();
-    skyarm_spec::reference::cholesky_solve(&mut gram, 6, &mut y).ok()?;
-    Some((0..nu).map(|k| (0..6).map(|r| gw[r * nu + k] * y[r]).sum()).collect())
+    skyarm_spec::reference::minimum_norm_inputs(&gw, nu, &g[..6]).ok()
 }

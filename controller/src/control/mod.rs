@@ -12,7 +12,7 @@ pub mod redundancy;
 
 use skyarm_generated::ModelInfo;
 use skyarm_spec::Model;
-use skyarm_spec::reference::cholesky_solve;
+use skyarm_spec::reference::minimum_norm_inputs;
 
 pub use pinv::Damping;
 pub use redundancy::{JointLimits, LevelPlatform, Obstacle, ObstacleAvoidance, Redundancy};
@@ -268,19 +268,12 @@ impl Controller {
         let damping = self.model.damping();
         let compensated: Vec<f64> = (0..nq).map(|k| uq[k] - if self.observer.is_some() { self.disturbance[k] } else { 0.0 }).collect();
         let tau: Vec<f64> = (0..nq).map(|i| row_dot(m, i, &compensated) + c[i] + damping[i] * qd[i] + g[i]).collect();
-        // Minimum-norm allocation u = G^T (G G^T)^-1 tau_base (the inverse when nu = 6).
-        let mut gram = [0.0; 36];
-        for r in 0..6 {
-            for s in 0..6 {
-                gram[r * 6 + s] = (0..nu).map(|k| gw[r * nu + k] * gw[s * nu + k]).sum();
-            }
-        }
-        let mut y = [tau[0], tau[1], tau[2], tau[3], tau[4], tau[5]];
-        cholesky_solve(&mut gram, 6, &mut y).map_err(|_| ControlFault::Allocation)?;
+        // Minimum-norm allocation (the inverse when nu = 6), then the rotor bounds.
+        let unbounded = minimum_norm_inputs(gw, nu, &tau[..6]).map_err(|_| ControlFault::Allocation)?;
         let mut clamped = 0;
-        let rotors: Vec<f64> = (0..nu)
-            .map(|k| {
-                let u: f64 = (0..6).map(|r| gw[r * nu + k] * y[r]).sum();
+        let rotors: Vec<f64> = unbounded
+            .iter()
+            .map(|&u| {
                 let limited = u.clamp(self.model.u_min, self.model.u_max);
                 clamped += usize::from(limited != u);
                 limited

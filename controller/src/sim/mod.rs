@@ -324,8 +324,7 @@ pub struct Run {
 }
 
 /// Position and orientation error of the plant's real end-effector against `desired`.
-fn true_errors(plant: &mut Plant, desired: &crate::control::Desired) -> (f64, f64) {
-    let pose = plant.reference.end_effector(&plant.q);
+fn true_errors(pose: &skyarm_spec::linalg::Pose<f64>, desired: &crate::control::Desired) -> (f64, f64) {
     let dp: f64 = (0..3).map(|i| (desired.position[i] - pose.pos.0[i]).powi(2)).sum::<f64>().sqrt();
     let r = pose.rot.0;
     let trace: f64 = (0..3).map(|i| (0..3).map(|k| r[k][i] * desired.rotation[k][i]).sum::<f64>()).sum();
@@ -433,7 +432,8 @@ impl Simulation<'_> {
                 }
                 // The true errors, from the plant's own kinematics (the controller only sees its
                 // nominal model and noisy sensors), and the bounds.
-                let truth = true_errors(&mut plant, &desired);
+                let pose = plant.reference.end_effector(&plant.q);
+                let truth = true_errors(&pose, &desired);
                 let true_clearance = crate::control::redundancy::clearance(&plant.q, self.cylinder.0, self.cylinder.1, &self.obstacles);
                 if let Some(cmd) = last_command.as_mut() {
                     (cmd.position_error, cmd.orientation_error) = truth;
@@ -454,7 +454,7 @@ impl Simulation<'_> {
                         saturated_since = None;
                     }
                     if self.record_every > 0 && control_steps % self.record_every == 1 % self.record_every.max(1) {
-                        samples.push(self.sample(t, &plant, &desired, cmd));
+                        samples.push(self.sample(t, &plant, pose.pos.0, &desired, cmd));
                     }
                     if let Some(stop) = self.bound_violation(&summary, &plant, cmd) {
                         summary.stop = Some((t, stop));
@@ -535,12 +535,11 @@ impl Simulation<'_> {
         (q, qd)
     }
 
-    fn sample(&self, t: f64, plant: &Plant, desired: &crate::control::Desired, cmd: &Command) -> Sample {
-        let pose = plant.reference.clone().end_effector(&plant.q);
+    fn sample(&self, t: f64, plant: &Plant, end_effector: [f64; 3], desired: &crate::control::Desired, cmd: &Command) -> Sample {
         Sample {
             t,
             q: plant.q.clone(),
-            end_effector: pose.pos.0,
+            end_effector,
             desired: desired.position,
             desired_rotation: desired.rotation,
             position_error: cmd.position_error,

@@ -5,6 +5,8 @@
 use crate::linalg::{Mat3, Vec3};
 use crate::model::Model;
 
+use super::forward_dynamics::{NotPositiveDefinite, cholesky_solve};
+
 /// `T(eta)` with `omega_r = T(eta) eta_dot` in W (SPEC.md; `det T = cos theta`, eq. 16).
 pub fn euler_rate_matrix(phi_theta_psi: [f64; 3]) -> Mat3<f64> {
     let [_, theta, psi] = phi_theta_psi;
@@ -31,4 +33,18 @@ pub fn allocation(model: &Model, eta: [f64; 3], out: &mut [f64]) {
             out[(k + 3) * nu + i] = moment.0[k];
         }
     }
+}
+
+/// The minimum-norm inputs `u = G^T (G G^T)^-1 w` with `G u = w` for the base's generalized
+/// forces `w` (`G` row-major `6 x nu`; the inverse when `nu = 6`). Fails where `G` loses rank.
+pub fn minimum_norm_inputs(gw: &[f64], nu: usize, wrench: &[f64]) -> Result<Vec<f64>, NotPositiveDefinite> {
+    let mut gram = [0.0; 36];
+    for r in 0..6 {
+        for c in 0..6 {
+            gram[r * 6 + c] = (0..nu).map(|k| gw[r * nu + k] * gw[c * nu + k]).sum();
+        }
+    }
+    let mut y = [wrench[0], wrench[1], wrench[2], wrench[3], wrench[4], wrench[5]];
+    cholesky_solve(&mut gram, 6, &mut y)?;
+    Ok((0..nu).map(|k| (0..6).map(|r| gw[r * nu + k] * y[r]).sum()).collect())
 }

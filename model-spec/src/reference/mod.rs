@@ -14,7 +14,7 @@ mod kinematics;
 mod rnea;
 pub mod spatial;
 
-pub use allocation::{allocation, base_rotation, euler_rate_matrix};
+pub use allocation::{allocation, base_rotation, euler_rate_matrix, minimum_norm_inputs};
 pub use chain::{Chain, Link, Motor};
 pub use forward_dynamics::{NotPositiveDefinite, cholesky_solve};
 
