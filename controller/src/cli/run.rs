@@ -42,7 +42,7 @@ pub fn render_study(s: &Summary) -> String {
     out
 }
 
-/// Experiments I, II, the default study and the study with known rotor geometry.
+/// Experiments I, II, the default study and the study with rotors misplaced one by one.
 pub fn run_all(out: &Path, trials: usize, threads: usize) -> Result<(), String> {
     let start = std::time::Instant::now();
     let scenario = Scenario::default();
@@ -53,16 +53,16 @@ pub fn run_all(out: &Path, trials: usize, threads: usize) -> Result<(), String> 
     let default = study("tilthex_arm4".into(), trials, Study::default().conditions, Study::default().seed, threads, scenario.clone())?;
     let a = run_study(&default, &out.join("montecarlo"), progress())?;
     eprint!("{}", render_study(&a));
-    let mut known = scenario.clone();
-    known.errors.rotor_position = 0.0;
-    let b = run_study(&Study { scenario: known, ..default }, &out.join("montecarlo_rotor_geometry_known"), progress())?;
-    eprint!("rotor geometry known: {}", render_study(&b));
+    let mut misplaced = scenario.clone();
+    misplaced.errors.rotor_placement = 0.02;
+    let b = run_study(&Study { scenario: misplaced, ..default }, &out.join("montecarlo_rotors_misplaced"), progress())?;
+    eprint!("rotors misplaced: {}", render_study(&b));
     let seconds = start.elapsed().as_secs_f64();
     report::write(
         &out.join("report.md"),
         &one,
         &two,
-        &[("default: every Sec. 4.1 error".into(), a), ("rotor positions known exactly".into(), b)],
+        &[("default: every Sec. 4.1 error".into(), a), ("rotors misplaced one by one (2 % of each coordinate)".into(), b)],
         seconds,
     )?;
     println!("report: {} (run time {seconds:.1} s)", out.join("report.md").display());

@@ -37,7 +37,8 @@ pub fn validate(s: &Scenario) -> Result<(), String> {
         ("errors.mass", s.errors.mass),
         ("errors.length", s.errors.length),
         ("errors.inertia", s.errors.inertia),
-        ("errors.rotor_position", s.errors.rotor_position),
+        ("errors.rotor_frame", s.errors.rotor_frame),
+        ("errors.rotor_placement", s.errors.rotor_placement),
     ];
     for (name, v) in non_negative {
         if !(v.is_finite() && v >= 0.0) {

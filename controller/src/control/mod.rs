@@ -101,12 +101,14 @@ pub enum ControlFault {
 
 /// An extended-state observer per coordinate (Han 2009, "From PID to active disturbance
 /// rejection control"): it estimates the generalized acceleration `w` that the model misses
-/// (parameter errors, actuator lag, delay) from the measured velocities,
-/// `v_hat' = u_q + w_hat + l1 (qd - v_hat)`, `w_hat' = l2 (qd - v_hat)`, and the inner loop
-/// cancels it, `M (u_q - w_hat) + c + d + g`. With the observer off the inner loop is exactly
-/// eq. (8). Not part of the paper: without it, a platform whose rotors sit 10 % away from
-/// where the model puts them (k = 5) tilts until it saturates, since the PD of eq. (12)-(13)
-/// acts on the end-effector only and the attitude is held in the null space alone.
+/// (parameter errors, actuator lag, delay) from the measured velocities. The inner loop asks
+/// the plant for `a = u_q - w_hat`, `M a + c + d + g`, and the plant does `a + w`; the
+/// observer integrates that model, `v_hat' = a + w_hat + l1 (qd - v_hat)`,
+/// `w_hat' = l2 (qd - v_hat)`, so `w_hat -> w` and the plant does `u_q`. With the observer
+/// off the inner loop is exactly eq. (8). Not part of the paper: the PD of eq. (12)-(13) acts
+/// on the end-effector only and the attitude is held in the null space alone, so a constant
+/// moment the model misses (rotors misplaced, a centre of mass off) tilts the platform
+/// until something cancels it.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Observer {
     /// Bandwidth `omega_o` (rad/s): `l1 = 2 omega_o`, `l2 = omega_o^2`.
@@ -140,7 +142,8 @@ pub struct Controller {
     gradient: Vec<f64>,
     velocity_estimate: Vec<f64>,
     disturbance: Vec<f64>,
-    last_uq: Option<Vec<f64>>,
+    /// The acceleration the last step asked the plant for, `u_q - w_hat`.
+    last_applied: Option<Vec<f64>>,
 }
 
 fn vee_of_skew_part(a: [[f64; 3]; 3]) -> [f64; 3] {
@@ -174,7 +177,7 @@ impl Controller {
             gradient: vec![0.0; kernels.nq],
             velocity_estimate: vec![0.0; kernels.nq],
             disturbance: vec![0.0; kernels.nq],
-            last_uq: None,
+            last_applied: None,
         }
     }
 
@@ -186,14 +189,14 @@ impl Controller {
     /// Advances the observer by one period with the measured velocities.
     fn observe(&mut self, qd: &[f64]) {
         let Some(obs) = self.observer else { return };
-        let Some(uq) = &self.last_uq else {
+        let Some(applied) = &self.last_applied else {
             self.velocity_estimate.copy_from_slice(qd);
             return;
         };
         let (l1, l2, h) = (2.0 * obs.bandwidth, obs.bandwidth * obs.bandwidth, self.period);
         for k in 0..qd.len() {
             let e = qd[k] - self.velocity_estimate[k];
-            self.velocity_estimate[k] += h * (uq[k] + self.disturbance[k] + l1 * e);
+            self.velocity_estimate[k] += h * (applied[k] + self.disturbance[k] + l1 * e);
             self.disturbance[k] = (self.disturbance[k] + h * l2 * e).clamp(-obs.limit, obs.limit);
         }
     }
@@ -279,7 +282,7 @@ impl Controller {
                 limited
             })
             .collect();
-        self.last_uq = Some(uq);
+        self.last_applied = Some(compensated);
         Ok(Command {
             rotors,
             joints: tau[6..].to_vec(),
@@ -292,5 +295,36 @@ impl Controller {
             barrier_saturated: objectives.barrier_saturated,
             near_singularity: cos_pitch < self.singularity_warning,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A plant that does the asked acceleration plus a constant `w`: the estimate must reach
+    /// `w` itself (an observer fed `u_q` instead of what was asked settles at `w / 2`). The
+    /// error decays as `exp(-omega_o t)`: after 5 s at 8 rad/s it is ~e^-40 of `w`, so the
+    /// bound is round-off of the 2,500 steps.
+    #[test]
+    fn observer_estimates_the_whole_disturbance() {
+        let info = &skyarm_generated::MODELS[0];
+        let model = skyarm_spec::load(info.spec_file).unwrap();
+        let mut c = Controller::new(info, &model);
+        let nq = info.nq;
+        let applied: Vec<f64> = (0..nq).map(|k| 0.3 * k as f64 - 1.0).collect();
+        let w: Vec<f64> = (0..nq).map(|k| 2.0 - 0.45 * k as f64).collect();
+        let mut qd = vec![0.1; nq];
+        c.observe(&qd);
+        c.last_applied = Some(applied.clone());
+        for _ in 0..2500 {
+            for k in 0..nq {
+                qd[k] += c.period * (applied[k] + w[k]);
+            }
+            c.observe(&qd);
+        }
+        for (k, (estimate, truth)) in c.disturbance().iter().zip(&w).enumerate() {
+            assert!((estimate - truth).abs() < 1e-9, "coordinate {k}: {estimate} vs {truth}");
+        }
     }
 }

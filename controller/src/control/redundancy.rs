@@ -8,7 +8,9 @@
 //!   paper asks, a virtual force whose magnitude is inverse to the distance:
 //!   `f'(d) = -(1/d - 1/d_0)` inside the activation distance `d_0`, so
 //!   `f(d) = ln(d_0 / d) + d / d_0 - 1`, zero (with its slope) at `d_0` and beyond. Its
-//!   gradient acts on the base position and attitude.
+//!   gradient acts on the base position and attitude. Inside `d_min` the force stops
+//!   growing: `1/d` would ask for more acceleration than the rotors have just where losing
+//!   control costs most.
 //! - H3 (eq. 20), arm joint limits: `k3 / (2 m) sum tan^2(gamma_i (q_i - mid_i))` over the
 //!   limited joints, `gamma_i = pi / (upper - lower)`, so the barrier sits at the limits.
 //!
@@ -43,6 +45,8 @@ pub struct ObstacleAvoidance {
     /// Virtual cylinder around the platform, m.
     pub cylinder_radius: f64,
     pub cylinder_half_height: f64,
+    /// `d_min`, m: clearance below which the virtual force stays at `k2 (1/d_min - 1/d_0)`.
+    pub closest_distance: f64,
     /// Weight of the attitude part of `grad H2` (1: the plain gradient). Pushing the
     /// platform's rim away by tilting fights H1 and the rotor bounds; a small weight leaves
     /// the dodge to the base position, which the arm absorbs.
@@ -72,11 +76,12 @@ impl Redundancy {
         Redundancy {
             level: Some(LevelPlatform { gain: 60.0, max_tilt: 0.6 }),
             obstacles: Some(ObstacleAvoidance {
-                gain: 0.5,
-                activation_distance: 0.5,
+                gain: 6.0,
+                activation_distance: 1.0,
                 cylinder_radius: reach + 0.12,
                 cylinder_half_height: 0.05,
-                attitude_weight: 1.0,
+                closest_distance: 0.03,
+                attitude_weight: 0.3,
                 obstacles: Vec::new(),
             }),
             joint_limits: Some(JointLimits { gain: 1.0 }),
@@ -183,8 +188,7 @@ impl Redundancy {
             if d >= h2.activation_distance {
                 continue;
             }
-            // Inside or touching: act as if just outside, with the strongest finite push.
-            let d_eff = d.max(1e-3);
+            let d_eff = d.max(h2.closest_distance);
             let dh_dd = -h2.gain * (1.0 / d_eff - 1.0 / h2.activation_distance);
             let n_world = rot.mul_vec(normal);
             // d depends on the point o_R = R_r^T (o - p): dd/dp = -R_r n, dd/domega = (R_r n) x v.

@@ -74,6 +74,10 @@ pub struct Condition {
     /// Over the stable trials.
     pub rms_position_error_m: Quartiles,
     pub max_position_error_m: Quartiles,
+    /// Per trial, the smallest inertia factor any body drew (a body much lighter in rotation
+    /// than the model is over-driven by the inner loop), over the unstable and the stable trials.
+    pub smallest_inertia_factor_unstable: Quartiles,
+    pub smallest_inertia_factor_stable: Quartiles,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -171,6 +175,8 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
                     None => reasons.push((t.reason.clone(), 1)),
                 }
             }
+            let smallest_inertia =
+                |t: &Trial| t.factors.iter().filter(|(n, _)| n.starts_with("inertia.")).map(|(_, f)| *f).fold(f64::INFINITY, f64::min);
             Condition {
                 k,
                 trials: of_k.len(),
@@ -178,6 +184,10 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
                 reasons,
                 rms_position_error_m: quartiles(&stable.iter().map(|t| t.rms_position_error).collect::<Vec<_>>()),
                 max_position_error_m: quartiles(&stable.iter().map(|t| t.max_position_error).collect::<Vec<_>>()),
+                smallest_inertia_factor_unstable: quartiles(
+                    &of_k.iter().filter(|t| !t.stable).map(|t| smallest_inertia(t)).collect::<Vec<_>>(),
+                ),
+                smallest_inertia_factor_stable: quartiles(&stable.iter().map(|t| smallest_inertia(t)).collect::<Vec<_>>()),
             }
         })
         .collect();

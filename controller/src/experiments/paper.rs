@@ -288,9 +288,13 @@ pub fn experiment1(dir: &Path, scenario: &Scenario) -> Result<Outcome, String> {
     finish(dir, &p, scenario, [&with, &without], ("I", "H1", "H1 (level platform)"), false)
 }
 
-/// The obstacle of experiment II, relative to the start of the platform.
+/// The obstacle of experiment II, relative to the start of the platform: a ball 0.3 m across
+/// ahead of the platform whose underside hangs 3 cm below the top of the platform's virtual
+/// cylinder, so that flying on at the same height hits it. A ball this size lets `grad H2`
+/// point downwards early in the approach; a small one near the rim's height pushes mostly
+/// backwards, against the end-effector's path, until the last centimetres.
 pub fn experiment2_obstacle(base: [f64; 3]) -> Obstacle {
-    Obstacle { center: [base[0] + 1.6, base[1], base[2] + 0.07], radius: 0.05 }
+    Obstacle { center: [base[0] + 1.6, base[1], base[2] + 0.17], radius: 0.15 }
 }
 
 /// Experiment II into `dir`.

@@ -131,8 +131,29 @@ pub fn write(path: &std::path::Path, one: &Outcome, two: &Outcome, three: &[(Str
                 c.max_position_error_m.max
             );
         }
-        let dir = if title.contains("default") { "montecarlo" } else { "montecarlo_rotor_geometry_known" };
+        let _ = writeln!(r, "\n{}", compare_with_fig7(s));
+        let dir = if title.contains("default") { "montecarlo" } else { "montecarlo_rotors_misplaced" };
         let _ = writeln!(r, "\n![Fig. 7]({dir}/fig7.png)\n");
     }
     std::fs::write(path, r).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// How a study compares with Fig. 7, in words computed from its numbers.
+fn compare_with_fig7(s: &Summary) -> String {
+    let up_to_10: usize = s.conditions.iter().filter(|c| c.k <= 10.0).map(|c| c.unstable).sum();
+    let trials_up_to_10: usize = s.conditions.iter().filter(|c| c.k <= 10.0).map(|c| c.trials).sum();
+    let medians: Vec<f64> = s.conditions.iter().filter(|c| c.trials > c.unstable).map(|c| c.rms_position_error_m.median).collect();
+    let grows = medians.windows(2).all(|w| w[1] >= w[0]);
+    let mut text = format!(
+        "Against Fig. 7: {up_to_10} of {trials_up_to_10} trials with k <= 10 are unstable (paper: none); the median RMS error {} with k.",
+        if grows { "grows" } else { "does not grow monotonically" }
+    );
+    for c in s.conditions.iter().filter(|c| c.unstable > 0 && c.trials > c.unstable) {
+        let _ = write!(
+            text,
+            " At k = {}, the smallest inertia factor any body drew has a median of {:.2} over the unstable trials and {:.2} over the stable ones.",
+            c.k, c.smallest_inertia_factor_unstable.median, c.smallest_inertia_factor_stable.median
+        );
+    }
+    text
 }

@@ -1,8 +1,15 @@
 //! Parameter errors of Sec. 4.1: every physical parameter of the plant is the nominal one
 //! times `1 + k sigma n`, `n` a standard normal truncated at two standard deviations, with
 //! `sigma` by how well the parameter can be measured: masses 0.01, lengths 0.02 (DH `a` and
-//! `d`, centres of mass, mount, tool, rotor positions), inertias 0.05 (one factor per body,
+//! `d`, centres of mass, mount, tool, the rotor frame), inertias 0.05 (one factor per body,
 //! which keeps each tensor physical). The controller keeps the nominal model.
+//!
+//! The rotor frame is one length, as in the paper's model, whose allocation `G_w(eta, alpha)`
+//! has a single arm length: all rotor positions scale by one factor (a frame built larger or
+//! smaller than drawn). Rotors misplaced one by one are a different, harsher error: each
+//! misplacement moves the hover thrust off the centre of mass, a constant moment of up to
+//! ~1.5 N m at k = 10 that the nominal controller starts without knowing. `rotor_placement`
+//! (off by default) adds it, per rotor coordinate, for studies of that case.
 
 use skyarm_spec::Model;
 use skyarm_spec::sample::Rng;
@@ -14,16 +21,17 @@ pub struct ParameterErrors {
     pub mass: f64,
     pub length: f64,
     pub inertia: f64,
-    /// Relative error of the rotor positions: a length like the others by default; a frame
-    /// machined from CAD is known better, and a scenario may say so.
-    pub rotor_position: f64,
+    /// Relative error of the rotor frame's size (one factor on every rotor position).
+    pub rotor_frame: f64,
+    /// Relative error of each rotor coordinate on its own (rotors misplaced one by one).
+    pub rotor_placement: f64,
     /// In standard deviations.
     pub truncation: f64,
 }
 
 impl Default for ParameterErrors {
     fn default() -> Self {
-        ParameterErrors { mass: 0.01, length: 0.02, inertia: 0.05, rotor_position: 0.02, truncation: 2.0 }
+        ParameterErrors { mass: 0.01, length: 0.02, inertia: 0.05, rotor_frame: 0.02, rotor_placement: 0.0, truncation: 2.0 }
     }
 }
 
@@ -67,9 +75,13 @@ pub fn perturb(model: &Model, errors: &ParameterErrors, k: f64, rng: &mut Rng) -
         m.mount.pos.0[c] *= factor(format!("length.mount.{c}"), errors.length, rng);
         m.tool.pos.0[c] *= factor(format!("length.tool.{c}"), errors.length, rng);
     }
+    let frame = factor("length.rotor_frame".into(), errors.rotor_frame, rng);
     for (i, r) in m.rotors.iter_mut().enumerate() {
-        for c in 0..3 {
-            r.position.0[c] *= factor(format!("length.rotor{}.{c}", i + 1), errors.rotor_position, rng);
+        r.position = r.position.scale(frame);
+        if errors.rotor_placement > 0.0 {
+            for c in 0..3 {
+                r.position.0[c] *= factor(format!("length.rotor{}.{c}", i + 1), errors.rotor_placement, rng);
+            }
         }
     }
     (m, draw)
@@ -77,4 +89,39 @@ pub fn perturb(model: &Model, errors: &ParameterErrors, k: f64, rng: &mut Rng) -
 
 fn scale3(a: [[f64; 3]; 3], f: f64) -> skyarm_spec::linalg::Mat3<f64> {
     skyarm_spec::linalg::Mat3(a.map(|row| row.map(|x| x * f)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shipped() -> Model {
+        skyarm_spec::load(skyarm_generated::MODELS[0].spec_file).unwrap()
+    }
+
+    #[test]
+    fn the_rotor_frame_scales_as_one_part() {
+        let model = shipped();
+        let (plant, draw) = perturb(&model, &ParameterErrors::default(), 5.0, &mut Rng::new(3));
+        let frame = draw.factors.iter().find(|(n, _)| n == "length.rotor_frame").unwrap().1;
+        assert!((frame - 1.0).abs() > 1e-6, "a draw of exactly 1 would not test anything");
+        for (p, n) in plant.rotors.iter().zip(&model.rotors) {
+            for c in 0..3 {
+                // One multiplication: exact up to its rounding.
+                assert!((p.position.0[c] - frame * n.position.0[c]).abs() <= 1e-15 * n.position.0[c].abs());
+            }
+        }
+        let misplaced = ParameterErrors { rotor_placement: 0.02, ..ParameterErrors::default() };
+        let (plant, _) = perturb(&model, &misplaced, 5.0, &mut Rng::new(3));
+        let ratios: Vec<f64> = plant.rotors.iter().zip(&model.rotors).map(|(p, n)| p.position.0[0] / n.position.0[0]).collect();
+        assert!(ratios.iter().any(|r| (r - ratios[0]).abs() > 1e-3), "rotors misplaced one by one: {ratios:?}");
+    }
+
+    #[test]
+    fn no_uncertainty_is_the_nominal_model() {
+        let model = shipped();
+        let (plant, draw) = perturb(&model, &ParameterErrors::default(), 0.0, &mut Rng::new(3));
+        assert_eq!(plant, model);
+        assert!(draw.factors.iter().all(|(_, f)| *f == 1.0));
+    }
 }
