@@ -140,13 +140,55 @@ fn module_tokens(model: &Model, derivation: &Derivation, kernels: &TokenStream) 
         /// FNV-1a 64 of the spec's text.
         pub const SPEC_HASH: u64 = #hash;
 
-        /// Sine and cosine for the kernels: `libm` in `no_std`.
+        /// `(sin x, cos x)` within an ulp or so, without branches for `|x| < 1e6` (angles a
+        /// kernel meets), `libm` beyond. Cody-Waite reduction by `pi/2` in three parts of 33
+        /// bits (fdlibm's pio2_1, pio2_2, pio2_2t; exact products for `|k| < 2^20`), then
+        /// fdlibm's minimax polynomials on
+        /// `[-pi/4, pi/4]` (k_sin.c, k_cos.c) and a quadrant chosen with bit masks: `libm`'s
+        /// branch on the quadrant mispredicts on joint angles, which cost a kernel more than its
+        /// arithmetic. `k` is rounded by adding and subtracting `1.5 * 2^52`.
+        pub fn sin_cos(x: f64) -> (f64, f64) {
+            const P1: f64 = 1.5707963267341256;
+            const P2: f64 = 6.077100506303966e-11;
+            const P3: f64 = 2.0222662487959506e-21;
+            // 1.5 * 2^52: adding and subtracting it rounds to the nearest integer.
+            const ROUND: f64 = 6755399441055744.0;
+            const S: [f64; 6] = [
+                -0.16666666666666632, 0.00833333333332249, -0.0001984126982985795,
+                2.7557313707070068e-06, -2.5050760253406863e-08, 1.58969099521155e-10,
+            ];
+            const C: [f64; 6] = [
+                0.0416666666666666, -0.001388888888887411, 2.480158728947673e-05,
+                -2.7557314351390663e-07, 2.087572321298175e-09, -1.1359647557788195e-11,
+            ];
+            // Also NaN and infinities.
+            if x.is_nan() || x.abs() >= 1.0e6 {
+                return libm::sincos(x);
+            }
+            let k = (x * core::f64::consts::FRAC_2_PI + ROUND) - ROUND;
+            let quadrant = (k as i64) as u64;
+            let r = ((x - k * P1) - k * P2) - k * P3;
+            let z = r * r;
+            let w = z * z;
+            let sin_tail = S[1] + z * (S[2] + z * S[3]) + z * w * (S[4] + z * S[5]);
+            let sin = r + z * r * (S[0] + z * sin_tail);
+            let cos_tail = z * (C[0] + z * (C[1] + z * C[2])) + w * w * (C[3] + z * (C[4] + z * C[5]));
+            let (half_z, one_minus) = (0.5 * z, 1.0 - 0.5 * z);
+            let cos = one_minus + (((1.0 - one_minus) - half_z) + z * cos_tail);
+            // Odd quadrants swap sine and cosine; quadrants 2, 3 negate the sine, 1, 2 the cosine.
+            let swap = 0u64.wrapping_sub(quadrant & 1);
+            let (s, c) = (sin.to_bits(), cos.to_bits());
+            let (s, c) = ((s & !swap) | (c & swap), (c & !swap) | (s & swap));
+            (f64::from_bits(s ^ ((quadrant & 2) << 62)), f64::from_bits(c ^ ((quadrant.wrapping_add(1) & 2) << 62)))
+        }
+
+        /// Sine and cosine for the kernels, in `no_std`.
         trait Trig: Sized {
             fn sin_cos(self) -> (Self, Self);
         }
         impl Trig for f64 {
             #[inline]
-            fn sin_cos(self) -> (f64, f64) { libm::sincos(self) }
+            fn sin_cos(self) -> (f64, f64) { sin_cos(self) }
         }
         impl Trig for f32 {
             #[inline]

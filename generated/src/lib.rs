@@ -93,6 +93,8 @@ pub struct ModelInfo {
     pub spec_file: &'static str,
     pub f64: Kernels<f64>,
     pub f32: Kernels<f32>,
+    /// The branch-free `(sin x, cos x)` the f64 kernels use (emitted into every module).
+    pub sin_cos: fn(f64) -> (f64, f64),
 }
 
 impl ModelInfo {
@@ -190,6 +192,7 @@ macro_rules! registry {
             spec_file: $model::SPEC_FILE,
             f64: kernels!($model, f64, f64),
             f32: kernels!($model, f32, f32),
+            sin_cos: $model::sin_cos,
         }),*];
     };
 }

@@ -1,7 +1,9 @@
 //! `skyarm bench`: generated kernels (f64, f32) against the numeric reference on the same
 //! random states, in one process and one run, so that the figures compare as ratios.
 //! Each figure is the median over rounds of the mean time per call over all states, after a
-//! warm-up round; results pass through `black_box` so that nothing is optimised away.
+//! warm-up round; within a round the f64, f32 and numeric versions of a quantity take turns,
+//! and each speedup is the median of the per-round ratios. Results pass through `black_box`
+//! so that nothing is optimised away.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -38,7 +40,7 @@ pub struct Report {
     pub generated_f64: Times,
     pub generated_f32: Times,
     pub numeric: Times,
-    /// numeric / generated f64, per quantity.
+    /// numeric / generated f64 per quantity: the median over rounds of each round's ratio.
     pub speedup_f64: Times,
     pub controller_step: f64,
     pub sim_step: f64,
@@ -49,94 +51,146 @@ pub struct Report {
 
 /// Median over `rounds` of the mean ns per state of `f` over `n` states.
 fn time(rounds: usize, n: usize, mut f: impl FnMut(usize)) -> f64 {
-    for i in 0..n {
-        f(i);
+    let samples = interleaved(rounds, n, &mut [&mut f]);
+    median(&samples[0])
+}
+
+/// Per round, the mean ns per state of each of `fs` over `n` states, after a warm-up round.
+/// The functions take turns within every round, so that a slow spell of a shared machine
+/// falls on all of them alike and their ratio in that round stays true.
+fn interleaved(rounds: usize, n: usize, fs: &mut [&mut dyn FnMut(usize)]) -> Vec<Vec<f64>> {
+    for f in fs.iter_mut() {
+        (0..n).for_each(&mut *f);
     }
-    let mut samples: Vec<f64> = (0..rounds)
-        .map(|_| {
+    let mut samples = vec![Vec::with_capacity(rounds); fs.len()];
+    for _ in 0..rounds {
+        for (f, out) in fs.iter_mut().zip(samples.iter_mut()) {
             let start = Instant::now();
-            for i in 0..n {
-                f(i);
-            }
-            start.elapsed().as_nanos() as f64 / n as f64
-        })
-        .collect();
-    samples.sort_by(f64::total_cmp);
-    samples[rounds / 2]
+            (0..n).for_each(&mut *f);
+            out.push(start.elapsed().as_nanos() as f64 / n as f64);
+        }
+    }
+    samples
 }
 
-fn generated<T: Copy + Default>(k: &Kernels<T>, info: &ModelInfo, q: &[Vec<T>], qd: &[Vec<T>], rounds: usize) -> Times {
-    let n = q.len();
+fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+const QUANTITIES: [&str; 7] = ["M", "c", "g", "J", "Jdot", "Gw", "all"];
+
+impl Times {
+    fn set(&mut self, quantity: &str, value: f64) {
+        match quantity {
+            "M" => self.M = value,
+            "c" => self.c = value,
+            "g" => self.g = value,
+            "J" => self.J = value,
+            "Jdot" => self.Jdot = value,
+            "Gw" => self.Gw = value,
+            _ => self.all = value,
+        }
+    }
+}
+
+/// The flat kernel of `quantity` and its output length.
+fn kernel<T>(k: &Kernels<T>, info: &ModelInfo, quantity: &str) -> (skyarm_generated::FlatKernel<T>, usize) {
     let layout = info.layout();
-    let mut out = vec![T::default(); layout.len()];
-    let mut one = |kernel: skyarm_generated::FlatKernel<T>, len: usize| {
-        time(rounds, n, |i| {
-            let r = kernel(black_box(&q[i]), black_box(&qd[i]), &mut out[..len]);
-            black_box((&r, &out));
-        })
-    };
-    Times {
-        M: one(k.mass_matrix, layout.mass_matrix().len()),
-        c: one(k.coriolis, layout.coriolis().len()),
-        g: one(k.gravity, layout.gravity().len()),
-        J: one(k.jacobian, layout.jacobian().len()),
-        Jdot: one(k.jacobian_dot, layout.jacobian_dot().len()),
-        Gw: one(k.allocation, layout.allocation().len()),
-        all: one(k.evaluate, layout.len()),
+    match quantity {
+        "M" => (k.mass_matrix, layout.mass_matrix().len()),
+        "c" => (k.coriolis, layout.coriolis().len()),
+        "g" => (k.gravity, layout.gravity().len()),
+        "J" => (k.jacobian, layout.jacobian().len()),
+        "Jdot" => (k.jacobian_dot, layout.jacobian_dot().len()),
+        "Gw" => (k.allocation, layout.allocation().len()),
+        _ => (k.evaluate, layout.len()),
     }
 }
 
-fn numeric(model: &Model, q: &[Vec<f64>], qd: &[Vec<f64>], rounds: usize) -> Times {
-    let n = q.len();
-    let (nq, nu) = (model.nq(), model.nu());
-    let mut r = Reference::new(model);
-    let mut m = vec![0.0; nq * nq];
-    let mut v = vec![0.0; nq];
-    let mut j = vec![0.0; 6 * nq];
-    let mut gw = vec![0.0; 6 * nu];
-    Times {
-        M: time(rounds, n, |i| {
-            r.mass_matrix_into(&mut m, black_box(&q[i]));
-            black_box(&m);
-        }),
-        c: time(rounds, n, |i| {
-            r.coriolis_into(&mut v, black_box(&q[i]), black_box(&qd[i]));
-            black_box(&v);
-        }),
-        g: time(rounds, n, |i| {
-            r.gravity_into(&mut v, black_box(&q[i]));
-            black_box(&v);
-        }),
-        J: time(rounds, n, |i| {
-            r.jacobian_into(&mut j, black_box(&q[i]));
-            black_box(&j);
-        }),
-        Jdot: time(rounds, n, |i| {
-            r.jacobian_dot_into(&mut j, black_box(&q[i]), black_box(&qd[i]));
-            black_box(&j);
-        }),
-        Gw: time(rounds, n, |i| {
-            allocation(model, [q[i][3], q[i][4], q[i][5]], &mut gw);
-            black_box(&gw);
-        }),
-        // Everything the kernels' `evaluate` returns, each by the reference's own algorithm.
-        all: time(rounds, n, |i| {
-            let (q, qd) = (black_box(&q[i]), black_box(&qd[i]));
-            r.mass_matrix_into(&mut m, q);
-            black_box(&m);
-            r.coriolis_into(&mut v, q, qd);
-            black_box(&v);
-            r.gravity_into(&mut v, q);
-            black_box(&v);
-            r.jacobian_into(&mut j, q);
-            black_box(&j);
-            r.jacobian_dot_into(&mut j, q, qd);
-            black_box(&j);
-            allocation(model, [q[3], q[4], q[5]], &mut gw);
-            black_box(&gw);
-            black_box(r.end_effector(q));
-        }),
+/// The reference and its output buffers.
+struct Numeric<'a> {
+    model: &'a Model,
+    reference: Reference,
+    m: Vec<f64>,
+    v: Vec<f64>,
+    j: Vec<f64>,
+    gw: Vec<f64>,
+}
+
+impl Numeric<'_> {
+    fn run(&mut self, quantity: &str, q: &[f64], qd: &[f64]) {
+        let (q, qd) = (black_box(q), black_box(qd));
+        let r = &mut self.reference;
+        match quantity {
+            "M" => r.mass_matrix_into(&mut self.m, q),
+            "c" => r.coriolis_into(&mut self.v, q, qd),
+            "g" => r.gravity_into(&mut self.v, q),
+            "J" => r.jacobian_into(&mut self.j, q),
+            "Jdot" => r.jacobian_dot_into(&mut self.j, q, qd),
+            "Gw" => allocation(self.model, [q[3], q[4], q[5]], &mut self.gw),
+            // Everything the kernels' `evaluate` returns, each by the reference's own algorithm.
+            _ => {
+                r.mass_matrix_into(&mut self.m, q);
+                black_box(&self.m);
+                r.coriolis_into(&mut self.v, q, qd);
+                black_box(&self.v);
+                r.gravity_into(&mut self.v, q);
+                black_box(&self.v);
+                r.jacobian_into(&mut self.j, q);
+                black_box(&self.j);
+                r.jacobian_dot_into(&mut self.j, q, qd);
+                black_box(&self.j);
+                allocation(self.model, [q[3], q[4], q[5]], &mut self.gw);
+                black_box(r.end_effector(q));
+            }
+        }
+        black_box((&self.m, &self.v, &self.j, &self.gw));
     }
+}
+
+/// Generated f64, generated f32 and numeric times per quantity, and the median over rounds
+/// of each round's numeric / f64 ratio.
+fn compare(info: &ModelInfo, model: &Model, states: &States, rounds: usize) -> [Times; 4] {
+    let (mut g64, mut g32, mut num, mut speedup) = (Times::default(), Times::default(), Times::default(), Times::default());
+    let mut numeric = Numeric {
+        model,
+        reference: Reference::new(model),
+        m: vec![0.0; model.nq() * model.nq()],
+        v: vec![0.0; model.nq()],
+        j: vec![0.0; 6 * model.nq()],
+        gw: vec![0.0; 6 * model.nu()],
+    };
+    let mut out64 = vec![0.0f64; info.layout().len()];
+    let mut out32 = vec![0.0f32; info.layout().len()];
+    for quantity in QUANTITIES {
+        let ((k64, len), (k32, _)) = (kernel(&info.f64, info, quantity), kernel(&info.f32, info, quantity));
+        let mut f64_kernel = |i: usize| {
+            let r = k64(black_box(&states.q[i]), black_box(&states.qd[i]), &mut out64[..len]);
+            black_box((&r, &out64));
+        };
+        let mut f32_kernel = |i: usize| {
+            let r = k32(black_box(&states.q32[i]), black_box(&states.qd32[i]), &mut out32[..len]);
+            black_box((&r, &out32));
+        };
+        let mut reference = |i: usize| numeric.run(quantity, &states.q[i], &states.qd[i]);
+        let t = interleaved(rounds, states.q.len(), &mut [&mut f64_kernel, &mut f32_kernel, &mut reference]);
+        g64.set(quantity, median(&t[0]));
+        g32.set(quantity, median(&t[1]));
+        num.set(quantity, median(&t[2]));
+        let ratios: Vec<f64> = t[2].iter().zip(&t[0]).map(|(n, g)| n / g).collect();
+        speedup.set(quantity, median(&ratios));
+    }
+    [g64, g32, num, speedup]
+}
+
+/// The random states, in both precisions.
+struct States {
+    q: Vec<Vec<f64>>,
+    qd: Vec<Vec<f64>>,
+    q32: Vec<Vec<f32>>,
+    qd32: Vec<Vec<f32>>,
 }
 
 /// The whole benchmark on `states` random states of `info`.
@@ -145,20 +199,8 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
     let mut rng = Rng::new(1000);
     let (q, qd): (Vec<Vec<f64>>, Vec<Vec<f64>>) = (0..states).map(|_| random_state(&model, &mut rng, 80f64.to_radians(), 3.0)).unzip();
     let narrow = |v: &[Vec<f64>]| v.iter().map(|x| x.iter().map(|&y| y as f32).collect()).collect::<Vec<Vec<f32>>>();
-    let (q32, qd32) = (narrow(&q), narrow(&qd));
-    let g64 = generated(&info.f64, info, &q, &qd, rounds);
-    let g32 = generated(&info.f32, info, &q32, &qd32, rounds);
-    let num = numeric(&model, &q, &qd, rounds);
-    let ratio = |a: f64, b: f64| a / b;
-    let speedup = Times {
-        M: ratio(num.M, g64.M),
-        c: ratio(num.c, g64.c),
-        g: ratio(num.g, g64.g),
-        J: ratio(num.J, g64.J),
-        Jdot: ratio(num.Jdot, g64.Jdot),
-        Gw: ratio(num.Gw, g64.Gw),
-        all: ratio(num.all, g64.all),
-    };
+    let random = States { q32: narrow(&q), qd32: narrow(&qd), q: q.clone(), qd: qd.clone() };
+    let [g64, g32, num, speedup] = compare(info, &model, &random, rounds);
     // One controller step: kernels, faer SVD pseudo-inverse, redundancy, allocation.
     let mut controller = Controller::new(info, &model);
     let hover: Vec<Vec<f64>> =
