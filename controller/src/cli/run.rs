@@ -28,21 +28,19 @@ pub fn study(model: String, trials: usize, k: Vec<f64>, seed: u64, threads: usiz
 pub fn render_study(s: &Summary) -> String {
     let mut out = format!("{}: {} trials per condition in {:.1} s\n", s.model, s.trials_per_condition, s.seconds);
     for c in &s.conditions {
-        out += &format!(
-            "  k = {:>5}: {:>3} unstable of {:>3}, RMS error median {:.4} m (q1 {:.4}, q3 {:.4}), max {:.4} m\n",
-            c.k,
-            c.unstable,
-            c.trials,
-            c.rms_position_error_m.median,
-            c.rms_position_error_m.q1,
-            c.rms_position_error_m.q3,
-            c.max_position_error_m.max
-        );
+        out += &format!("  k = {:>5}: {:>3} unstable of {:>3}", c.k, c.unstable, c.trials);
+        out += &if c.trials > c.unstable {
+            let q = &c.rms_position_error_m;
+            format!(", RMS error median {:.4} m (q1 {:.4}, q3 {:.4}), max {:.4} m\n", q.median, q.q1, q.q3, c.max_position_error_m.max)
+        } else {
+            "\n".into()
+        };
     }
     out
 }
 
-/// Experiments I, II, the default study and the study with rotors misplaced one by one.
+/// Experiments I, II, the default study, the study with rotors misplaced one by one, and the
+/// default's k = 10 without the delay.
 pub fn run_all(out: &Path, trials: usize, threads: usize) -> Result<(), String> {
     let start = std::time::Instant::now();
     let scenario = Scenario::default();
@@ -55,14 +53,22 @@ pub fn run_all(out: &Path, trials: usize, threads: usize) -> Result<(), String> 
     eprint!("{}", render_study(&a));
     let mut misplaced = scenario.clone();
     misplaced.errors.rotor_placement = 0.02;
-    let b = run_study(&Study { scenario: misplaced, ..default }, &out.join("montecarlo_rotors_misplaced"), progress())?;
+    let b = run_study(&Study { scenario: misplaced, ..default.clone() }, &out.join("montecarlo_rotors_misplaced"), progress())?;
     eprint!("rotors misplaced: {}", render_study(&b));
+    // The same plants as the default study's k = 10, without the communication delay.
+    let no_delay = Study { scenario: Scenario { delay: 0.0, ..scenario.clone() }, conditions: vec![10.0], ..default };
+    let c = run_study(&no_delay, &out.join("montecarlo_no_delay"), progress())?;
+    eprint!("no delay: {}", render_study(&c));
     let seconds = start.elapsed().as_secs_f64();
     report::write(
         &out.join("report.md"),
         &one,
         &two,
-        &[("default: every Sec. 4.1 error".into(), a), ("rotors misplaced one by one (2 % of each coordinate)".into(), b)],
+        &[
+            ("default: every Sec. 4.1 error".into(), "montecarlo".into(), a),
+            ("rotors misplaced one by one (2 % of each coordinate)".into(), "montecarlo_rotors_misplaced".into(), b),
+            ("the default's k = 10 plants without the 4 ms delay".into(), "montecarlo_no_delay".into(), c),
+        ],
         seconds,
     )?;
     println!("report: {} (run time {seconds:.1} s)", out.join("report.md").display());

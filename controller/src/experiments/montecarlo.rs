@@ -92,9 +92,10 @@ pub struct Summary {
     pub seconds: f64,
 }
 
-/// The trial seed: a hash of the study seed, the condition and the trial index.
-fn trial_seed(seed: u64, condition: usize, index: usize) -> u64 {
-    skyarm_spec::fnv1a(&format!("{seed}/{condition}/{index}"))
+/// The trial seed: a hash of the study seed, the uncertainty factor and the trial index, so
+/// that `--k 10` flies the same plants as the default list's k = 10.
+fn trial_seed(seed: u64, k: f64, index: usize) -> u64 {
+    skyarm_spec::fnv1a(&format!("{seed}/{k}/{index}"))
 }
 
 /// The figure eight of experiment III: 1.2 m by 0.4 m in the horizontal plane, 16 s.
@@ -126,7 +127,7 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
         jobs.par_iter()
             .map(|&(c, i)| {
                 let k = study.conditions[c];
-                let seed = trial_seed(study.seed, c, i);
+                let seed = trial_seed(study.seed, k, i);
                 let scenario = Scenario { seed, uncertainty_k: k, ..study.scenario.clone() };
                 let options = RunOptions {
                     scenario,

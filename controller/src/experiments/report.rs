@@ -10,7 +10,13 @@ fn deg(rad: f64) -> f64 {
 }
 
 /// The report of experiments I, II and III.
-pub fn write(path: &std::path::Path, one: &Outcome, two: &Outcome, three: &[(String, Summary)], seconds: f64) -> Result<(), String> {
+pub fn write(
+    path: &std::path::Path,
+    one: &Outcome,
+    two: &Outcome,
+    three: &[(String, String, Summary)],
+    seconds: f64,
+) -> Result<(), String> {
     let mut r = String::new();
     let _ = writeln!(r, "# skyarm: the paper's experiments\n");
     let _ = writeln!(
@@ -107,7 +113,7 @@ pub fn write(path: &std::path::Path, one: &Outcome, two: &Outcome, three: &[(Str
         r,
         "\n![Fig. 6](experiment2/fig6.png)\n\n![Fig. 5](experiment2/fig5.png)\n\n![clearance](experiment2/clearance_with_and_without_h2.png)\n"
     );
-    for (title, s) in three {
+    for (title, dir, s) in three {
         let _ = writeln!(r, "## Experiment III: Monte Carlo ({title})\n");
         let _ = writeln!(
             r,
@@ -118,21 +124,14 @@ pub fn write(path: &std::path::Path, one: &Outcome, two: &Outcome, three: &[(Str
         for c in &s.conditions {
             let why: Vec<String> = c.reasons.iter().map(|(n, k)| format!("{n}: {k}")).collect();
             let q = &c.rms_position_error_m;
-            let _ = writeln!(
-                r,
-                "| {} | {} / {} | {} | {:.4} | {:.4} .. {:.4} | {:.4} |",
-                c.k,
-                c.unstable,
-                c.trials,
-                why.join(", "),
-                q.median,
-                q.q1,
-                q.q3,
-                c.max_position_error_m.max
-            );
+            let errors = if c.trials > c.unstable {
+                format!("{:.4} | {:.4} .. {:.4} | {:.4}", q.median, q.q1, q.q3, c.max_position_error_m.max)
+            } else {
+                "- | - | - (no stable trial)".into()
+            };
+            let _ = writeln!(r, "| {} | {} / {} | {} | {errors} |", c.k, c.unstable, c.trials, why.join(", "));
         }
         let _ = writeln!(r, "\n{}", compare_with_fig7(s));
-        let dir = if title.contains("default") { "montecarlo" } else { "montecarlo_rotors_misplaced" };
         let _ = writeln!(r, "\n![Fig. 7]({dir}/fig7.png)\n");
     }
     std::fs::write(path, r).map_err(|e| format!("{}: {e}", path.display()))
