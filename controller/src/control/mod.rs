@@ -18,9 +18,11 @@ pub use pinv::Damping;
 pub use redundancy::{JointLimits, LevelPlatform, Obstacle, ObstacleAvoidance, Redundancy};
 
 /// Gains of eq. (12)-(13): each pair defines `s^2 + K_1 s + K_2`, Hurwitz when positive.
-/// The defaults are critically damped at 10 rad/s (position) and 15 rad/s (orientation):
-/// stiff enough that the torque errors of a 2 % misplaced rotor leave the end-effector
-/// within a centimetre, and well below the 40 rad/s of the rotors' lag and the 4 ms delay.
+/// The defaults are critically damped at 6 rad/s (position) and 9 rad/s (orientation): a
+/// body whose true inertia is a fraction of the model's sees the loop gain grow by the
+/// inverse of that fraction, and with the 4 ms delay and the 25 ms rotor lag these gains
+/// leave room for it (experiment III, k = 10: 3 of 100 unstable, against 7 at 10 and
+/// 15 rad/s) for 9 instead of 7 mm of error in experiment I (the paper's bound is 20 mm).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Gains {
     /// `K_P2`
@@ -35,7 +37,7 @@ pub struct Gains {
 
 impl Default for Gains {
     fn default() -> Self {
-        Gains { position: 100.0, velocity: 20.0, orientation: 225.0, angular_velocity: 30.0 }
+        Gains { position: 36.0, velocity: 12.0, orientation: 81.0, angular_velocity: 18.0 }
     }
 }
 
