@@ -140,18 +140,17 @@ fn module_tokens(model: &Model, derivation: &Derivation, kernels: &TokenStream) 
         /// FNV-1a 64 of the spec's text.
         pub const SPEC_HASH: u64 = #hash;
 
-        /// `(sin x, cos x)` within an ulp or so, without branches for `|x| < 1e6` (angles a
-        /// kernel meets), `libm` beyond. Cody-Waite reduction by `pi/2` in three parts of 33
-        /// bits (fdlibm's pio2_1, pio2_2, pio2_2t; exact products for `|k| < 2^20`), then
-        /// fdlibm's minimax polynomials on
-        /// `[-pi/4, pi/4]` (k_sin.c, k_cos.c) and a quadrant chosen with bit masks: `libm`'s
-        /// branch on the quadrant mispredicts on joint angles, which cost a kernel more than its
-        /// arithmetic. `k` is rounded by adding and subtracting `1.5 * 2^52`.
-        pub fn sin_cos(x: f64) -> (f64, f64) {
+        /// `(sin x, cos x)` for each angle, within an ulp or so, without branches when every
+        /// `|x| < 1e6` (`libm` otherwise, and for NaN): the lanes then run side by side in
+        /// vector registers. Cody-Waite reduction by `pi/2` in three parts of 33 bits
+        /// (fdlibm's pio2_1, pio2_2, pio2_2t; exact products for `|k| < 2^20`), then fdlibm's
+        /// minimax polynomials on `[-pi/4, pi/4]` (k_sin.c, k_cos.c) and the quadrant by bit
+        /// masks. Adding `1.5 * 2^52` rounds `x 2/pi` to the integer `k` and leaves `k mod 4`
+        /// in the low bits. `libm`'s branch on the quadrant mispredicts on joint angles.
+        pub fn sin_cos_all<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
             const P1: f64 = 1.5707963267341256;
             const P2: f64 = 6.077100506303966e-11;
             const P3: f64 = 2.0222662487959506e-21;
-            // 1.5 * 2^52: adding and subtracting it rounds to the nearest integer.
             const ROUND: f64 = 6755399441055744.0;
             const S: [f64; 6] = [
                 -0.16666666666666632, 0.00833333333332249, -0.0001984126982985795,
@@ -161,38 +160,58 @@ fn module_tokens(model: &Model, derivation: &Derivation, kernels: &TokenStream) 
                 0.0416666666666666, -0.001388888888887411, 2.480158728947673e-05,
                 -2.7557314351390663e-07, 2.087572321298175e-09, -1.1359647557788195e-11,
             ];
-            // Also NaN and infinities.
-            if x.is_nan() || x.abs() >= 1.0e6 {
-                return libm::sincos(x);
+            let (mut sines, mut cosines) = ([0.0; N], [0.0; N]);
+            if x.iter().any(|a| a.is_nan() || a.abs() >= 1.0e6) {
+                for i in 0..N {
+                    (sines[i], cosines[i]) = libm::sincos(x[i]);
+                }
+                return (sines, cosines);
             }
-            let k = (x * core::f64::consts::FRAC_2_PI + ROUND) - ROUND;
-            let quadrant = (k as i64) as u64;
-            let r = ((x - k * P1) - k * P2) - k * P3;
-            let z = r * r;
-            let w = z * z;
-            let sin_tail = S[1] + z * (S[2] + z * S[3]) + z * w * (S[4] + z * S[5]);
-            let sin = r + z * r * (S[0] + z * sin_tail);
-            let cos_tail = z * (C[0] + z * (C[1] + z * C[2])) + w * w * (C[3] + z * (C[4] + z * C[5]));
-            let (half_z, one_minus) = (0.5 * z, 1.0 - 0.5 * z);
-            let cos = one_minus + (((1.0 - one_minus) - half_z) + z * cos_tail);
-            // Odd quadrants swap sine and cosine; quadrants 2, 3 negate the sine, 1, 2 the cosine.
-            let swap = 0u64.wrapping_sub(quadrant & 1);
-            let (s, c) = (sin.to_bits(), cos.to_bits());
-            let (s, c) = ((s & !swap) | (c & swap), (c & !swap) | (s & swap));
-            (f64::from_bits(s ^ ((quadrant & 2) << 62)), f64::from_bits(c ^ ((quadrant.wrapping_add(1) & 2) << 62)))
+            for i in 0..N {
+                let shifted = x[i] * core::f64::consts::FRAC_2_PI + ROUND;
+                let quadrant = shifted.to_bits();
+                let k = shifted - ROUND;
+                let r = ((x[i] - k * P1) - k * P2) - k * P3;
+                let z = r * r;
+                let w = z * z;
+                let sin_tail = S[1] + z * (S[2] + z * S[3]) + z * w * (S[4] + z * S[5]);
+                let sin = r + z * r * (S[0] + z * sin_tail);
+                let cos_tail = z * (C[0] + z * (C[1] + z * C[2])) + w * w * (C[3] + z * (C[4] + z * C[5]));
+                let (half_z, one_minus) = (0.5 * z, 1.0 - 0.5 * z);
+                let cos = one_minus + (((1.0 - one_minus) - half_z) + z * cos_tail);
+                // Odd quadrants swap sine and cosine; 2 and 3 negate the sine, 1 and 2 the cosine.
+                let swap = 0u64.wrapping_sub(quadrant & 1);
+                let (s, c) = (sin.to_bits(), cos.to_bits());
+                let (s, c) = ((s & !swap) | (c & swap), (c & !swap) | (s & swap));
+                sines[i] = f64::from_bits(s ^ ((quadrant & 2) << 62));
+                cosines[i] = f64::from_bits(c ^ ((quadrant.wrapping_add(1) & 2) << 62));
+            }
+            (sines, cosines)
         }
 
-        /// Sine and cosine for the kernels, in `no_std`.
+        /// `(sin x, cos x)` as the kernels compute it.
+        pub fn sin_cos(x: f64) -> (f64, f64) {
+            let ([s], [c]) = sin_cos_all([x]);
+            (s, c)
+        }
+
+        /// Sines and cosines for the kernels, in `no_std`.
         trait Trig: Sized {
-            fn sin_cos(self) -> (Self, Self);
+            fn sin_cos_all<const N: usize>(x: [Self; N]) -> ([Self; N], [Self; N]);
         }
         impl Trig for f64 {
             #[inline]
-            fn sin_cos(self) -> (f64, f64) { sin_cos(self) }
+            fn sin_cos_all<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) { sin_cos_all(x) }
         }
         impl Trig for f32 {
             #[inline]
-            fn sin_cos(self) -> (f32, f32) { libm::sincosf(self) }
+            fn sin_cos_all<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
+                let (mut sines, mut cosines) = ([0.0; N], [0.0; N]);
+                for i in 0..N {
+                    (sines[i], cosines[i]) = libm::sincosf(x[i]);
+                }
+                (sines, cosines)
+            }
         }
 
         /// The kernels in double precision.
@@ -347,7 +366,10 @@ fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions) -> TokenStr
         .into_iter()
         .filter(|&id| matches!(graph.node(id), Node::Add(..) | Node::Mul(..) | Node::Sin(_) | Node::Cos(_)))
         .collect();
-    // A sine and a cosine of one angle are computed together, where the first is needed.
+    // Every sine and cosine first (they read only coordinates), so that one batched call
+    // computes them side by side, in vector registers.
+    let is_trig = |id: &Id| matches!(graph.node(*id), Node::Sin(_) | Node::Cos(_));
+    let lets: Vec<Id> = lets.iter().copied().filter(is_trig).chain(lets.iter().copied().filter(|id| !is_trig(id))).collect();
     let parts: Vec<&[Id]> = if lets.len() <= options.max_lets { vec![&lets[..]] } else { lets.chunks(options.max_lets).collect() };
     let mut part_of = vec![usize::MAX; graph.len()];
     for (p, ids) in parts.iter().enumerate() {
@@ -415,20 +437,26 @@ fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions) -> TokenStr
         let mut lines = Vec::new();
         for &id in ids {
             match graph.node(id) {
-                Node::Sin(k) | Node::Cos(k) => {
-                    // Emit the pair once, at whichever of the two comes first in this part.
-                    let first = ids.iter().position(|&o| matches!(graph.node(o), Node::Sin(j) | Node::Cos(j) if j == k)).map(|i| ids[i]);
-                    if first != Some(id) {
+                Node::Sin(_) | Node::Cos(_) => {
+                    // One call for every angle of this part, at its first sine or cosine.
+                    if ids.iter().find(|o| is_trig(o)) != Some(&id) {
                         continue;
                     }
-                    let (s, c) = Renderer::trig_names(k);
-                    let angle = renderer.coordinate(k);
-                    lines.push(quote!(let (#s, #c) = Trig::sin_cos(#angle);));
-                    for t in [Node::Sin(k), Node::Cos(k)] {
-                        if let Some(tid) = ids.iter().copied().find(|&o| graph.node(o) == t)
-                            && let Some(slot) = renderer.slot[tid.0 as usize]
+                    let mut angles: Vec<u16> = Vec::new();
+                    for &o in ids {
+                        if let Node::Sin(k) | Node::Cos(k) = graph.node(o)
+                            && !angles.contains(&k)
                         {
-                            let v = if t == Node::Sin(k) { &s } else { &c };
+                            angles.push(k);
+                        }
+                    }
+                    let (sines, cosines): (Vec<_>, Vec<_>) = angles.iter().map(|&k| Renderer::trig_names(k)).unzip();
+                    let values = angles.iter().map(|&k| renderer.coordinate(k));
+                    lines.push(quote!(let ([#(#sines),*], [#(#cosines),*]) = Trig::sin_cos_all([#(#values),*]);));
+                    for &o in ids {
+                        if let (Node::Sin(k) | Node::Cos(k), Some(slot)) = (graph.node(o), renderer.slot[o.0 as usize]) {
+                            let (sin, cos) = Renderer::trig_names(k);
+                            let v = if matches!(graph.node(o), Node::Sin(_)) { sin } else { cos };
                             let slot = Literal::usize_unsuffixed(slot);
                             lines.push(quote!(scratch[#slot] = #v;));
                         }
