@@ -79,33 +79,54 @@ fn median(v: &[f64]) -> f64 {
     v[v.len() / 2]
 }
 
-const QUANTITIES: [&str; 7] = ["M", "c", "g", "J", "Jdot", "Gw", "all"];
+/// What the bench times, in the order of the report.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Quantity {
+    MassMatrix,
+    Coriolis,
+    Gravity,
+    Jacobian,
+    JacobianDot,
+    Allocation,
+    All,
+}
+
+const QUANTITIES: [Quantity; 7] = [
+    Quantity::MassMatrix,
+    Quantity::Coriolis,
+    Quantity::Gravity,
+    Quantity::Jacobian,
+    Quantity::JacobianDot,
+    Quantity::Allocation,
+    Quantity::All,
+];
 
 impl Times {
-    fn set(&mut self, quantity: &str, value: f64) {
-        match quantity {
-            "M" => self.M = value,
-            "c" => self.c = value,
-            "g" => self.g = value,
-            "J" => self.J = value,
-            "Jdot" => self.Jdot = value,
-            "Gw" => self.Gw = value,
-            _ => self.all = value,
-        }
+    fn set(&mut self, quantity: Quantity, value: f64) {
+        let field = match quantity {
+            Quantity::MassMatrix => &mut self.M,
+            Quantity::Coriolis => &mut self.c,
+            Quantity::Gravity => &mut self.g,
+            Quantity::Jacobian => &mut self.J,
+            Quantity::JacobianDot => &mut self.Jdot,
+            Quantity::Allocation => &mut self.Gw,
+            Quantity::All => &mut self.all,
+        };
+        *field = value;
     }
 }
 
 /// The flat kernel of `quantity` and its output length.
-fn kernel<T>(k: &Kernels<T>, info: &ModelInfo, quantity: &str) -> (skyarm_generated::FlatKernel<T>, usize) {
+fn kernel<T>(k: &Kernels<T>, info: &ModelInfo, quantity: Quantity) -> (skyarm_generated::FlatKernel<T>, usize) {
     let layout = info.layout();
     match quantity {
-        "M" => (k.mass_matrix, layout.mass_matrix().len()),
-        "c" => (k.coriolis, layout.coriolis().len()),
-        "g" => (k.gravity, layout.gravity().len()),
-        "J" => (k.jacobian, layout.jacobian().len()),
-        "Jdot" => (k.jacobian_dot, layout.jacobian_dot().len()),
-        "Gw" => (k.allocation, layout.allocation().len()),
-        _ => (k.evaluate, layout.len()),
+        Quantity::MassMatrix => (k.mass_matrix, layout.mass_matrix().len()),
+        Quantity::Coriolis => (k.coriolis, layout.coriolis().len()),
+        Quantity::Gravity => (k.gravity, layout.gravity().len()),
+        Quantity::Jacobian => (k.jacobian, layout.jacobian().len()),
+        Quantity::JacobianDot => (k.jacobian_dot, layout.jacobian_dot().len()),
+        Quantity::Allocation => (k.allocation, layout.allocation().len()),
+        Quantity::All => (k.evaluate, layout.len()),
     }
 }
 
@@ -120,18 +141,18 @@ struct Numeric<'a> {
 }
 
 impl Numeric<'_> {
-    fn run(&mut self, quantity: &str, q: &[f64], qd: &[f64]) {
+    fn run(&mut self, quantity: Quantity, q: &[f64], qd: &[f64]) {
         let (q, qd) = (black_box(q), black_box(qd));
         let r = &mut self.reference;
         match quantity {
-            "M" => r.mass_matrix_into(&mut self.m, q),
-            "c" => r.coriolis_into(&mut self.v, q, qd),
-            "g" => r.gravity_into(&mut self.v, q),
-            "J" => r.jacobian_into(&mut self.j, q),
-            "Jdot" => r.jacobian_dot_into(&mut self.j, q, qd),
-            "Gw" => allocation(self.model, [q[3], q[4], q[5]], &mut self.gw),
+            Quantity::MassMatrix => r.mass_matrix_into(&mut self.m, q),
+            Quantity::Coriolis => r.coriolis_into(&mut self.v, q, qd),
+            Quantity::Gravity => r.gravity_into(&mut self.v, q),
+            Quantity::Jacobian => r.jacobian_into(&mut self.j, q),
+            Quantity::JacobianDot => r.jacobian_dot_into(&mut self.j, q, qd),
+            Quantity::Allocation => allocation(self.model, [q[3], q[4], q[5]], &mut self.gw),
             // Everything the kernels' `evaluate` returns, each by the reference's own algorithm.
-            _ => {
+            Quantity::All => {
                 r.mass_matrix_into(&mut self.m, q);
                 black_box(&self.m);
                 r.coriolis_into(&mut self.v, q, qd);
