@@ -4,24 +4,11 @@
 use skyarm_controller::control::{ControlFault, Controller, Desired};
 use skyarm_controller::experiments::montecarlo::{Study, run_study};
 use skyarm_controller::experiments::setup::{RunOptions, model, run, start_state};
-use skyarm_controller::sim::{Bounds, Scenario, Stop};
+use skyarm_controller::sim::{Scenario, Stop};
 use skyarm_controller::trajectory::Trajectory;
 
 fn hold(position: [f64; 3], rotation: [[f64; 3]; 3], seconds: f64) -> Trajectory {
     Trajectory::Translate { position, rotation, offset: [0.0; 3], start: 0.0, duration: seconds }
-}
-
-fn options(scenario: Scenario) -> RunOptions {
-    RunOptions {
-        scenario,
-        bounds: Bounds::default(),
-        level: true,
-        obstacles: vec![],
-        avoid: false,
-        record_every: 0,
-        stop_at_bounds: true,
-        configure: None,
-    }
 }
 
 #[test]
@@ -36,7 +23,7 @@ fn non_finite_measurements_are_refused_and_the_run_goes_on() {
     assert_eq!(c.step(&bad, &[0.0; 8], &desired), Err(ControlFault::NonFiniteMeasurement("q", 4)));
     // In closed loop: 40 ms of NaN sensors; the controller holds its last command.
     let scenario = Scenario { sensor_dropouts: vec![[1.0, 1.04]], ..Scenario::default() };
-    let r = run(&p, &q0, hold(pos, rot, 3.0), options(scenario));
+    let r = run(&p, &q0, hold(pos, rot, 3.0), RunOptions::new(scenario));
     assert!(r.summary.stop.is_none(), "stopped: {:?}", r.summary.stop);
     assert_eq!(r.summary.rejected_measurements, 21, "control steps in [1.0, 1.04] at 500 Hz");
     assert!((r.summary.first_rejected_measurement.unwrap() - 1.0).abs() < 1e-9);
@@ -49,7 +36,7 @@ fn a_desired_pose_out_of_reach_stops_at_the_error_bound() {
     let q0 = start_state(&p.model, 1.5, &[0.0, 0.3]);
     let (pos, rot) = Controller::new(p.info, &p.model).end_effector(&q0);
     let far = Trajectory::Translate { position: pos, rotation: rot, offset: [500.0, 0.0, 0.0], start: 0.5, duration: 1.0 };
-    let r = run(&p, &q0, far, options(Scenario::default()));
+    let r = run(&p, &q0, far, RunOptions::new(Scenario::default()));
     let (t, why) = r.summary.stop.clone().expect("must stop");
     assert!(matches!(why, Stop::PositionErrorBound | Stop::SaturationBound | Stop::TiltBound), "{why:?}");
     assert!(t > 0.5 && t < 2.0, "stopped at {t}");
@@ -85,7 +72,7 @@ fn permanently_saturated_rotors_stop_the_run_with_the_reason() {
     let weak = skyarm_controller::experiments::setup::Plantable { info: p.info, model: weak };
     let q0 = start_state(&weak.model, 1.5, &[0.0, 0.3]);
     let (pos, rot) = Controller::new(weak.info, &weak.model).end_effector(&q0);
-    let r = run(&weak, &q0, hold(pos, rot, 5.0), options(Scenario::default()));
+    let r = run(&weak, &q0, hold(pos, rot, 5.0), RunOptions::new(Scenario::default()));
     let (_, why) = r.summary.stop.clone().expect("must stop");
     assert!(matches!(why, Stop::SaturationBound | Stop::PositionErrorBound | Stop::TiltBound), "{why:?}");
     assert!(r.summary.rotor_clamps > 0);

@@ -129,16 +129,7 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
                 let k = study.conditions[c];
                 let seed = trial_seed(study.seed, k, i);
                 let scenario = Scenario { seed, uncertainty_k: k, ..study.scenario.clone() };
-                let options = RunOptions {
-                    scenario,
-                    bounds: study.bounds,
-                    level: true,
-                    obstacles: vec![],
-                    avoid: false,
-                    record_every: 0,
-                    stop_at_bounds: true,
-                    configure: None,
-                };
+                let options = RunOptions { bounds: study.bounds, ..RunOptions::new(scenario) };
                 let r = run(&plantable, &q0, trajectory.clone(), options);
                 done.fetch_add(1, Ordering::Relaxed);
                 if let Some(bar) = &bar {

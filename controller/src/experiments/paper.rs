@@ -15,7 +15,7 @@ use skyarm_spec::reference::Reference;
 use super::plot::{self, Panel, Pose2d, Series};
 use super::setup::{Plantable, RunOptions, model, run, start_state};
 use crate::control::{Controller, Obstacle};
-use crate::sim::{Bounds, Run, Scenario};
+use crate::sim::{Run, Scenario};
 use crate::trajectory::Trajectory;
 
 /// The figures every experiment reports (`metrics.json`).
@@ -192,16 +192,7 @@ fn rotor_panel(run: &Run, title: &str) -> Panel {
 }
 
 fn options(scenario: &Scenario, level: bool, obstacles: Vec<Obstacle>, avoid: bool) -> RunOptions {
-    RunOptions {
-        scenario: scenario.clone(),
-        bounds: Bounds::default(),
-        level,
-        obstacles,
-        avoid,
-        record_every: 5,
-        stop_at_bounds: false,
-        configure: None,
-    }
+    RunOptions { level, obstacles, avoid, record_every: 5, stop_at_bounds: false, ..RunOptions::new(scenario.clone()) }
 }
 
 /// Experiment II's controller: the paper's inner loop (eq. 8, no disturbance observer) and a

@@ -52,6 +52,23 @@ pub struct RunOptions {
     pub configure: Option<fn(&mut Controller)>,
 }
 
+impl RunOptions {
+    /// An unattended run: the default bounds, stopping at them, H1 on, no obstacles, nothing
+    /// recorded, the default controller.
+    pub fn new(scenario: Scenario) -> RunOptions {
+        RunOptions {
+            scenario,
+            bounds: Bounds::default(),
+            level: true,
+            obstacles: vec![],
+            avoid: false,
+            record_every: 0,
+            stop_at_bounds: true,
+            configure: None,
+        }
+    }
+}
+
 /// Runs `trajectory` from `q0` on `plantable` with `options`.
 pub fn run(plantable: &Plantable, q0: &[f64], trajectory: Trajectory, options: RunOptions) -> Run {
     let mut controller = Controller::new(plantable.info, &plantable.model);
