@@ -104,3 +104,31 @@ fn the_same_seed_gives_the_same_numbers_on_any_thread_count() {
     assert_eq!(csv("1"), csv("2"));
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// Experiment III's failures at k = 10 are bodies far lighter in rotation than the model: the
+/// base rotating while the arm turns back under it is a self-motion whose loop gain grows
+/// by the inverse of the inertia fraction. With every other effect of Sec. 4.1 on, the
+/// defaults (rotor lead, K_N = 16) fly a base with 8 % of its modelled inertia along the
+/// figure eight at the noise floor (k = 0 trials: 1 mm at worst, so 2 mm) without touching
+/// a rotor bound; the same controller without the lead (the paper's inner loop ignores the
+/// rotors' lag) chatters the rotors against their bounds and tracks ten times worse.
+#[test]
+fn a_base_far_lighter_than_the_model_flies_with_the_rotor_lead() {
+    let p = model("tilthex_arm4").unwrap();
+    let mut light = p.model.clone();
+    light.base_inertia = skyarm_spec::linalg::Mat3(p.model.base_inertia.0.map(|row| row.map(|x| 0.08 * x)));
+    let q0 = start_state(&p.model, 1.5, &[0.0, 0.3, 0.0, 0.0]);
+    let (pos, rot) = Controller::new(p.info, &p.model).end_effector(&q0);
+    let fly = |configure: Option<fn(&mut Controller)>| {
+        let scenario = Scenario { parameter_errors: false, ..Scenario::default() };
+        let options = RunOptions { plant: Some(light.clone()), configure, ..RunOptions::new(scenario) };
+        run(&p, &q0, skyarm_controller::experiments::montecarlo::eight(pos, rot), options).summary
+    };
+    let lead = fly(None);
+    assert!(lead.stop.is_none(), "with the lead: {:?}", lead.stop);
+    assert_eq!(lead.rotor_clamps, 0, "with the lead: {lead:?}");
+    assert!(lead.max_position_error < 2e-3, "with the lead: {} m", lead.max_position_error);
+    let lag = fly(Some(|c: &mut Controller| c.rotor_lead = None));
+    assert!(lag.rotor_clamps > 100, "without the lead: {lag:?}");
+    assert!(lag.max_position_error > 10.0 * lead.max_position_error, "without the lead: {lag:?}");
+}

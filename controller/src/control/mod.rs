@@ -9,6 +9,7 @@
 
 pub mod pinv;
 pub mod redundancy;
+pub mod rotor_lead;
 
 use skyarm_generated::ModelInfo;
 use skyarm_spec::Model;
@@ -16,6 +17,7 @@ use skyarm_spec::reference::minimum_norm_inputs;
 
 pub use pinv::Damping;
 pub use redundancy::{JointLimits, LevelPlatform, Obstacle, ObstacleAvoidance, Redundancy};
+pub use rotor_lead::RotorLead;
 
 /// Gains of eq. (12)-(13): each pair defines `s^2 + K_1 s + K_2`, Hurwitz when positive.
 /// The defaults are critically damped at 6 rad/s (position) and 9 rad/s (orientation): a
@@ -134,6 +136,9 @@ pub struct Controller {
     pub damping: Damping,
     /// `None`: the inner loop is the paper's eq. (8) alone.
     pub observer: Option<Observer>,
+    /// `None`: rotor speeds are commanded as allocated (the paper's controller ignores the
+    /// rotors' lag).
+    pub rotor_lead: Option<RotorLead>,
     /// Control period (s), for the observer's integration.
     pub period: f64,
     /// `|cos theta|` below which commands are flagged `near_singularity` (0.1: 84 deg).
@@ -146,6 +151,7 @@ pub struct Controller {
     disturbance: Vec<f64>,
     /// The acceleration the last step asked the plant for, `u_q - w_hat`.
     last_applied: Option<Vec<f64>>,
+    rotor_lead_state: rotor_lead::RotorLeadState,
 }
 
 fn vee_of_skew_part(a: [[f64; 3]; 3]) -> [f64; 3] {
@@ -172,6 +178,7 @@ impl Controller {
             redundancy: Redundancy::for_model(model),
             damping: Damping::default(),
             observer: Some(Observer::default()),
+            rotor_lead: Some(RotorLead::default()),
             period: 0.002,
             singularity_warning: 0.1,
             singularity_limit: 1e-3,
@@ -180,6 +187,7 @@ impl Controller {
             velocity_estimate: vec![0.0; kernels.nq],
             disturbance: vec![0.0; kernels.nq],
             last_applied: None,
+            rotor_lead_state: rotor_lead::RotorLeadState::default(),
         }
     }
 
@@ -284,6 +292,14 @@ impl Controller {
                 limited
             })
             .collect();
+        let rotors = match &self.rotor_lead {
+            Some(lead) => {
+                let speeds: Vec<f64> = rotors.iter().map(|u| u.sqrt()).collect();
+                let (low, high) = (self.model.u_min.sqrt(), self.model.u_max.sqrt());
+                self.rotor_lead_state.filter(lead, self.period, &speeds, low, high).iter().map(|w| w * w).collect()
+            }
+            None => rotors,
+        };
         self.last_applied = Some(compensated);
         Ok(Command {
             rotors,

@@ -66,6 +66,11 @@ pub struct Redundancy {
     pub level: Option<LevelPlatform>,
     pub obstacles: Option<ObstacleAvoidance>,
     pub joint_limits: Option<JointLimits>,
+    /// `K_N` (1/s). Self-motions the task does not see (the base rotating while the arm
+    /// turns back under it) have little inertia, and a body lighter than the model raises
+    /// their loop gain by the inverse of that fraction: 16 leaves room for a base at 5 % of
+    /// its modelled inertia (with the rotor lead), while less lets self-motion drift (K_N = 8:
+    /// 25 of 100 unstable at k = 10, mostly plants heavier than the model).
     pub null_damping: f64,
 }
 
@@ -85,7 +90,7 @@ impl Redundancy {
                 obstacles: Vec::new(),
             }),
             joint_limits: Some(JointLimits { gain: 1.0 }),
-            null_damping: 25.0,
+            null_damping: 16.0,
         }
     }
 }

@@ -50,6 +50,9 @@ pub struct RunOptions {
     pub stop_at_bounds: bool,
     /// Experiment-specific controller settings, applied after the defaults.
     pub configure: Option<fn(&mut Controller)>,
+    /// The plant to fly instead of a perturbed copy of the controller's model (the
+    /// scenario's parameter errors then do not apply).
+    pub plant: Option<Model>,
 }
 
 impl RunOptions {
@@ -65,6 +68,7 @@ impl RunOptions {
             record_every: 0,
             stop_at_bounds: true,
             configure: None,
+            plant: None,
         }
     }
 }
@@ -95,6 +99,7 @@ pub fn run(plantable: &Plantable, q0: &[f64], trajectory: Trajectory, options: R
         stop_at_bounds: options.stop_at_bounds,
         obstacles: options.obstacles,
         cylinder,
+        plant: options.plant,
     };
     sim.run(q0)
 }

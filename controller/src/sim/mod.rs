@@ -314,6 +314,8 @@ pub struct Simulation<'a> {
     /// cylinder (radius, half height): the true clearance is measured on the plant.
     pub obstacles: Vec<crate::control::Obstacle>,
     pub cylinder: (f64, f64),
+    /// The plant, when not a perturbed copy of the controller's model.
+    pub plant: Option<Model>,
 }
 
 /// A run: its summary, samples and the parameter factors of its plant.
@@ -343,7 +345,9 @@ impl Simulation<'_> {
         let (nq, nu) = (nominal.nq(), nominal.nu());
         let root = Rng::new(s.seed);
         let (mut param_rng, mut sensor_rng, mut actuation_rng) = (root.fork(1), root.fork(2), root.fork(3));
-        let (plant_model, draw) = if s.parameter_errors {
+        let (plant_model, draw) = if let Some(plant) = &self.plant {
+            (plant.clone(), Draw::default())
+        } else if s.parameter_errors {
             perturb(&nominal, &s.errors, s.uncertainty_k, &mut param_rng)
         } else {
             (nominal.clone(), Draw::default())

@@ -1,0 +1,105 @@
+//! Rotor-lag compensation: a lead filter on each rotor-speed command that cancels the
+//! first-order lag of ESC, motor and propeller (Sec. 4.1 models it; eq. 8 does not) and puts
+//! a faster one in its place,
+//!
+//! `omega_cmd(s) / omega_des(s) = (tau_m s + 1) / (tau_e s + 1)`, `tau_e < tau_m`,
+//!
+//! discretised by matched poles and zeros at the control period `h`:
+//! `omega_cmd[k] = p omega_cmd[k-1] + K (omega_des[k] - z omega_des[k-1])`,
+//! `z = exp(-h / tau_m)`, `p = exp(-h / tau_e)`, `K = (1 - p) / (1 - z)` (unit gain at rest).
+//!
+//! Why: the lag costs the inner loop `atan(omega tau_m)` of phase, 60 deg at 70 rad/s for
+//! 25 ms, and a body lighter in rotation than the model (experiment III's base at a tenth of
+//! its inertia) raises the loop's crossover to where that phase is gone. The lead gives back
+//! most of it for `tau_m / tau_e` times the high-frequency gain on command changes. The
+//! commanded speed is clamped to the rotor bounds and the clamped value is the filter's state,
+//! so saturation does not wind it up.
+
+/// Settings: the rotor time constant the controller assumes and the one it asks for.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RotorLead {
+    /// `tau_m`, s: the rotors' first-order time constant (an actuator property, identified
+    /// on a test stand; not one of the model parameters Sec. 4.1 perturbs).
+    pub time_constant: f64,
+    /// `tau_e`, s: the time constant left after compensation.
+    pub target: f64,
+}
+
+impl Default for RotorLead {
+    fn default() -> Self {
+        RotorLead { time_constant: 0.025, target: 0.008 }
+    }
+}
+
+/// The filter's state, one lane per rotor.
+#[derive(Clone, Debug, Default)]
+pub struct RotorLeadState {
+    previous: Option<(Vec<f64>, Vec<f64>)>,
+}
+
+impl RotorLeadState {
+    /// Forgets the history: the next command passes unchanged (as at a steady state).
+    pub fn reset(&mut self) {
+        self.previous = None;
+    }
+
+    /// Rotor speeds to command for the `desired` speeds (rad/s), each clamped to `[low, high]`.
+    pub fn filter(&mut self, lead: &RotorLead, period: f64, desired: &[f64], low: f64, high: f64) -> Vec<f64> {
+        let z = (-period / lead.time_constant).exp();
+        let p = (-period / lead.target).exp();
+        let gain = (1.0 - p) / (1.0 - z);
+        let out: Vec<f64> = match &self.previous {
+            Some((last_desired, last_out)) if last_desired.len() == desired.len() => desired
+                .iter()
+                .zip(last_desired)
+                .zip(last_out)
+                .map(|((d, ld), lo)| (p * lo + gain * (d - z * ld)).clamp(low, high))
+                .collect(),
+            _ => desired.iter().map(|d| d.clamp(low, high)).collect(),
+        };
+        self.previous = Some((desired.to_vec(), out.clone()));
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lead followed by the rotor's own first-order lag, held over each period (exact
+    /// discretisation `w[k+1] = z w[k] + (1 - z) cmd[k]`), is the target lag exactly: the
+    /// zero of the lead cancels the rotor's pole, so `w[k+1] = p w[k] + (1 - p) desired[k]`
+    /// and a step of 100 rad/s reaches `100 (1 - p^k)` after k periods. Both recursions are
+    /// a few roundings per step on numbers ~400: 1e-9 is round-off over 60 steps.
+    #[test]
+    fn lead_and_rotor_lag_make_the_target_lag() {
+        let lead = RotorLead::default();
+        let h = 0.002;
+        let (z, p) = ((-h / lead.time_constant).exp(), (-h / lead.target).exp());
+        let mut state = RotorLeadState::default();
+        let mut rotor = state.filter(&lead, h, &[300.0], 0.0, 1e4)[0];
+        assert_eq!(rotor, 300.0, "the first command passes unchanged");
+        for k in 1..=60 {
+            let cmd = state.filter(&lead, h, &[400.0], 0.0, 1e4)[0];
+            rotor = z * rotor + (1.0 - z) * cmd;
+            let target = 300.0 + 100.0 * (1.0 - p.powi(k));
+            assert!((rotor - target).abs() < 1e-9, "period {k}: {rotor} against {target}");
+        }
+    }
+
+    #[test]
+    fn clamps_and_does_not_wind_up() {
+        let lead = RotorLead::default();
+        let mut state = RotorLeadState::default();
+        let _ = state.filter(&lead, 0.002, &[300.0], 100.0, 500.0);
+        let first = state.filter(&lead, 0.002, &[490.0], 100.0, 500.0)[0];
+        assert_eq!(first, 500.0);
+        // Held at the new desired speed, the command comes down to it instead of staying
+        // clamped for as long as an unclamped state would take to unwind.
+        let mut last = first;
+        for _ in 0..100 {
+            last = state.filter(&lead, 0.002, &[490.0], 100.0, 500.0)[0];
+        }
+        assert!((last - 490.0).abs() < 1e-6, "{last}");
+    }
+}
