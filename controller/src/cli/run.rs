@@ -40,7 +40,8 @@ pub fn render_study(s: &Summary) -> String {
 }
 
 /// Experiments I, II, the default study, the study with rotors misplaced one by one, and the
-/// default's k = 10 without the delay.
+/// default's k = 10 and 15 with inertias drawn as the paper's text reads (below k = 10 the
+/// truncation keeps every inertia factor above 0.5 and nothing is redrawn).
 pub fn run_all(out: &Path, trials: usize, threads: usize) -> Result<(), String> {
     let start = std::time::Instant::now();
     let scenario = Scenario::default();
@@ -55,10 +56,11 @@ pub fn run_all(out: &Path, trials: usize, threads: usize) -> Result<(), String> 
     misplaced.errors.rotor_placement = 0.02;
     let b = run_study(&Study { scenario: misplaced, ..default.clone() }, &out.join("montecarlo_rotors_misplaced"), progress())?;
     eprint!("rotors misplaced: {}", render_study(&b));
-    // The same plants as the default study's k = 10, without the communication delay.
-    let no_delay = Study { scenario: Scenario { delay: 0.0, ..scenario.clone() }, conditions: vec![10.0], ..default };
-    let c = run_study(&no_delay, &out.join("montecarlo_no_delay"), progress())?;
-    eprint!("no delay: {}", render_study(&c));
+    let mut literal = scenario.clone();
+    literal.errors.physical = false;
+    let literal = Study { scenario: literal, conditions: vec![10.0, 15.0], ..default };
+    let c = run_study(&literal, &out.join("montecarlo_literal_inertia"), progress())?;
+    eprint!("inertias as drawn: {}", render_study(&c));
     let seconds = start.elapsed().as_secs_f64();
     report::write(
         &out.join("report.md"),
@@ -67,7 +69,7 @@ pub fn run_all(out: &Path, trials: usize, threads: usize) -> Result<(), String> 
         &[
             ("default: every Sec. 4.1 error".into(), "montecarlo".into(), a),
             ("rotors misplaced one by one (2 % of each coordinate)".into(), "montecarlo_rotors_misplaced".into(), b),
-            ("the default's k = 10 plants without the 4 ms delay".into(), "montecarlo_no_delay".into(), c),
+            ("the default's k = 10 and 15 with unrealizable inertias kept".into(), "montecarlo_literal_inertia".into(), c),
         ],
         seconds,
     )?;

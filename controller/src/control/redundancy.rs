@@ -69,8 +69,10 @@ pub struct Redundancy {
     /// `K_N` (1/s). Self-motions the task does not see (the base rotating while the arm
     /// turns back under it) have little inertia, and a body lighter than the model raises
     /// their loop gain by the inverse of that fraction: 16 leaves room for a base at 5 % of
-    /// its modelled inertia (with the rotor lead), while less lets self-motion drift (K_N = 8:
-    /// 25 of 100 unstable at k = 10, mostly plants heavier than the model).
+    /// its modelled inertia (with the rotor lead). Less lets self-motion drift (8: 25 of 100
+    /// unstable at k = 10, mostly plants heavier than the model); more resists a constant
+    /// moment better (25: the misplaced-rotor study's k = 3 has 4 instead of 20 of 100
+    /// unstable) but over seven seeds of the default k = 10 gives 5 instead of 1 of 700.
     pub null_damping: f64,
 }
 

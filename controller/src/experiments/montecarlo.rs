@@ -1,8 +1,9 @@
 //! Experiment III (Sec. 5.2, Fig. 7): robustness to model errors. For each uncertainty factor
 //! `k` the parameter errors of Sec. 4.1 are scaled by `k` (truncated at two standard
-//! deviations) with every other effect on, and `trials` plants are drawn and flown along a
+//! deviations; inertias no body of the drawn mass could have are drawn again, see
+//! `sim::perturb`) with every other effect on, and `trials` plants are drawn and flown along a
 //! figure eight. A trial is unstable when its state goes non-finite, its inertia matrix stops
-//! being positive definite (a drawn inertia below zero), the end-effector error exceeds
+//! being positive definite (a negative inertia kept as drawn), the end-effector error exceeds
 //! 0.5 m, the platform tilts past 60 deg, or a rotor stays clamped for 1 s; the first bound
 //! to fire is recorded. Trials run in parallel; each draws from its own seeded stream, so the
 //! numbers do not depend on the thread count.
@@ -61,6 +62,8 @@ pub struct Trial {
     pub max_position_error: f64,
     pub max_tilt: f64,
     pub factors: Vec<(String, f64)>,
+    /// Inertia draws no body of the drawn mass could have (see `sim::perturb`).
+    pub unrealizable_inertias: usize,
 }
 
 /// Per-condition statistics (`summary.json`).
@@ -71,6 +74,9 @@ pub struct Condition {
     pub unstable: usize,
     /// How many trials each instability criterion ended.
     pub reasons: Vec<(String, usize)>,
+    /// Trials that drew an inertia no body of its mass could have (drawn again unless the
+    /// study keeps such draws).
+    pub trials_with_unrealizable_inertia: usize,
     /// Over the stable trials.
     pub rms_position_error_m: Quartiles,
     pub max_position_error_m: Quartiles,
@@ -86,6 +92,8 @@ pub struct Summary {
     pub trajectory: String,
     pub seed: u64,
     pub trials_per_condition: usize,
+    /// Unrealizable inertia draws are drawn again (`errors.physical`).
+    pub physical_inertia: bool,
     pub bounds: Bounds,
     pub conditions: Vec<Condition>,
     /// Wall-clock time (not part of the results proper: it differs run to run).
@@ -147,6 +155,7 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
                     max_position_error: s.max_position_error,
                     max_tilt: s.max_tilt,
                     factors: r.draw.factors,
+                    unrealizable_inertias: r.draw.unrealizable_inertias,
                 }
             })
             .collect()
@@ -174,6 +183,7 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
                 trials: of_k.len(),
                 unstable: of_k.len() - stable.len(),
                 reasons,
+                trials_with_unrealizable_inertia: of_k.iter().filter(|t| t.unrealizable_inertias > 0).count(),
                 rms_position_error_m: quartiles(&stable.iter().map(|t| t.rms_position_error).collect::<Vec<_>>()),
                 max_position_error_m: quartiles(&stable.iter().map(|t| t.max_position_error).collect::<Vec<_>>()),
                 smallest_inertia_factor_unstable: quartiles(
@@ -188,6 +198,7 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
         trajectory: "figure eight, 1.2 m x 0.4 m, 16 s".into(),
         seed: study.seed,
         trials_per_condition: study.trials,
+        physical_inertia: study.scenario.errors.physical,
         bounds: study.bounds,
         conditions,
         seconds: start.elapsed().as_secs_f64(),
@@ -206,7 +217,8 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
 
 fn write_trials(path: &Path, trials: &[Trial]) -> Result<(), String> {
     let names: Vec<String> = trials.first().map(|t| t.factors.iter().map(|(n, _)| n.clone()).collect()).unwrap_or_default();
-    let mut out = String::from("k,trial,seed,stable,reason,stop_time_s,rms_position_error_m,max_position_error_m,max_tilt_rad");
+    let mut out =
+        String::from("k,trial,seed,stable,reason,stop_time_s,rms_position_error_m,max_position_error_m,max_tilt_rad,unrealizable_inertias");
     for n in &names {
         let _ = write!(out, ",{n}");
     }
@@ -214,7 +226,7 @@ fn write_trials(path: &Path, trials: &[Trial]) -> Result<(), String> {
     for t in trials {
         let _ = write!(
             out,
-            "{},{},{},{},{},{},{:.6e},{:.6e},{:.6e}",
+            "{},{},{},{},{},{},{:.6e},{:.6e},{:.6e},{}",
             t.k,
             t.index,
             t.seed,
@@ -223,7 +235,8 @@ fn write_trials(path: &Path, trials: &[Trial]) -> Result<(), String> {
             t.stop_time.map_or(String::new(), |s| format!("{s:.3}")),
             t.rms_position_error,
             t.max_position_error,
-            t.max_tilt
+            t.max_tilt,
+            t.unrealizable_inertias
         );
         for n in &names {
             let f = t.factors.iter().find(|(m, _)| m == n).map_or(1.0, |(_, f)| *f);

@@ -120,7 +120,16 @@ pub fn write(
             "{} trials per condition on {}, {}; seed {}; {:.0} s. Paper (Fig. 7): no unstable trial up to k = 10, some at k = 15; the error grows with k.\n",
             s.trials_per_condition, s.model, s.trajectory, s.seed, s.seconds
         );
-        let _ = writeln!(r, "| k | unstable | why | RMS error median [m] | quartiles | max of max error [m] |\n|---|---|---|---|---|---|");
+        let sampler = if s.physical_inertia {
+            "Inertia factors that no body of the drawn mass could have (below a ball of osmium, the densest element; see docs/simulation.md) are drawn again; the last column counts the trials where that happened."
+        } else {
+            "Inertia factors are kept as drawn, also those no body could have (near zero, or negative at k = 15, which ends a trial as inertia_not_positive_definite); the last column counts the trials that drew one."
+        };
+        let _ = writeln!(r, "{sampler}\n");
+        let _ = writeln!(
+            r,
+            "| k | unstable | why | RMS error median [m] | quartiles | max of max error [m] | unrealizable inertia drawn |\n|---|---|---|---|---|---|---|"
+        );
         for c in &s.conditions {
             let why: Vec<String> = c.reasons.iter().map(|(n, k)| format!("{n}: {k}")).collect();
             let q = &c.rms_position_error_m;
@@ -129,7 +138,15 @@ pub fn write(
             } else {
                 "- | - | - (no stable trial)".into()
             };
-            let _ = writeln!(r, "| {} | {} / {} | {} | {errors} |", c.k, c.unstable, c.trials, why.join(", "));
+            let _ = writeln!(
+                r,
+                "| {} | {} / {} | {} | {errors} | {} |",
+                c.k,
+                c.unstable,
+                c.trials,
+                why.join(", "),
+                c.trials_with_unrealizable_inertia
+            );
         }
         let _ = writeln!(r, "\n{}", compare_with_fig7(s));
         let _ = writeln!(r, "\n![Fig. 7]({dir}/fig7.png)\n");

@@ -260,7 +260,11 @@ impl Plant {
             self.tau[r] = (0..nu).map(|k| self.gw[r * nu + k] * speeds[k] * speeds[k]).sum();
         }
         self.tau[6..].copy_from_slice(&command.joints);
-        self.reference.forward_dynamics_into(out_qdd, q, qd, &self.tau).map_err(|_| Stop::InertiaNotPositiveDefinite)?;
+        // A stage of a step that has already blown up (an earlier stage's rates overflowed)
+        // cannot be factored either: that is divergence, not a plant without inertia.
+        self.reference.forward_dynamics_into(out_qdd, q, qd, &self.tau).map_err(|_| {
+            if q.iter().chain(qd).any(|x| !x.is_finite()) { Stop::NonFiniteState } else { Stop::InertiaNotPositiveDefinite }
+        })?;
         for k in 0..nu {
             out_wd[k] = if rotor_dynamics { (command.rotor_speed[k] - w[k]) / tau_m } else { 0.0 };
         }

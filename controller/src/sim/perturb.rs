@@ -10,6 +10,17 @@
 //! misplacement moves the hover thrust off the centre of mass, a constant moment of up to
 //! ~1.5 N m at k = 10 that the nominal controller starts without knowing. `rotor_placement`
 //! (off by default) adds it, per rotor coordinate, for studies of that case.
+//!
+//! A relative Gaussian on a positive quantity can draw what no body can be: at k = 10 the
+//! inertia's sigma is 0.5 and the truncation at 2 sigma reaches 0, at k = 15 below it. An
+//! inertia factor is therefore drawn again (like the truncation itself, by rejection) while
+//! the body would be unrealizable: its polar moment `J = tr(I) / 2 = int rho |r|^2 dV` must be
+//! at least a ball's of the same mass at the density of osmium, the densest element,
+//! `J_min = 3/5 m R^2`, `R = (3 m / (4 pi rho_max))^(1/3)`, since packing the mass any closer to
+//! the centre of mass than a ball of the highest density is impossible. The bound needs only
+//! the body's mass; it removes draws like a 2.3 kg platform with the inertia of a 4 mm ball,
+//! and keeps everything a real, however unusual, body could have. `physical: false` draws as
+//! the paper's text reads, zero and negative inertias included.
 
 use skyarm_spec::Model;
 use skyarm_spec::sample::Rng;
@@ -27,11 +38,21 @@ pub struct ParameterErrors {
     pub rotor_placement: f64,
     /// In standard deviations.
     pub truncation: f64,
+    /// Redraw inertias no body of the drawn mass can have (see the module's text).
+    pub physical: bool,
 }
 
 impl Default for ParameterErrors {
     fn default() -> Self {
-        ParameterErrors { mass: 0.01, length: 0.02, inertia: 0.05, rotor_frame: 0.02, rotor_placement: 0.0, truncation: 2.0 }
+        ParameterErrors {
+            mass: 0.01,
+            length: 0.02,
+            inertia: 0.05,
+            rotor_frame: 0.02,
+            rotor_placement: 0.0,
+            truncation: 2.0,
+            physical: true,
+        }
     }
 }
 
@@ -39,6 +60,9 @@ impl Default for ParameterErrors {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Draw {
     pub factors: Vec<(String, f64)>,
+    /// Inertia draws no body of the drawn mass could have, over all bodies (drawn again
+    /// unless `physical` is off).
+    pub unrealizable_inertias: usize,
 }
 
 impl Draw {
@@ -49,42 +73,90 @@ impl Draw {
     }
 }
 
+/// Osmium, kg/m^3: no body is denser.
+const DENSEST: f64 = 22_590.0;
+
+/// The smallest polar moment about its centre of mass any body of `mass` can have: a ball of
+/// the densest element.
+pub fn minimum_polar_moment(mass: f64) -> f64 {
+    let radius = (3.0 * mass / (4.0 * std::f64::consts::PI * DENSEST)).cbrt();
+    0.6 * mass * radius * radius
+}
+
+fn polar_moment(inertia: &[[f64; 3]; 3]) -> f64 {
+    0.5 * (inertia[0][0] + inertia[1][1] + inertia[2][2])
+}
+
+/// Draws factors and keeps what it drew.
+struct Drawer<'a> {
+    errors: &'a ParameterErrors,
+    k: f64,
+    draw: Draw,
+}
+
+impl Drawer<'_> {
+    fn gaussian(&self, sigma: f64, rng: &mut Rng) -> f64 {
+        1.0 + self.k * sigma * rng.truncated_gaussian(self.errors.truncation)
+    }
+
+    fn factor(&mut self, name: String, sigma: f64, rng: &mut Rng) -> f64 {
+        let f = self.gaussian(sigma, rng);
+        self.draw.factors.push((name, f));
+        f
+    }
+
+    /// An inertia factor, drawn again while the body of `mass` would be unrealizable (only
+    /// counted with `physical: false`). A spec's own body below the bound is the user's to
+    /// answer for (no check); a bound the truncated distribution cannot reach stops after a
+    /// fixed number of tries, at the bound.
+    fn inertia(&mut self, name: String, mass: f64, inertia: &[[f64; 3]; 3], rng: &mut Rng) -> f64 {
+        let lightest = minimum_polar_moment(mass) / polar_moment(inertia);
+        let mut f = self.gaussian(self.errors.inertia, rng);
+        let mut tries = 0;
+        while lightest < 1.0 && f < lightest {
+            self.draw.unrealizable_inertias += 1;
+            if !self.errors.physical {
+                break;
+            }
+            tries += 1;
+            f = if tries < 1000 { self.gaussian(self.errors.inertia, rng) } else { lightest };
+        }
+        self.draw.factors.push((name, f));
+        f
+    }
+}
+
 /// A copy of `model` with every parameter perturbed by `k` times the errors.
 pub fn perturb(model: &Model, errors: &ParameterErrors, k: f64, rng: &mut Rng) -> (Model, Draw) {
     let mut m = model.clone();
-    let mut draw = Draw::default();
-    let mut factor = |name: String, sigma: f64, rng: &mut Rng| {
-        let f = 1.0 + k * sigma * rng.truncated_gaussian(errors.truncation);
-        draw.factors.push((name, f));
-        f
-    };
-    m.base_mass *= factor("mass.base".into(), errors.mass, rng);
-    let f = factor("inertia.base".into(), errors.inertia, rng);
+    let mut d = Drawer { errors, k, draw: Draw::default() };
+    m.base_mass *= d.factor("mass.base".into(), errors.mass, rng);
+    let f = d.inertia("inertia.base".into(), m.base_mass, &m.base_inertia.0, rng);
     m.base_inertia = scale3(m.base_inertia.0, f);
     for (i, j) in m.joints.iter_mut().enumerate() {
-        j.mass *= factor(format!("mass.link{}", i + 1), errors.mass, rng);
-        let f = factor(format!("inertia.link{}", i + 1), errors.inertia, rng);
+        j.mass *= d.factor(format!("mass.link{}", i + 1), errors.mass, rng);
+        let f = d.inertia(format!("inertia.link{}", i + 1), j.mass, &j.inertia.0, rng);
         j.inertia = scale3(j.inertia.0, f);
-        j.a *= factor(format!("length.a{}", i + 1), errors.length, rng);
-        j.d *= factor(format!("length.d{}", i + 1), errors.length, rng);
+        j.a *= d.factor(format!("length.a{}", i + 1), errors.length, rng);
+        j.d *= d.factor(format!("length.d{}", i + 1), errors.length, rng);
         for c in 0..3 {
-            j.com.0[c] *= factor(format!("length.com{}.{c}", i + 1), errors.length, rng);
+            j.com.0[c] *= d.factor(format!("length.com{}.{c}", i + 1), errors.length, rng);
         }
     }
     for c in 0..3 {
-        m.mount.pos.0[c] *= factor(format!("length.mount.{c}"), errors.length, rng);
-        m.tool.pos.0[c] *= factor(format!("length.tool.{c}"), errors.length, rng);
+        m.mount.pos.0[c] *= d.factor(format!("length.mount.{c}"), errors.length, rng);
+        m.tool.pos.0[c] *= d.factor(format!("length.tool.{c}"), errors.length, rng);
     }
-    let frame = factor("length.rotor_frame".into(), errors.rotor_frame, rng);
+    let frame = d.factor("length.rotor_frame".into(), errors.rotor_frame, rng);
     for (i, r) in m.rotors.iter_mut().enumerate() {
         r.position = r.position.scale(frame);
         if errors.rotor_placement > 0.0 {
             for c in 0..3 {
-                r.position.0[c] *= factor(format!("length.rotor{}.{c}", i + 1), errors.rotor_placement, rng);
+                r.position.0[c] *= d.factor(format!("length.rotor{}.{c}", i + 1), errors.rotor_placement, rng);
             }
         }
     }
-    (m, draw)
+    (m, d.draw)
 }
 
 fn scale3(a: [[f64; 3]; 3], f: f64) -> skyarm_spec::linalg::Mat3<f64> {
@@ -123,5 +195,46 @@ mod tests {
         let (plant, draw) = perturb(&model, &ParameterErrors::default(), 0.0, &mut Rng::new(3));
         assert_eq!(plant, model);
         assert!(draw.factors.iter().all(|(_, f)| *f == 1.0));
+    }
+
+    /// A solid ball of the densest element: `m = 4/3 pi R^3 rho`, `J = 3/5 m R^2`. The bound
+    /// must return its `J` from its `m` (a cube root and a few products: round-off).
+    #[test]
+    fn the_bound_is_a_ball_of_osmium() {
+        for radius in [0.001, 0.03, 0.5] {
+            let mass = 4.0 / 3.0 * std::f64::consts::PI * radius * radius * radius * DENSEST;
+            let j = 0.6 * mass * radius * radius;
+            assert!((minimum_polar_moment(mass) - j).abs() <= 1e-14 * j, "radius {radius}");
+        }
+    }
+
+    /// At k = 15 the truncation reaches factor -0.5, so unrealizable draws are common. With
+    /// `physical` every body of every plant clears the bound; without, the same streams draw
+    /// bodies below it; and a plant that needed no redraw is the same plant either way (the
+    /// check takes nothing from the stream).
+    #[test]
+    fn unrealizable_inertias_are_drawn_again() {
+        let model = shipped();
+        let literal = ParameterErrors { physical: false, ..ParameterErrors::default() };
+        let (mut redrawn, mut kept_below) = (0, 0);
+        for seed in 0..200 {
+            let (plant, draw) = perturb(&model, &ParameterErrors::default(), 15.0, &mut Rng::new(seed));
+            let bodies = std::iter::once((plant.base_mass, plant.base_inertia.0)).chain(plant.joints.iter().map(|j| (j.mass, j.inertia.0)));
+            for (mass, inertia) in bodies {
+                assert!(polar_moment(&inertia) >= minimum_polar_moment(mass), "seed {seed}");
+            }
+            let (as_drawn, literal_draw) = perturb(&model, &literal, 15.0, &mut Rng::new(seed));
+            let below = std::iter::once((as_drawn.base_mass, as_drawn.base_inertia.0))
+                .chain(as_drawn.joints.iter().map(|j| (j.mass, j.inertia.0)))
+                .filter(|(mass, inertia)| polar_moment(inertia) < minimum_polar_moment(*mass))
+                .count();
+            assert_eq!(below, literal_draw.unrealizable_inertias, "seed {seed}: counted as drawn");
+            if draw.unrealizable_inertias == 0 {
+                assert_eq!(plant, as_drawn, "seed {seed}: no redraw, same plant");
+            }
+            redrawn += usize::from(draw.unrealizable_inertias > 0);
+            kept_below += below;
+        }
+        assert!(redrawn > 20 && kept_below > 20, "k = 15 must meet the bound often: {redrawn} plants redrawn, {kept_below} bodies kept");
     }
 }
