@@ -72,11 +72,12 @@ impl Desired {
 /// What one control step produced.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Command {
-    /// Rotor inputs `u` (squared speeds), clamped to the spec's bounds.
+    /// Rotor inputs `u` (squared speeds), clamped to the spec's bounds, after the rotor lead.
     pub rotors: Vec<f64>,
     /// Joint torques (forces for prismatic joints).
     pub joints: Vec<f64>,
-    /// How many rotor inputs were clamped this step.
+    /// How many allocated rotor inputs were clamped this step (before the lead, whose own
+    /// clamping on a fast change is not a saturated wrench).
     pub clamped: usize,
     pub position_error: f64,
     /// Angle of `R_e^T R_d`, rad.

@@ -38,11 +38,6 @@ pub struct RotorLeadState {
 }
 
 impl RotorLeadState {
-    /// Forgets the history: the next command passes unchanged (as at a steady state).
-    pub fn reset(&mut self) {
-        self.previous = None;
-    }
-
     /// Rotor speeds to command for the `desired` speeds (rad/s), each clamped to `[low, high]`.
     pub fn filter(&mut self, lead: &RotorLead, period: f64, desired: &[f64], low: f64, high: f64) -> Vec<f64> {
         let z = (-period / lead.time_constant).exp();

@@ -347,12 +347,14 @@ pub fn experiment2(dir: &Path, scenario: &Scenario) -> Result<Outcome, String> {
         &[(obstacle.center[0], obstacle.center[2], obstacle.radius)],
         &ee,
     )?;
+    // The part of the run where H2 acts: clearance below its activation distance.
+    let active = crate::control::Redundancy::for_model(&p.model).obstacles.map_or(f64::INFINITY, |h2| h2.activation_distance);
     let clearance = |run: &Run, label: &str| Series {
         label: label.into(),
-        points: run.samples.iter().filter(|s| s.clearance < 0.6).map(|s| (s.t, s.clearance)).collect(),
+        points: run.samples.iter().filter(|s| s.clearance < active).map(|s| (s.t, s.clearance)).collect(),
     };
     let compare = vec![Panel {
-        title: "clearance between platform cylinder and obstacle (< 0: contact)".into(),
+        title: format!("platform-obstacle clearance below d_0 = {active} m (< 0: contact)"),
         x_label: "t [s]".into(),
         y_label: "[m]".into(),
         series: vec![clearance(&with, "with H2"), clearance(&without, "without H2")],
