@@ -23,10 +23,10 @@ pub fn summary(model: &Model) -> String {
     let sv = skyarm_spec::allocation_singular_values(model);
     push(&mut out, format!("  condition number of G_w(0): {:.3}", sv[5] / sv[0]));
     match hover {
-        Some(u) => {
+        Some((u, clamped)) => {
             let speeds: Vec<String> = u.iter().map(|x| format!("{:.1}", x.max(0.0).sqrt())).collect();
             let inputs: Vec<String> = u.iter().map(|x| format!("{x:.4e}")).collect();
-            let fits = u.iter().all(|&x| x >= model.u_min && x <= model.u_max);
+            let fits = clamped == 0;
             push(&mut out, format!("  hover inputs u [(rad/s)^2]: [{}]", inputs.join(", ")));
             push(&mut out, format!("  hover rotor speeds [rad/s]: [{}]", speeds.join(", ")));
             push(
@@ -39,12 +39,14 @@ pub fn summary(model: &Model) -> String {
     out
 }
 
-/// Minimum-norm `u` with `G_w(0) u = g(q0)` at the level, arm-straight state `q = 0`.
-pub fn hover_inputs(model: &Model) -> Option<Vec<f64>> {
+/// `u` with `G_w(0) u = g(q0)` at the level, arm-straight state `q = 0`: minimum-norm,
+/// redistributed within the rotor bounds as the controller does (more than six rotors), and
+/// how many inputs stay clamped with the hover wrench unmet.
+pub fn hover_inputs(model: &Model) -> Option<(Vec<f64>, usize)> {
     let nu = model.nu();
     let mut reference = Reference::new(model);
     let g = reference.gravity(&vec![0.0; model.nq()]);
     let mut gw = vec![0.0; 6 * nu];
     allocation(model, [0.0; 3], &mut gw);
-    skyarm_spec::reference::minimum_norm_inputs(&gw, nu, &g[..6]).ok()
+    skyarm_spec::reference::bounded_inputs(&gw, nu, &g[..6], model.u_min, model.u_max).ok()
 }

@@ -13,7 +13,7 @@ pub mod rotor_lead;
 
 use skyarm_generated::ModelInfo;
 use skyarm_spec::Model;
-use skyarm_spec::reference::minimum_norm_inputs;
+use skyarm_spec::reference::bounded_inputs;
 
 pub use pinv::Damping;
 pub use redundancy::{JointLimits, LevelPlatform, Obstacle, ObstacleAvoidance, Redundancy};
@@ -76,8 +76,9 @@ pub struct Command {
     pub rotors: Vec<f64>,
     /// Joint torques (forces for prismatic joints).
     pub joints: Vec<f64>,
-    /// How many allocated rotor inputs were clamped this step (before the lead, whose own
-    /// clamping on a fast change is not a saturated wrench).
+    /// How many rotor inputs the allocation had to clamp this step with the wrench left
+    /// inexact (a saturated wrench; inputs moved to a bound through the null space of a
+    /// redundant rotor set do not count, nor does the lead's clamping on a fast change).
     pub clamped: usize,
     pub position_error: f64,
     /// Angle of `R_e^T R_d`, rad.
@@ -283,17 +284,11 @@ impl Controller {
         let damping = self.model.damping();
         let compensated: Vec<f64> = (0..nq).map(|k| uq[k] - if self.observer.is_some() { self.disturbance[k] } else { 0.0 }).collect();
         let tau: Vec<f64> = (0..nq).map(|i| row_dot(m, i, &compensated) + c[i] + damping[i] * qd[i] + g[i]).collect();
-        // Minimum-norm allocation (the inverse when nu = 6), then the rotor bounds.
-        let unbounded = minimum_norm_inputs(gw, nu, &tau[..6]).map_err(|_| ControlFault::Allocation)?;
-        let mut clamped = 0;
-        let rotors: Vec<f64> = unbounded
-            .iter()
-            .map(|&u| {
-                let limited = u.clamp(self.model.u_min, self.model.u_max);
-                clamped += usize::from(limited != u);
-                limited
-            })
-            .collect();
+        // Minimum-norm allocation (the inverse when nu = 6) within the rotor bounds: with more
+        // than six rotors, inputs that leave their bounds are fixed there and the rest
+        // redistributed over the allocation's null space.
+        let (u_min, u_max) = (self.model.u_min, self.model.u_max);
+        let (rotors, clamped) = bounded_inputs(gw, nu, &tau[..6], u_min, u_max).map_err(|_| ControlFault::Allocation)?;
         let rotors = match &self.rotor_lead {
             Some(lead) => {
                 let speeds: Vec<f64> = rotors.iter().map(|u| u.sqrt()).collect();

@@ -11,8 +11,12 @@
 //!   gradient acts on the base position and attitude. Inside `d_min` the force stops
 //!   growing: `1/d` would ask for more acceleration than the rotors have just where losing
 //!   control costs most.
-//! - H3 (eq. 20), arm joint limits: `k3 / (2 m) sum tan^2(gamma_i (q_i - mid_i))` over the
-//!   limited joints, `gamma_i = pi / (upper - lower)`, so the barrier sits at the limits.
+//! - H3 (eq. 20), arm joint limits: `k3 / (2 m) sum tan^2(gamma_i (q_i - mid_i)) / gamma_i^2`
+//!   over the limited joints, `gamma_i = pi / (upper - lower)`, so the barrier sits at the
+//!   limits. The paper's term has no `1 / gamma_i^2`; with it, near the middle H3 is the
+//!   spring `k3 / (2 m) (q_i - mid_i)^2` whatever the joint's range or unit. Without it the
+//!   push grows like `gamma_i` and a 0.3 m prismatic joint (gamma 10 /m) at 80 % of its
+//!   half-range asked for ~170 m/s^2 of self-motion: the platform flipped in 35 ms.
 //!
 //! `m` is the number of terms of each sum (the paper's `n`), so that gains do not scale
 //! with the number of joints.
@@ -174,7 +178,7 @@ impl Redundancy {
             for (i, [lo, hi]) in limited {
                 let gamma = std::f64::consts::PI / (hi - lo);
                 let x = q[6 + i] - 0.5 * (lo + hi);
-                grad[6 + i] += h3.gain / (2.0 * m) * tan_squared_gradient(gamma, x, &mut out.barrier_saturated);
+                grad[6 + i] += h3.gain / (2.0 * m * gamma * gamma) * tan_squared_gradient(gamma, x, &mut out.barrier_saturated);
             }
         }
         if let Some(h2) = &self.obstacles {
@@ -225,7 +229,8 @@ mod tests {
             let limited: Vec<_> = model.joints.iter().enumerate().filter_map(|(i, j)| j.limits.map(|l| (i, l))).collect();
             let m = limited.len().max(1) as f64;
             for (i, [lo, hi]) in limited {
-                h += h3.gain / (2.0 * m) * ((std::f64::consts::PI / (hi - lo)) * (q[6 + i] - 0.5 * (lo + hi))).tan().powi(2);
+                let gamma = std::f64::consts::PI / (hi - lo);
+                h += h3.gain / (2.0 * m * gamma * gamma) * (gamma * (q[6 + i] - 0.5 * (lo + hi))).tan().powi(2);
             }
         }
         if let Some(h2) = &r.obstacles {

@@ -26,12 +26,21 @@ pub fn model(name: &str) -> Result<Plantable, String> {
     Ok(Plantable { info, model })
 }
 
-/// The start state: hovering level at `height` with the arm at `joints` (zeros when short).
+/// The start state: hovering level at `height` with the arm at `joints` (zeros when short),
+/// each joint kept inside the inner 80 % of its limits: a start past a limit puts H3's
+/// barrier at its saturated push, which no plant follows.
 pub fn start_state(model: &Model, height: f64, joints: &[f64]) -> Vec<f64> {
     let mut q = vec![0.0; model.nq()];
     q[2] = height;
-    for (i, x) in joints.iter().enumerate().take(model.joints.len()) {
-        q[6 + i] = *x;
+    for (i, joint) in model.joints.iter().enumerate() {
+        let x = joints.get(i).copied().unwrap_or(0.0);
+        q[6 + i] = match joint.limits {
+            Some([lower, upper]) => {
+                let margin = 0.1 * (upper - lower);
+                x.clamp(lower + margin, upper - margin)
+            }
+            None => x,
+        };
     }
     q
 }
@@ -102,4 +111,19 @@ pub fn run(plantable: &Plantable, q0: &[f64], trajectory: Trajectory, options: R
         plant: options.plant,
     };
     sim.run(q0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_start_stays_inside_the_joint_limits() {
+        let mut m = skyarm_spec::load(skyarm_generated::MODELS[0].spec_file).unwrap();
+        m.joints[1].limits = Some([-0.1, 0.2]);
+        let q = start_state(&m, 1.5, &[0.0, 0.3]);
+        assert_eq!(q[7], 0.2 - 0.1 * 0.3, "clamped to the upper limit less a tenth of the range");
+        assert_eq!(q[6], 0.0, "inside its limits: unchanged");
+        assert_eq!(q[2], 1.5);
+    }
 }

@@ -1,0 +1,49 @@
+//! Every compiled model (the shipped ones, or those of `$SKYARM_MODELS`: CI adds eight random
+//! specs nobody tuned the controller to) flies under the default controller: from hover,
+//! the end-effector translates 0.3 m sideways and 0.1 m up in 3 s and holds for 1 s, with
+//! every Sec. 4.1 effect on at k = 1. Bound: the paper's 2 cm of position error (Sec. 5.1;
+//! the shipped models stay under 1 cm) and no stop of any kind. A random spec whose rotors
+//! cannot hold the start state's gravity wrench within their bounds (a random arm hanging
+//! far off the centre) is reported and not flown: no controller could; the shipped models
+//! must all be flown.
+
+use skyarm_controller::control::Controller;
+use skyarm_controller::experiments::setup::{Plantable, RunOptions, run, start_state};
+use skyarm_controller::sim::Scenario;
+use skyarm_controller::trajectory::Trajectory;
+use skyarm_generated::MODELS;
+use skyarm_spec::reference::{Reference, allocation, bounded_inputs};
+
+/// Whether the rotors can give the gravity wrench at `q` within their bounds.
+fn can_hover(model: &skyarm_spec::Model, q: &[f64]) -> bool {
+    let g = Reference::new(model).gravity(q);
+    let mut gw = vec![0.0; 6 * model.nu()];
+    allocation(model, [q[3], q[4], q[5]], &mut gw);
+    bounded_inputs(&gw, model.nu(), &g[..6], model.u_min, model.u_max).is_ok_and(|(_, clamped)| clamped == 0)
+}
+
+#[test]
+fn every_compiled_model_tracks_a_translation_with_the_defaults() {
+    let (mut failures, mut flown) = (Vec::new(), 0);
+    for info in MODELS {
+        let model = skyarm_spec::load(info.spec_file).unwrap();
+        let plantable = Plantable { info, model };
+        let joints: Vec<f64> = (0..plantable.model.joints.len()).map(|i| if i == 1 { 0.3 } else { 0.0 }).collect();
+        let q0 = start_state(&plantable.model, 1.5, &joints);
+        if !can_hover(&plantable.model, &q0) {
+            assert!(!info.name.starts_with("tilthex"), "{}: a shipped model must hover", info.name);
+            eprintln!("{}: the rotors cannot hold the start state within their bounds; not flown", info.name);
+            continue;
+        }
+        flown += 1;
+        let (position, rotation) = Controller::new(info, &plantable.model).end_effector(&q0);
+        let translate = Trajectory::Translate { position, rotation, offset: [0.3, 0.0, 0.1], start: 0.5, duration: 3.0 };
+        let hold = RunOptions::new(Scenario::default());
+        let s = run(&plantable, &q0, translate, hold).summary;
+        if s.stop.is_some() || s.max_position_error > 0.02 {
+            failures.push(format!("{}: stop {:?}, max position error {:.4} m", info.name, s.stop, s.max_position_error));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    assert!(2 * flown > MODELS.len(), "only {flown} of {} models could hover at the start", MODELS.len());
+}
