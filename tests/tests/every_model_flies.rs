@@ -8,7 +8,7 @@
 //! must all be flown.
 
 use skyarm_controller::control::Controller;
-use skyarm_controller::experiments::setup::{Plantable, RunOptions, run, start_state};
+use skyarm_controller::experiments::setup::{Plantable, RunOptions, bent_arm, run, start_state};
 use skyarm_controller::sim::Scenario;
 use skyarm_controller::trajectory::Trajectory;
 use skyarm_generated::MODELS;
@@ -28,7 +28,7 @@ fn every_compiled_model_tracks_a_translation_with_the_defaults() {
     for info in MODELS {
         let model = skyarm_spec::load(info.spec_file).unwrap();
         let plantable = Plantable { info, model };
-        let joints: Vec<f64> = (0..plantable.model.joints.len()).map(|i| if i == 1 { 0.3 } else { 0.0 }).collect();
+        let joints = bent_arm(&plantable.model);
         let q0 = start_state(&plantable.model, 1.5, &joints);
         if !can_hover(&plantable.model, &q0) {
             assert!(!info.name.starts_with("tilthex"), "{}: a shipped model must hover", info.name);

@@ -24,7 +24,7 @@ pub use rotor_lead::RotorLead;
 /// body whose true inertia is a fraction of the model's sees the loop gain grow by the
 /// inverse of that fraction, and with the 4 ms delay and the 25 ms rotor lag these gains
 /// leave room for it. Experiment III at k = 10 over five seeds: 1 of 500 unstable, against
-/// 14 at 10 and 15 rad/s (both with the rotor lead), for 9.5 instead of ~7 mm of error in
+/// 14 at 10 and 15 rad/s (both with the rotor lead), for 10 instead of ~7 mm of error in
 /// experiment I (the paper's bound is 20 mm).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Gains {

@@ -16,7 +16,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::plot;
-use super::setup::{RunOptions, model, run, start_state};
+use super::setup::{RunOptions, bent_arm, model, run, start_state};
 use super::stats::{Quartiles, quartiles};
 use crate::control::Controller;
 use crate::sim::{Bounds, Scenario};
@@ -116,7 +116,7 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
     let start = std::time::Instant::now();
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let plantable = model(&study.model)?;
-    let joints: Vec<f64> = (0..plantable.model.joints.len()).map(|i| if i == 1 { 0.3 } else { 0.0 }).collect();
+    let joints = bent_arm(&plantable.model);
     let q0 = start_state(&plantable.model, 1.5, &joints);
     let (position, rotation) = Controller::new(plantable.info, &plantable.model).end_effector(&q0);
     let trajectory = eight(position, rotation);

@@ -45,6 +45,12 @@ pub fn start_state(model: &Model, height: f64, joints: &[f64]) -> Vec<f64> {
     q
 }
 
+/// The arm posture experiments and studies start from: the second joint bent by 0.3 (rad or
+/// m), the others at zero; [`start_state`] keeps it inside each joint's limits.
+pub fn bent_arm(model: &Model) -> Vec<f64> {
+    (0..model.joints.len()).map(|i| if i == 1 { 0.3 } else { 0.0 }).collect()
+}
+
 /// Options of one closed-loop run.
 pub struct RunOptions {
     pub scenario: Scenario,
