@@ -66,6 +66,10 @@ enum Command {
         scenario: Option<String>,
         #[arg(long, default_value = "results")]
         out: String,
+        /// Fly trial INDEX of each condition again, every control step recorded
+        /// (OUT/montecarlo/replay_k{k}_trial{INDEX}.csv), instead of the study.
+        #[arg(long, value_name = "INDEX")]
+        replay: Option<usize>,
     },
     /// The main job: experiments I, II and III at the paper's scale, and results/report.md.
     Run {
@@ -157,9 +161,12 @@ fn run(args: Args) -> Result<(), String> {
             println!("results in {}", dir.display());
             Ok(())
         }
-        Command::Montecarlo { model, trials, k, seed, threads, scenario, out } => {
+        Command::Montecarlo { model, trials, k, seed, threads, scenario, out, replay } => {
             let scenario = cli::scenario::load(scenario.as_deref())?;
             let study = cli::run::study(model, trials, k, seed, threads, scenario)?;
+            if let Some(index) = replay {
+                return cli::run::replay(&study, index, &std::path::Path::new(&out).join("montecarlo"));
+            }
             let summary = skyarm_controller::experiments::montecarlo::run_study(
                 &study,
                 &std::path::Path::new(&out).join("montecarlo"),

@@ -72,6 +72,7 @@ fn bad_scenarios_and_arguments_are_refused() {
     refuses(&["experiment", "1", "--scenario", unknown.to_str().unwrap()], "unknown field");
     refuses(&["montecarlo", "--trials", "0"], "--trials");
     refuses(&["montecarlo", "--k", "1,nan"], "--k");
+    refuses(&["montecarlo", "--trials", "5", "--replay", "5"], "--replay 5");
 }
 
 #[test]

@@ -105,6 +105,27 @@ fn the_same_seed_gives_the_same_numbers_on_any_thread_count() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
+/// `skyarm montecarlo --replay` must fly the study's own plant: the replayed trial's errors
+/// and stop are the study's row for it, to the digits `trials.csv` keeps (recording every
+/// step changes nothing the plant or controller sees).
+#[test]
+fn a_replayed_trial_is_the_trial_of_the_study() {
+    let dir = std::env::temp_dir().join(format!("skyarm-replay-{}", std::process::id()));
+    let study = Study { trials: 3, conditions: vec![10.0], ..Study::default() };
+    run_study(&study, &dir, false).unwrap();
+    let rows = std::fs::read_to_string(dir.join("trials.csv")).unwrap();
+    let row: Vec<&str> = rows.lines().nth(3).unwrap().split(',').collect();
+    assert_eq!((row[0], row[1]), ("10", "2"));
+    let replayed = skyarm_controller::experiments::montecarlo::replay(&study, 2, &dir).unwrap();
+    let (path, summary, _) = &replayed[0];
+    assert_eq!(format!("{:.6e}", summary.rms_position_error), row[6]);
+    assert_eq!(format!("{:.6e}", summary.max_position_error), row[7]);
+    assert_eq!(summary.stop.as_ref().map_or("stable", |(_, why)| why.label()), row[4]);
+    let lines = std::fs::read_to_string(path).unwrap().lines().count();
+    assert_eq!(lines, 1 + 8501, "a header and every control step of the 17 s eight at 500 Hz");
+    let _ = std::fs::remove_dir_all(dir);
+}
+
 /// Experiment III's failures at k = 10 are bodies far lighter in rotation than the model: the
 /// base rotating while the arm turns back under it is a self-motion whose loop gain grows
 /// by the inverse of the inertia fraction. With every other effect of Sec. 4.1 on, the

@@ -39,6 +39,26 @@ pub fn render_study(s: &Summary) -> String {
     out
 }
 
+/// `skyarm montecarlo --replay INDEX`: one trial per condition, recorded, and what it did.
+pub fn replay(study: &Study, index: usize, dir: &Path) -> Result<(), String> {
+    if index >= study.trials {
+        return Err(format!("--replay {index}: the study has trials 0 to {}", study.trials - 1));
+    }
+    for (k, (path, s, draw)) in study.conditions.iter().zip(crate::experiments::montecarlo::replay(study, index, dir)?) {
+        let outcome = s.stop.as_ref().map_or("stable".to_string(), |(t, why)| format!("{} at t = {t:.3} s", why.label()));
+        let lightest = draw.factors.iter().filter(|(n, _)| n.starts_with("inertia.")).min_by(|a, b| a.1.total_cmp(&b.1));
+        println!(
+            "k = {k}, trial {index}: {outcome}; position error RMS {:.4} m, max {:.4} m; max tilt {:.3} rad; lightest inertia {}; {}",
+            s.rms_position_error,
+            s.max_position_error,
+            s.max_tilt,
+            lightest.map_or("-".to_string(), |(n, f)| format!("{n} x {f:.3}")),
+            path.display()
+        );
+    }
+    Ok(())
+}
+
 /// Experiments I, II, the default study, the study with rotors misplaced one by one, and the
 /// default's k = 10 and 15 with inertias drawn as the paper's text reads (below k = 10 the
 /// truncation keeps every inertia factor above 0.5 and nothing is redrawn).

@@ -16,10 +16,10 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::plot;
-use super::setup::{RunOptions, bent_arm, model, run, start_state};
+use super::setup::{Plantable, RunOptions, bent_arm, model, run, start_state};
 use super::stats::{Quartiles, quartiles};
 use crate::control::Controller;
-use crate::sim::{Bounds, Scenario};
+use crate::sim::{Bounds, Draw, Scenario};
 use crate::trajectory::Trajectory;
 
 /// What to run.
@@ -106,6 +106,39 @@ fn trial_seed(seed: u64, k: f64, index: usize) -> u64 {
     skyarm_spec::fnv1a(&format!("{seed}/{k}/{index}"))
 }
 
+/// The seed and run options of trial `index` at uncertainty `k`: the study and a replay of
+/// one of its trials fly the same plant.
+fn trial_options(study: &Study, k: f64, index: usize) -> (u64, RunOptions) {
+    let seed = trial_seed(study.seed, k, index);
+    let scenario = Scenario { seed, uncertainty_k: k, ..study.scenario.clone() };
+    (seed, RunOptions { bounds: study.bounds, ..RunOptions::new(scenario) })
+}
+
+/// The study's start state and figure eight for its model.
+fn course(plantable: &Plantable) -> (Vec<f64>, Trajectory) {
+    let q0 = start_state(&plantable.model, 1.5, &bent_arm(&plantable.model));
+    let (position, rotation) = Controller::new(plantable.info, &plantable.model).end_effector(&q0);
+    (q0, eight(position, rotation))
+}
+
+/// Flies trial `index` of every condition again with every control step recorded, and
+/// writes its time series to `dir/replay_k{k}_trial{index}.csv` (the experiments' columns).
+/// Returns, per condition, the file and the run's summary.
+pub fn replay(study: &Study, index: usize, dir: &Path) -> Result<Vec<(std::path::PathBuf, crate::sim::Summary, Draw)>, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let plantable = model(&study.model)?;
+    let (q0, trajectory) = course(&plantable);
+    let mut out = Vec::new();
+    for &k in &study.conditions {
+        let (_, options) = trial_options(study, k, index);
+        let r = run(&plantable, &q0, trajectory.clone(), RunOptions { record_every: 1, ..options });
+        let path = dir.join(format!("replay_k{k}_trial{index}.csv"));
+        super::paper::write_csv(&path, &r, plantable.model.nq())?;
+        out.push((path, r.summary, r.draw));
+    }
+    Ok(out)
+}
+
 /// The figure eight of experiment III: 1.2 m by 0.4 m in the horizontal plane, 16 s.
 pub fn eight(position: [f64; 3], rotation: [[f64; 3]; 3]) -> Trajectory {
     Trajectory::Eight { position, rotation, a: 0.6, b: 0.4, loops: 1.0, start: 1.0, duration: 16.0 }
@@ -116,10 +149,7 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
     let start = std::time::Instant::now();
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let plantable = model(&study.model)?;
-    let joints = bent_arm(&plantable.model);
-    let q0 = start_state(&plantable.model, 1.5, &joints);
-    let (position, rotation) = Controller::new(plantable.info, &plantable.model).end_effector(&q0);
-    let trajectory = eight(position, rotation);
+    let (q0, trajectory) = course(&plantable);
     let jobs: Vec<(usize, usize)> = (0..study.conditions.len()).flat_map(|c| (0..study.trials).map(move |i| (c, i))).collect();
     let done = AtomicUsize::new(0);
     let bar = progress.then(|| {
@@ -135,9 +165,7 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
         jobs.par_iter()
             .map(|&(c, i)| {
                 let k = study.conditions[c];
-                let seed = trial_seed(study.seed, k, i);
-                let scenario = Scenario { seed, uncertainty_k: k, ..study.scenario.clone() };
-                let options = RunOptions { bounds: study.bounds, ..RunOptions::new(scenario) };
+                let (seed, options) = trial_options(study, k, i);
                 let r = run(&plantable, &q0, trajectory.clone(), options);
                 done.fetch_add(1, Ordering::Relaxed);
                 if let Some(bar) = &bar {

@@ -89,7 +89,9 @@ fn series(label: &str, run: &Run, f: impl Fn(&crate::sim::Sample) -> f64) -> Ser
     Series { label: label.into(), points: run.samples.iter().map(|s| (s.t, f(s))).collect() }
 }
 
-fn write_csv(path: &Path, run: &Run, nq: usize) -> Result<(), String> {
+/// A run's recorded samples as CSV: end-effector and desired positions, errors, clearance,
+/// `q` and rotor speeds per row.
+pub(crate) fn write_csv(path: &Path, run: &Run, nq: usize) -> Result<(), String> {
     let mut out = String::from("t,pe_x,pe_y,pe_z,pd_x,pd_y,pd_z,position_error,orientation_error,clearance");
     for k in 0..nq {
         let _ = write!(out, ",q{k}");
