@@ -164,12 +164,67 @@ fn compare_with_fig7(s: &Summary) -> String {
         "Against Fig. 7: {up_to_10} of {trials_up_to_10} trials with k <= 10 are unstable (paper: none); the median RMS error {} with k.",
         if grows { "grows" } else { "does not grow monotonically" }
     );
-    for c in s.conditions.iter().filter(|c| c.unstable > 0 && c.trials > c.unstable) {
+    // The lightest body drawn explains a failure only where the unstable trials drew
+    // markedly lighter bodies than the stable ones; elsewhere it is said not to.
+    let with_both = s.conditions.iter().filter(|c| c.unstable > 0 && c.trials > c.unstable);
+    let (lighter, not): (Vec<&super::montecarlo::Condition>, Vec<_>) =
+        with_both.partition(|c| c.smallest_inertia_factor_unstable.median < 0.5 * c.smallest_inertia_factor_stable.median);
+    for c in lighter {
         let _ = write!(
             text,
-            " At k = {}, the smallest inertia factor any body drew has a median of {:.2} over the unstable trials and {:.2} over the stable ones.",
+            " At k = {}, the unstable trials drew lighter bodies: the smallest inertia factor has a median of {:.2} over them and {:.2} over the stable ones.",
             c.k, c.smallest_inertia_factor_unstable.median, c.smallest_inertia_factor_stable.median
         );
     }
+    if !not.is_empty() {
+        let ks: Vec<String> = not.iter().map(|c| c.k.to_string()).collect();
+        let _ = write!(text, " At k = {}, the smallest inertia factor drawn does not separate unstable from stable trials.", ks.join(", "));
+    }
     text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::montecarlo::{Condition, Summary};
+    use super::super::stats::quartiles;
+    use super::compare_with_fig7;
+
+    fn condition(k: f64, unstable: usize, lightest_unstable: f64, lightest_stable: f64, median_error: f64) -> Condition {
+        Condition {
+            k,
+            trials: 10,
+            unstable,
+            reasons: vec![],
+            trials_with_unrealizable_inertia: 0,
+            rms_position_error_m: quartiles(&[median_error]),
+            max_position_error_m: quartiles(&[median_error]),
+            smallest_inertia_factor_unstable: quartiles(&[lightest_unstable]),
+            smallest_inertia_factor_stable: quartiles(&[lightest_stable]),
+        }
+    }
+
+    /// The sentence is computed from the numbers: counts up to k = 10, whether the error
+    /// grows, and the lightest body named only where it separates unstable from stable.
+    #[test]
+    fn the_comparison_with_fig7_says_what_the_numbers_say() {
+        let summary = Summary {
+            model: "m".into(),
+            trajectory: "t".into(),
+            seed: 1,
+            trials_per_condition: 10,
+            physical_inertia: true,
+            bounds: Default::default(),
+            conditions: vec![condition(0.0, 0, 0.0, 1.0, 0.001), condition(10.0, 2, 0.05, 0.5, 0.04), condition(15.0, 3, 0.5, 0.45, 0.06)],
+            seconds: 0.0,
+        };
+        let text = compare_with_fig7(&summary);
+        assert!(text.starts_with("Against Fig. 7: 2 of 20 trials with k <= 10 are unstable"), "{text}");
+        assert!(text.contains("error grows with k"), "{text}");
+        assert!(
+            text.contains("At k = 10, the unstable trials drew lighter bodies: the smallest inertia factor has a median of 0.05"),
+            "{text}"
+        );
+        assert!(text.contains("At k = 15, the smallest inertia factor drawn does not separate"), "{text}");
+        assert!(!text.contains("At k = 0"), "{text}");
+    }
 }
