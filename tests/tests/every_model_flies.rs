@@ -7,20 +7,12 @@
 //! far off the centre) is reported and not flown: no controller could; the shipped models
 //! must all be flown.
 
+use skyarm_controller::cli::check::hover_inputs;
 use skyarm_controller::control::Controller;
 use skyarm_controller::experiments::setup::{Plantable, RunOptions, bent_arm, run, start_state};
 use skyarm_controller::sim::Scenario;
 use skyarm_controller::trajectory::Trajectory;
 use skyarm_generated::MODELS;
-use skyarm_spec::reference::{Reference, allocation, bounded_inputs};
-
-/// Whether the rotors can give the gravity wrench at `q` within their bounds.
-fn can_hover(model: &skyarm_spec::Model, q: &[f64]) -> bool {
-    let g = Reference::new(model).gravity(q);
-    let mut gw = vec![0.0; 6 * model.nu()];
-    allocation(model, [q[3], q[4], q[5]], &mut gw);
-    bounded_inputs(&gw, model.nu(), &g[..6], model.u_min, model.u_max).is_ok_and(|(_, clamped)| clamped == 0)
-}
 
 #[test]
 fn every_compiled_model_tracks_a_translation_with_the_defaults() {
@@ -30,7 +22,7 @@ fn every_compiled_model_tracks_a_translation_with_the_defaults() {
         let plantable = Plantable { info, model };
         let joints = bent_arm(&plantable.model);
         let q0 = start_state(&plantable.model, 1.5, &joints);
-        if !can_hover(&plantable.model, &q0) {
+        if hover_inputs(&plantable.model, &q0).is_none_or(|(_, clamped)| clamped != 0) {
             assert!(!info.name.starts_with("tilthex"), "{}: a shipped model must hover", info.name);
             eprintln!("{}: the rotors cannot hold the start state within their bounds; not flown", info.name);
             continue;

@@ -19,7 +19,8 @@ pub fn summary(model: &Model) -> String {
         let limits = j.limits.map_or("unlimited".to_string(), |[lo, hi]| format!("[{lo}, {hi}]"));
         push(&mut out, format!("  joint {} {:?} {:?}, limits {limits}", i + 1, j.name, j.kind));
     }
-    let hover = hover_inputs(model);
+    // At the level, arm-straight state q = 0.
+    let hover = hover_inputs(model, &vec![0.0; model.nq()]);
     let sv = skyarm_spec::allocation_singular_values(model);
     push(&mut out, format!("  condition number of G_w(0): {:.3}", sv[5] / sv[0]));
     match hover {
@@ -39,14 +40,13 @@ pub fn summary(model: &Model) -> String {
     out
 }
 
-/// `u` with `G_w(0) u = g(q0)` at the level, arm-straight state `q = 0`: minimum-norm,
-/// redistributed within the rotor bounds as the controller does (more than six rotors), and
-/// how many inputs stay clamped with the hover wrench unmet.
-pub fn hover_inputs(model: &Model) -> Option<(Vec<f64>, usize)> {
+/// `u` with `G_w(eta) u = g(q)` holding the state `q` at rest: minimum-norm, redistributed
+/// within the rotor bounds as the controller does (more than six rotors), and how many inputs
+/// stay clamped with the hover wrench unmet. `None` where `G_w` loses rank.
+pub fn hover_inputs(model: &Model, q: &[f64]) -> Option<(Vec<f64>, usize)> {
     let nu = model.nu();
-    let mut reference = Reference::new(model);
-    let g = reference.gravity(&vec![0.0; model.nq()]);
+    let g = Reference::new(model).gravity(q);
     let mut gw = vec![0.0; 6 * nu];
-    allocation(model, [0.0; 3], &mut gw);
+    allocation(model, [q[3], q[4], q[5]], &mut gw);
     skyarm_spec::reference::bounded_inputs(&gw, nu, &g[..6], model.u_min, model.u_max).ok()
 }
