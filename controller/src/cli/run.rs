@@ -46,13 +46,13 @@ pub fn replay(study: &Study, index: usize, dir: &Path) -> Result<(), String> {
     }
     for (k, (path, s, draw)) in study.conditions.iter().zip(crate::experiments::montecarlo::replay(study, index, dir)?) {
         let outcome = s.stop.as_ref().map_or("stable".to_string(), |(t, why)| format!("{} at t = {t:.3} s", why.label()));
-        let lightest = draw.factors.iter().filter(|(n, _)| n.starts_with("inertia.")).min_by(|a, b| a.1.total_cmp(&b.1));
+        let lightest = crate::sim::perturb::lightest_inertia(&draw.factors);
         println!(
             "k = {k}, trial {index}: {outcome}; position error RMS {:.4} m, max {:.4} m; max tilt {:.3} rad; lightest inertia {}; {}",
             s.rms_position_error,
             s.max_position_error,
             s.max_tilt,
-            lightest.map_or("-".to_string(), |(n, f)| format!("{n} x {f:.3}")),
+            lightest.map_or("-".to_string(), |(name, f)| format!("{name} x {f:.3}")),
             path.display()
         );
     }

@@ -292,7 +292,7 @@ impl Controller {
         let rotors = match &self.rotor_lead {
             Some(lead) => {
                 let speeds: Vec<f64> = rotors.iter().map(|u| u.sqrt()).collect();
-                let (low, high) = (self.model.u_min.sqrt(), self.model.u_max.sqrt());
+                let (low, high) = (u_min.sqrt(), u_max.sqrt());
                 self.rotor_lead_state.filter(lead, self.period, &speeds, low, high).iter().map(|w| w * w).collect()
             }
             None => rotors,

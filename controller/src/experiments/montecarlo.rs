@@ -204,8 +204,7 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
                     None => reasons.push((t.reason.clone(), 1)),
                 }
             }
-            let smallest_inertia =
-                |t: &Trial| t.factors.iter().filter(|(n, _)| n.starts_with("inertia.")).map(|(_, f)| *f).fold(f64::INFINITY, f64::min);
+            let smallest_inertia = |t: &Trial| crate::sim::perturb::lightest_inertia(&t.factors).map_or(f64::INFINITY, |(_, f)| f);
             Condition {
                 k,
                 trials: of_k.len(),

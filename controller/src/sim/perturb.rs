@@ -73,6 +73,11 @@ impl Draw {
     }
 }
 
+/// The body that drew the smallest inertia factor, and the factor, among drawn `factors`.
+pub fn lightest_inertia(factors: &[(String, f64)]) -> Option<(&str, f64)> {
+    factors.iter().filter(|(n, _)| n.starts_with("inertia.")).min_by(|a, b| a.1.total_cmp(&b.1)).map(|(n, f)| (n.as_str(), *f))
+}
+
 /// Osmium, kg/m^3: no body is denser.
 const DENSEST: f64 = 22_590.0;
 
