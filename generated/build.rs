@@ -38,10 +38,9 @@ fn build(dir: &Path, out: &Path) -> Result<(), String> {
         let target = out.join(format!("{}.rs", model.name));
         write_if_changed(&target, &generated.source)?;
         modules += &format!(
-            "/// Kernels of `{name}`, from `{file}`.\npub mod {name} {{\n    /// The spec this module was compiled from.\n    pub const SPEC_FILE: &str = {path:?};\n    include!(concat!(env!(\"OUT_DIR\"), \"/{name}.rs\"));\n}}\n",
+            "/// Kernels of `{name}`, from `{file}`.\npub mod {name} {{\n    include!(concat!(env!(\"OUT_DIR\"), \"/{name}.rs\"));\n}}\n",
             name = model.name,
-            file = file.display(),
-            path = file.canonicalize().unwrap_or(file.clone()).display().to_string()
+            file = file.file_name().map_or(file.display().to_string(), |f| f.to_string_lossy().into_owned()),
         );
         names.push(model.name.clone());
     }

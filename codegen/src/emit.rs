@@ -116,18 +116,10 @@ fn module_tokens(model: &Model, derivation: &Derivation, kernels: &TokenStream) 
     let hash = syn::LitInt::new(&format!("0x{:016x}", model.hash), proc_macro2::Span::call_site());
     let quantities = quote! {
         /// Everything `evaluate` computes at one state.
-        #[derive(Clone, Copy, Debug, PartialEq)]
-        pub struct Quantities {
-            pub mass_matrix: [[Real; NQ]; NQ],
-            pub coriolis: [Real; NQ],
-            pub gravity: [Real; NQ],
-            pub jacobian: [[Real; NQ]; 6],
-            pub jacobian_dot: [[Real; NQ]; 6],
-            pub allocation: [[Real; NU]; 6],
-            pub position: [Real; 3],
-            pub rotation: [[Real; 3]; 3],
-        }
+        pub type Quantities = ::skyarm_model::Quantities<Real, NQ, NU>;
     };
+    let spec_text = model.text.as_str();
+    let parameters = parameters_tokens(model);
     quote! {
         /// The model's name in its spec.
         pub const NAME: &str = #name;
@@ -139,6 +131,10 @@ fn module_tokens(model: &Model, derivation: &Derivation, kernels: &TokenStream) 
         pub const NU: usize = #nu;
         /// FNV-1a 64 of the spec's text.
         pub const SPEC_HASH: u64 = #hash;
+        /// The spec's text, so that a binary rebuilds the model without the file.
+        pub const SPEC: &str = #spec_text;
+        /// The constants a controller reads (docs/spec.md).
+        pub const PARAMETERS: ::skyarm_model::Parameters<NQ, NU> = #parameters;
 
         /// `(sin x, cos x)` for each angle, within an ulp or so, without branches when every
         /// `|x| < 1e6` (`libm` otherwise, and for NaN): the lanes then run side by side in
@@ -228,6 +224,58 @@ fn module_tokens(model: &Model, derivation: &Derivation, kernels: &TokenStream) 
             pub type Real = f32;
             #quantities
             #kernels
+        }
+
+        ::skyarm_model::compiled_model!();
+    }
+}
+
+/// A float literal that reads back as `x` (infinities as constants).
+fn float(x: f64) -> TokenStream {
+    if x.is_infinite() {
+        let sign = (x < 0.0).then(|| quote!(-));
+        quote!(#sign ::core::primitive::f64::INFINITY)
+    } else {
+        let l = Literal::f64_unsuffixed(x.abs());
+        if x.is_sign_negative() { quote!(-#l) } else { quote!(#l) }
+    }
+}
+
+fn floats(xs: &[f64]) -> TokenStream {
+    let xs = xs.iter().map(|&x| float(x));
+    quote!([#(#xs),*])
+}
+
+/// `skyarm_model::Parameters` of `model`, as a constant expression.
+fn parameters_tokens(model: &Model) -> TokenStream {
+    let gravity = floats(&model.gravity.0);
+    let (base_mass, total_mass) = (float(model.base_mass), float(model.total_mass()));
+    let damping = floats(&model.damping());
+    let limits = (0..model.nq()).map(|k| match k.checked_sub(6).and_then(|i| model.joints[i].limits) {
+        Some(l) => {
+            let l = floats(&l);
+            quote!(Some(#l))
+        }
+        None => quote!(None),
+    });
+    let (k_f, k_d, u_min, u_max) = (float(model.k_f), float(model.k_d), float(model.u_min), float(model.u_max));
+    let positions = model.rotors.iter().map(|r| floats(&r.position.0));
+    let axes = model.rotors.iter().map(|r| floats(&r.axis.0));
+    let spins = floats(&model.rotors.iter().map(|r| r.spin).collect::<Vec<_>>());
+    quote! {
+        ::skyarm_model::Parameters {
+            gravity: #gravity,
+            base_mass: #base_mass,
+            total_mass: #total_mass,
+            damping: #damping,
+            limits: [#(#limits),*],
+            k_f: #k_f,
+            k_d: #k_d,
+            u_min: #u_min,
+            u_max: #u_max,
+            rotor_positions: [#(#positions),*],
+            rotor_axes: [#(#axes),*],
+            rotor_spins: #spins,
         }
     }
 }

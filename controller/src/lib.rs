@@ -1,8 +1,36 @@
-//! skyarm's controller crate: the controller of Sec. 3 on the generated kernels, the
-//! simulator of Sec. 4.1 on the numeric reference, the experiments of Sec. 5, and the CLI.
+//! The controller of Ryll et al. 2018, Sec. 3, on a compiled model: exact feedback
+//! linearisation of the whole aerial manipulator (eq. 8), end-effector tracking with the
+//! redundancy resolved in the task's null space (eq. 11-14, 17-20), and two additions, each
+//! switchable: an extended-state observer and a rotor-lag lead.
+//!
+//! `#![no_std]` and allocation-free: a [`Controller`] is generic over the model (any
+//! `M: skyarm_model::Robot<NQ, NU>`, such as a generated module's `Model`) and the precision
+//! (`f32` for a Cortex-M4F, `f64` on a desktop); it owns fixed-size buffers and
+//! [`Controller::step`] writes into the caller's [`Output`].
+//!
+//! ```ignore
+//! use skyarm_controller::{Controller, Desired, Output};
+//! let mut controller = Controller::<tilthex_arm4::Model, f32, 10, 6>::default();
+//! let mut out = Output::default();
+//! controller.step(&q, &qd, &Desired::at_rest(p, r), &mut out)?;
+//! ```
 
-pub mod cli;
-pub mod control;
-pub mod experiments;
-pub mod sim;
-pub mod trajectory;
+#![no_std]
+// `!(x > 0.0)` is how the checks refuse NaN along with the non-positive numbers.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod allocation;
+mod cholesky;
+pub mod damped_inverse;
+pub mod geometry;
+mod law;
+pub mod observer;
+pub mod redundancy;
+pub mod rotor_lead;
+
+pub use damped_inverse::Damping;
+pub use law::{ControlFault, Controller, Desired, Gains, Output, Report, Settings};
+pub use observer::Observer;
+pub use redundancy::{JointLimits, LevelPlatform, Obstacle, ObstacleAvoidance, Obstacles, Redundancy};
+pub use rotor_lead::RotorLead;
+pub use skyarm_model::{Kernels, Parameters, Real, Robot};

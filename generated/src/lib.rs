@@ -4,8 +4,10 @@
 //! `gravity`, `jacobian`, `jacobian_dot`, `allocation`, `end_effector` and the all-in-one
 //! `evaluate`. No std, no heap, no panics in the kernels.
 //!
-//! [`MODELS`] lists the compiled models for run-time selection by name, with adapters on
-//! slices in the flat layout of [`Layout`].
+//! Each module's `Model` implements [`skyarm_model::Robot`] (sizes, the spec's text, the
+//! constants a controller reads) and [`skyarm_model::Kernels`] in both precisions. [`MODELS`]
+//! lists the compiled models for run-time selection by name, with adapters on slices in the
+//! flat layout of [`Layout`]; [`visit`] hands a model's type to generic code.
 
 #![no_std]
 
@@ -68,7 +70,7 @@ pub type FlatKernel<T> = fn(&[T], &[T], &mut [T]) -> Result<(), LengthMismatch>;
 /// One precision's kernels of a model on slices, for selection at run time. Each checks
 /// the lengths (`q` and `qd` of `nq`, `out` of the quantity's size) and writes row-major.
 #[derive(Clone, Copy, Debug)]
-pub struct Kernels<T> {
+pub struct SliceKernels<T> {
     pub mass_matrix: FlatKernel<T>,
     pub coriolis: FlatKernel<T>,
     pub gravity: FlatKernel<T>,
@@ -89,10 +91,10 @@ pub struct ModelInfo {
     pub nq: usize,
     pub nu: usize,
     pub spec_hash: u64,
-    /// The spec file the model was compiled from (path at build time).
-    pub spec_file: &'static str,
-    pub f64: Kernels<f64>,
-    pub f32: Kernels<f32>,
+    /// The spec's text (compiled in: no command reads the file it came from).
+    pub spec: &'static str,
+    pub f64: SliceKernels<f64>,
+    pub f32: SliceKernels<f32>,
     /// The branch-free `(sin x, cos x)` the f64 kernels use (emitted into every module).
     pub sin_cos: fn(f64) -> (f64, f64),
 }
@@ -142,7 +144,7 @@ macro_rules! kernels {
     ($model:ident, $p:ident, $real:ty) => {{
         #[allow(unused_imports)]
         use $model::{NQ, NU};
-        Kernels::<$real> {
+        SliceKernels::<$real> {
             mass_matrix: kernel!($model, $p, $real, NQ * NQ, |q, qd, out, at| {
                 copy_into(out, &mut at, mass_matrix(q).as_flattened());
             }),
@@ -189,11 +191,20 @@ macro_rules! registry {
             nq: $model::NQ,
             nu: $model::NU,
             spec_hash: $model::SPEC_HASH,
-            spec_file: $model::SPEC_FILE,
+            spec: $model::SPEC,
             f64: kernels!($model, f64, f64),
             f32: kernels!($model, f32, f32),
             sin_cos: $model::sin_cos,
         }),*];
+
+        /// Calls `visitor` with the compiled model `name`'s type, for code generic over
+        /// [`skyarm_model::Robot`] (the controller) driven by a name chosen at run time.
+        pub fn visit<V: skyarm_model::Visitor>(name: &str, visitor: V) -> Option<V::Output> {
+            match name {
+                $(n if n == $model::NAME => Some(visitor.visit::<$model::Model, { $model::NQ }, { $model::NU }>()),)*
+                _ => None,
+            }
+        }
     };
 }
 

@@ -49,6 +49,9 @@ pub struct Model {
     pub name: String,
     /// FNV-1a 64 of the spec's text, so generated code can name the exact file it came from.
     pub hash: u64,
+    /// The spec's whole text (compiled into the generated module, so that a binary can
+    /// rebuild this model without the file).
+    pub text: String,
     /// The file the model was read from (for messages and generated headers).
     pub source: String,
     pub gravity: Vec3<f64>,

@@ -215,6 +215,7 @@ impl Checker<'_> {
         let model = Model {
             name: raw.name.value.clone(),
             hash: fnv1a(text),
+            text: text.to_string(),
             source: self.file.to_string(),
             gravity: Vec3(gravity),
             base_mass,

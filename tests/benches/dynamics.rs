@@ -18,7 +18,7 @@ type States = Vec<(Vec<f64>, Vec<f64>)>;
 
 fn setup() -> (&'static ModelInfo, skyarm_spec::Model, States) {
     let info = skyarm_generated::find("tilthex_arm4").or_else(|| skyarm_generated::MODELS.first()).expect("a compiled model");
-    let model = skyarm_spec::load(info.spec_file).expect("its spec");
+    let model = skyarm_sim::compiled_model(info);
     let mut rng = Rng::new(1);
     let states = (0..64).map(|_| random_state(&model, &mut rng, 1.0, 3.0)).collect();
     (info, model, states)

@@ -7,18 +7,17 @@
 //! far off the centre) is reported and not flown: no controller could; the shipped models
 //! must all be flown.
 
-use skyarm_controller::cli::check::hover_inputs;
-use skyarm_controller::control::Controller;
-use skyarm_controller::experiments::setup::{Plantable, RunOptions, bent_arm, run, start_state};
-use skyarm_controller::sim::Scenario;
-use skyarm_controller::trajectory::Trajectory;
+use skyarm_cli::check::hover_inputs;
 use skyarm_generated::MODELS;
+use skyarm_sim::Scenario;
+use skyarm_sim::experiments::setup::{Plantable, RunOptions, bent_arm, run, start_state};
+use skyarm_sim::trajectory::Trajectory;
 
 #[test]
 fn every_compiled_model_tracks_a_translation_with_the_defaults() {
     let (mut failures, mut flown) = (Vec::new(), 0);
     for info in MODELS {
-        let model = skyarm_spec::load(info.spec_file).unwrap();
+        let model = skyarm_sim::compiled_model(info);
         let plantable = Plantable { info, model };
         let joints = bent_arm(&plantable.model);
         let q0 = start_state(&plantable.model, 1.5, &joints);
@@ -28,7 +27,7 @@ fn every_compiled_model_tracks_a_translation_with_the_defaults() {
             continue;
         }
         flown += 1;
-        let (position, rotation) = Controller::new(info, &plantable.model).end_effector(&q0);
+        let (position, rotation) = plantable.end_effector(&q0);
         let translate = Trajectory::Translate { position, rotation, offset: [0.3, 0.0, 0.1], start: 0.5, duration: 3.0 };
         let hold = RunOptions::new(Scenario::default());
         let s = run(&plantable, &q0, translate, hold).summary;

@@ -38,7 +38,7 @@ fn close(what: &str, got: &[f64], want: &[f64]) {
 #[test]
 fn generated_kernels_obey_the_identities() {
     for info in MODELS {
-        let model = skyarm_spec::load(info.spec_file).unwrap();
+        let model = skyarm_sim::compiled_model(info);
         let (n, layout) = (info.nq, info.layout());
         let mut rng = Rng::new(info.spec_hash ^ 77);
         for _ in 0..40 {

@@ -35,7 +35,7 @@ fn reference_values(reference: &mut Reference, q: &[f64], qd: &[f64]) -> Vec<f64
 }
 
 fn check_model(info: &ModelInfo) -> (f64, f64) {
-    let model = skyarm_spec::load(info.spec_file).unwrap_or_else(|e| panic!("{e}"));
+    let model = skyarm_sim::compiled_model(info);
     assert_eq!(model.hash, info.spec_hash, "{}: compiled from another version of the spec", info.name);
     let mut reference = Reference::new(&model);
     let layout = info.layout();
@@ -89,7 +89,7 @@ fn generated_kernels_match_the_numeric_reference() {
 #[test]
 fn one_quantity_kernels_equal_the_all_in_one_kernel() {
     for info in MODELS {
-        let model = skyarm_spec::load(info.spec_file).unwrap();
+        let model = skyarm_sim::compiled_model(info);
         let mut rng = Rng::new(info.spec_hash);
         let mut all = vec![0.0; info.layout().len()];
         let mut separate = all.clone();

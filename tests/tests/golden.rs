@@ -4,7 +4,7 @@
 //! must agree to round-off: 1e-12 relative in the max norm of each quantity (the worst seen
 //! is ~1e-13, in `c` at pitch 1.35 where RNEA(qd) - RNEA(0) cancels).
 
-use skyarm_controller::cli::{eval::evaluate_reference, states::read_states};
+use skyarm_cli::{eval::evaluate_reference, states::read_states};
 use skyarm_spec::reference::Reference;
 use skyarm_tests::{flatten, relative_error, workspace_root};
 

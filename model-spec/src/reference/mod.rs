@@ -6,7 +6,6 @@
 //! `G_w` is `6 x nu`), coordinates in the order of SPEC.md.
 
 mod allocation;
-mod bounded_allocation;
 mod chain;
 mod crba;
 mod energy;
@@ -16,7 +15,6 @@ mod rnea;
 pub mod spatial;
 
 pub use allocation::{allocation, base_rotation, euler_rate_matrix, minimum_norm_inputs};
-pub use bounded_allocation::bounded_inputs;
 pub use chain::{Chain, Link, Motor};
 pub use forward_dynamics::{NotPositiveDefinite, cholesky_solve};
 

@@ -5,17 +5,18 @@
 //! capture for the base, encoders for the joints) and first-order rotor dynamics.
 //! A run that diverges or meets a fault stops cleanly and says what happened and when.
 
-pub mod perturb;
-
 use std::collections::VecDeque;
 
 use skyarm_spec::Model;
 use skyarm_spec::reference::{Reference, allocation};
 use skyarm_spec::sample::Rng;
 
-use crate::control::{Command, ControlFault, Controller};
+use skyarm_controller::ControlFault;
+
+use crate::flight::{Command, Flight};
+use crate::perturb::ParameterErrors;
+use crate::perturb::{Draw, perturb};
 use crate::trajectory::Trajectory;
-pub use perturb::{Draw, ParameterErrors, perturb};
 
 /// Every effect and its magnitude. Defaults are those of a motion-capture lab with
 /// encoder-driven servos and ESC-controlled rotors (documented in docs/simulation.md).
@@ -308,7 +309,9 @@ impl Plant {
 pub struct Simulation<'a> {
     pub scenario: Scenario,
     pub bounds: Bounds,
-    pub controller: &'a mut Controller,
+    pub controller: &'a mut dyn Flight,
+    /// The controller's (nominal) model.
+    pub model: &'a Model,
     pub trajectory: Trajectory,
     /// Record a sample every this many control steps (0: none).
     pub record_every: usize,
@@ -316,7 +319,7 @@ pub struct Simulation<'a> {
     pub stop_at_bounds: bool,
     /// Obstacles in the world, whether or not the controller avoids them, and the platform's
     /// cylinder (radius, half height): the true clearance is measured on the plant.
-    pub obstacles: Vec<crate::control::Obstacle>,
+    pub obstacles: Vec<skyarm_controller::Obstacle>,
     pub cylinder: (f64, f64),
     /// The plant, when not a perturbed copy of the controller's model.
     pub plant: Option<Model>,
@@ -330,7 +333,7 @@ pub struct Run {
 }
 
 /// Position and orientation error of the plant's real end-effector against `desired`.
-fn true_errors(pose: &skyarm_spec::linalg::Pose<f64>, desired: &crate::control::Desired) -> (f64, f64) {
+fn true_errors(pose: &skyarm_spec::linalg::Pose<f64>, desired: &skyarm_controller::Desired) -> (f64, f64) {
     let dp: f64 = (0..3).map(|i| (desired.position[i] - pose.pos.0[i]).powi(2)).sum::<f64>().sqrt();
     let r = pose.rot.0;
     let trace: f64 = (0..3).map(|i| (0..3).map(|k| r[k][i] * desired.rotation[k][i]).sum::<f64>()).sum();
@@ -345,7 +348,7 @@ impl Simulation<'_> {
     /// Runs from rest at `q0` to the end of the trajectory (or the first fault).
     pub fn run(&mut self, q0: &[f64]) -> Run {
         let s = self.scenario.clone();
-        let nominal = self.controller.model().clone();
+        let nominal = self.model.clone();
         let (nq, nu) = (nominal.nq(), nominal.nu());
         let root = Rng::new(s.seed);
         let (mut param_rng, mut sensor_rng, mut actuation_rng) = (root.fork(1), root.fork(2), root.fork(3));
@@ -442,7 +445,7 @@ impl Simulation<'_> {
                 // nominal model and noisy sensors), and the bounds.
                 let pose = plant.reference.end_effector(&plant.q);
                 let truth = true_errors(&pose, &desired);
-                let true_clearance = crate::control::redundancy::clearance(&plant.q, self.cylinder.0, self.cylinder.1, &self.obstacles);
+                let true_clearance = skyarm_controller::redundancy::clearance(&plant.q, self.cylinder.0, self.cylinder.1, &self.obstacles);
                 if let Some(cmd) = last_command.as_mut() {
                     (cmd.position_error, cmd.orientation_error) = truth;
                     cmd.clearance = true_clearance;
@@ -543,7 +546,7 @@ impl Simulation<'_> {
         (q, qd)
     }
 
-    fn sample(&self, t: f64, plant: &Plant, end_effector: [f64; 3], desired: &crate::control::Desired, cmd: &Command) -> Sample {
+    fn sample(&self, t: f64, plant: &Plant, end_effector: [f64; 3], desired: &skyarm_controller::Desired, cmd: &Command) -> Sample {
         Sample {
             t,
             q: plant.q.clone(),

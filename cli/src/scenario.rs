@@ -1,7 +1,7 @@
 //! Scenario files: YAML overriding any field of [`Scenario`] (unknown fields are refused),
 //! e.g. `{seed: 7, uncertainty_k: 2.0, delay: 0.01, sensor_noise: false}`.
 
-use crate::sim::Scenario;
+use skyarm_sim::Scenario;
 
 /// The defaults, or those of the file at `path`.
 pub fn load(path: Option<&str>) -> Result<Scenario, String> {

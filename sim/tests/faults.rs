@@ -1,11 +1,12 @@
 //! What the controller and the simulator do when things go wrong: every fault is detected,
 //! reported with what happened and when, and the run goes on or stops cleanly.
 
-use skyarm_controller::control::{ControlFault, Controller, Desired};
-use skyarm_controller::experiments::montecarlo::{Study, run_study};
-use skyarm_controller::experiments::setup::{RunOptions, model, run, start_state};
-use skyarm_controller::sim::{Scenario, Stop};
-use skyarm_controller::trajectory::Trajectory;
+use skyarm_controller::{ControlFault, Desired, Settings};
+use skyarm_sim::Precision;
+use skyarm_sim::experiments::montecarlo::{Study, run_study};
+use skyarm_sim::experiments::setup::{RunOptions, model, run, start_state};
+use skyarm_sim::trajectory::Trajectory;
+use skyarm_sim::{Scenario, Stop};
 
 fn hold(position: [f64; 3], rotation: [[f64; 3]; 3], seconds: f64) -> Trajectory {
     Trajectory::Translate { position, rotation, offset: [0.0; 3], start: 0.0, duration: seconds }
@@ -15,7 +16,7 @@ fn hold(position: [f64; 3], rotation: [[f64; 3]; 3], seconds: f64) -> Trajectory
 fn non_finite_measurements_are_refused_and_the_run_goes_on() {
     let p = model("tilthex_arm2").unwrap();
     let q0 = start_state(&p.model, 1.5, &[0.0, 0.3]);
-    let mut c = Controller::new(p.info, &p.model);
+    let mut c = p.controller(Precision::F64);
     let (pos, rot) = c.end_effector(&q0);
     let desired = Desired::at_rest(pos, rot);
     let mut bad = q0.clone();
@@ -34,7 +35,7 @@ fn non_finite_measurements_are_refused_and_the_run_goes_on() {
 fn a_desired_pose_out_of_reach_stops_at_the_error_bound() {
     let p = model("tilthex_arm2").unwrap();
     let q0 = start_state(&p.model, 1.5, &[0.0, 0.3]);
-    let (pos, rot) = Controller::new(p.info, &p.model).end_effector(&q0);
+    let (pos, rot) = p.end_effector(&q0);
     let far = Trajectory::Translate { position: pos, rotation: rot, offset: [500.0, 0.0, 0.0], start: 0.5, duration: 1.0 };
     let r = run(&p, &q0, far, RunOptions::new(Scenario::default()));
     let (t, why) = r.summary.stop.clone().expect("must stop");
@@ -45,7 +46,7 @@ fn a_desired_pose_out_of_reach_stops_at_the_error_bound() {
 #[test]
 fn approaching_the_euler_singularity_is_flagged_then_refused() {
     let p = model("tilthex_arm4").unwrap();
-    let mut c = Controller::new(p.info, &p.model);
+    let mut c = p.controller(Precision::F64);
     let mut at = |pitch_deg: f64| {
         let mut q = start_state(&p.model, 1.5, &[0.0, 0.3, 0.0, 0.0]);
         q[4] = pitch_deg.to_radians();
@@ -66,13 +67,15 @@ fn approaching_the_euler_singularity_is_flagged_then_refused() {
 
 #[test]
 fn permanently_saturated_rotors_stop_the_run_with_the_reason() {
+    // A platform four times heavier than its model: hover needs ~4 x 1.4e5 (rad/s)^2 per
+    // rotor against the compiled-in bound of 4.77e5, so the rotors cannot carry it.
     let p = model("tilthex_arm2").unwrap();
-    let mut weak = p.model.clone();
-    weak.u_max = 0.5 * weak.u_max.min(1.3e5); // below hover: the rotors cannot carry the robot
-    let weak = skyarm_controller::experiments::setup::Plantable { info: p.info, model: weak };
-    let q0 = start_state(&weak.model, 1.5, &[0.0, 0.3]);
-    let (pos, rot) = Controller::new(weak.info, &weak.model).end_effector(&q0);
-    let r = run(&weak, &q0, hold(pos, rot, 5.0), RunOptions::new(Scenario::default()));
+    let mut heavy = p.model.clone();
+    heavy.base_mass *= 4.0;
+    let q0 = start_state(&p.model, 1.5, &[0.0, 0.3]);
+    let (pos, rot) = p.end_effector(&q0);
+    let options = RunOptions { plant: Some(heavy), ..RunOptions::new(Scenario::default()) };
+    let r = run(&p, &q0, hold(pos, rot, 5.0), options);
     let (_, why) = r.summary.stop.clone().expect("must stop");
     assert!(matches!(why, Stop::SaturationBound | Stop::PositionErrorBound | Stop::TiltBound), "{why:?}");
     assert!(r.summary.rotor_clamps > 0);
@@ -98,7 +101,7 @@ fn the_same_seed_gives_the_same_numbers_on_any_thread_count() {
     let dir = std::env::temp_dir().join(format!("skyarm-threads-{}", std::process::id()));
     let one = run_study(&Study { trials: 3, conditions: vec![1.0, 5.0], threads: 1, ..Study::default() }, &dir.join("1"), false).unwrap();
     let two = run_study(&Study { trials: 3, conditions: vec![1.0, 5.0], threads: 2, ..Study::default() }, &dir.join("2"), false).unwrap();
-    let key = |s: &skyarm_controller::experiments::montecarlo::Summary| serde_json::to_string(&s.conditions).unwrap();
+    let key = |s: &skyarm_sim::experiments::montecarlo::Summary| serde_json::to_string(&s.conditions).unwrap();
     assert_eq!(key(&one), key(&two));
     let csv = |d: &str| std::fs::read_to_string(dir.join(d).join("trials.csv")).unwrap();
     assert_eq!(csv("1"), csv("2"));
@@ -116,7 +119,7 @@ fn a_replayed_trial_is_the_trial_of_the_study() {
     let rows = std::fs::read_to_string(dir.join("trials.csv")).unwrap();
     let row: Vec<&str> = rows.lines().nth(3).unwrap().split(',').collect();
     assert_eq!((row[0], row[1]), ("10", "2"));
-    let replayed = skyarm_controller::experiments::montecarlo::replay(&study, 2, &dir).unwrap();
+    let replayed = skyarm_sim::experiments::montecarlo::replay(&study, 2, &dir).unwrap();
     let (path, summary, _) = &replayed[0];
     assert_eq!(format!("{:.6e}", summary.rms_position_error), row[6]);
     assert_eq!(format!("{:.6e}", summary.max_position_error), row[7]);
@@ -139,17 +142,17 @@ fn a_base_far_lighter_than_the_model_flies_with_the_rotor_lead() {
     let mut light = p.model.clone();
     light.base_inertia = skyarm_spec::linalg::Mat3(p.model.base_inertia.0.map(|row| row.map(|x| 0.08 * x)));
     let q0 = start_state(&p.model, 1.5, &[0.0, 0.3, 0.0, 0.0]);
-    let (pos, rot) = Controller::new(p.info, &p.model).end_effector(&q0);
-    let fly = |configure: Option<fn(&mut Controller)>| {
+    let (pos, rot) = p.end_effector(&q0);
+    let fly = |configure: Option<fn(&mut Settings)>| {
         let scenario = Scenario { parameter_errors: false, ..Scenario::default() };
         let options = RunOptions { plant: Some(light.clone()), configure, ..RunOptions::new(scenario) };
-        run(&p, &q0, skyarm_controller::experiments::montecarlo::eight(pos, rot), options).summary
+        run(&p, &q0, skyarm_sim::experiments::montecarlo::eight(pos, rot), options).summary
     };
     let lead = fly(None);
     assert!(lead.stop.is_none(), "with the lead: {:?}", lead.stop);
     assert_eq!(lead.rotor_clamps, 0, "with the lead: {lead:?}");
     assert!(lead.max_position_error < 2e-3, "with the lead: {} m", lead.max_position_error);
-    let lag = fly(Some(|c: &mut Controller| c.rotor_lead = None));
+    let lag = fly(Some(|c: &mut Settings| c.rotor_lead = None));
     assert!(lag.rotor_clamps > 100, "without the lead: {lag:?}");
     assert!(lag.max_position_error > 10.0 * lead.max_position_error, "without the lead: {lag:?}");
 }

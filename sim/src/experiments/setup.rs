@@ -3,9 +3,11 @@
 use skyarm_generated::ModelInfo;
 use skyarm_spec::Model;
 
-use crate::control::{Controller, Obstacle};
-use crate::sim::{Bounds, Run, Scenario, Simulation};
+use skyarm_controller::{Obstacle, Obstacles, Settings};
+
+use crate::flight::{Flight, Precision, controller};
 use crate::trajectory::Trajectory;
+use crate::{Bounds, Run, Scenario, Simulation};
 
 /// A compiled model and its spec.
 pub struct Plantable {
@@ -13,17 +15,25 @@ pub struct Plantable {
     pub model: Model,
 }
 
-/// The compiled model `name` and the spec it was built from.
+/// The compiled model `name` and the spec it was built from (compiled in).
 pub fn model(name: &str) -> Result<Plantable, String> {
     let info = skyarm_generated::find(name).ok_or_else(|| {
         let known: Vec<&str> = skyarm_generated::MODELS.iter().map(|m| m.name).collect();
         format!("unknown model {name:?}: compiled models are {}", known.join(", "))
     })?;
-    let model = skyarm_spec::load(info.spec_file).map_err(|e| e.to_string())?;
-    if model.hash != info.spec_hash {
-        return Err(format!("{}: the spec changed since it was compiled; rebuild", info.spec_file));
+    Ok(Plantable { info, model: crate::compiled_model(info) })
+}
+
+impl Plantable {
+    /// The model's controller with its default settings.
+    pub fn controller(&self, precision: Precision) -> Box<dyn Flight> {
+        controller(self.info, precision)
     }
-    Ok(Plantable { info, model })
+
+    /// The end-effector pose at `q` from the compiled kernels.
+    pub fn end_effector(&self, q: &[f64]) -> ([f64; 3], [[f64; 3]; 3]) {
+        self.controller(Precision::F64).end_effector(q)
+    }
 }
 
 /// The start state: hovering level at `height` with the arm at `joints` (zeros when short),
@@ -64,7 +74,9 @@ pub struct RunOptions {
     pub record_every: usize,
     pub stop_at_bounds: bool,
     /// Experiment-specific controller settings, applied after the defaults.
-    pub configure: Option<fn(&mut Controller)>,
+    pub configure: Option<fn(&mut Settings)>,
+    /// The precision the control law runs in.
+    pub precision: Precision,
     /// The plant to fly instead of a perturbed copy of the controller's model (the
     /// scenario's parameter errors then do not apply).
     pub plant: Option<Model>,
@@ -83,6 +95,7 @@ impl RunOptions {
             record_every: 0,
             stop_at_bounds: true,
             configure: None,
+            precision: Precision::F64,
             plant: None,
         }
     }
@@ -90,25 +103,32 @@ impl RunOptions {
 
 /// Runs `trajectory` from `q0` on `plantable` with `options`.
 pub fn run(plantable: &Plantable, q0: &[f64], trajectory: Trajectory, options: RunOptions) -> Run {
-    let mut controller = Controller::new(plantable.info, &plantable.model);
+    let mut controller = plantable.controller(options.precision);
+    let settings = controller.settings_mut();
+    settings.period = options.scenario.control_period;
     if let Some(configure) = options.configure {
-        configure(&mut controller);
+        configure(settings);
     }
+    let redundancy = &mut settings.redundancy;
     if !options.level {
-        controller.redundancy.level = None;
+        redundancy.level = None;
     }
-    let cylinder = controller.redundancy.obstacles.as_ref().map_or((0.0, 0.0), |h2| (h2.cylinder_radius, h2.cylinder_half_height));
+    let cylinder = redundancy.obstacles.as_ref().map_or((0.0, 0.0), |h2| (h2.cylinder_radius, h2.cylinder_half_height));
     if options.avoid {
-        if let Some(h2) = controller.redundancy.obstacles.as_mut() {
-            h2.obstacles = options.obstacles.clone();
+        if let Some(h2) = redundancy.obstacles.as_mut() {
+            // More obstacles than the controller holds: it avoids the first ones (the world
+            // still has them all, and the clearance is measured against all).
+            let n = options.obstacles.len().min(skyarm_controller::redundancy::MAX_OBSTACLES);
+            h2.obstacles = Obstacles::from_slice(&options.obstacles[..n]).unwrap_or_default();
         }
     } else {
-        controller.redundancy.obstacles = None;
+        redundancy.obstacles = None;
     }
     let mut sim = Simulation {
         scenario: options.scenario,
         bounds: options.bounds,
-        controller: &mut controller,
+        controller: controller.as_mut(),
+        model: &plantable.model,
         trajectory,
         record_every: options.record_every,
         stop_at_bounds: options.stop_at_bounds,
@@ -125,7 +145,7 @@ mod tests {
 
     #[test]
     fn the_start_stays_inside_the_joint_limits() {
-        let mut m = skyarm_spec::load(skyarm_generated::MODELS[0].spec_file).unwrap();
+        let mut m = crate::compiled_model(&skyarm_generated::MODELS[0]);
         m.joints[1].limits = Some([-0.1, 0.2]);
         let q = start_state(&m, 1.5, &[0.0, 0.3]);
         assert_eq!(q[7], 0.2 - 0.1 * 0.3, "clamped to the upper limit less a tenth of the range");

@@ -3,9 +3,9 @@
 use std::io::IsTerminal;
 use std::path::Path;
 
-use crate::experiments::montecarlo::{Study, Summary, run_study};
-use crate::experiments::{paper, report};
-use crate::sim::Scenario;
+use skyarm_sim::Scenario;
+use skyarm_sim::experiments::montecarlo::{Study, Summary, run_study};
+use skyarm_sim::experiments::{paper, report};
 
 /// A progress bar only where a person watches.
 pub fn progress() -> bool {
@@ -44,9 +44,9 @@ pub fn replay(study: &Study, index: usize, dir: &Path) -> Result<(), String> {
     if index >= study.trials {
         return Err(format!("--replay {index}: the study has trials 0 to {}", study.trials - 1));
     }
-    for (k, (path, s, draw)) in study.conditions.iter().zip(crate::experiments::montecarlo::replay(study, index, dir)?) {
+    for (k, (path, s, draw)) in study.conditions.iter().zip(skyarm_sim::experiments::montecarlo::replay(study, index, dir)?) {
         let outcome = s.stop.as_ref().map_or("stable".to_string(), |(t, why)| format!("{} at t = {t:.3} s", why.label()));
-        let lightest = crate::sim::perturb::lightest_inertia(&draw.factors);
+        let lightest = skyarm_sim::perturb::lightest_inertia(&draw.factors);
         println!(
             "k = {k}, trial {index}: {outcome}; position error RMS {:.4} m, max {:.4} m; max tilt {:.3} rad; lightest inertia {}; {}",
             s.rms_position_error,

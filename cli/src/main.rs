@@ -3,7 +3,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use skyarm_controller::cli;
+use skyarm_cli as cli;
 
 #[derive(Parser)]
 #[command(name = "skyarm", version, about = "Model compiler and controller for fully actuated aerial manipulators")]
@@ -35,8 +35,16 @@ enum Command {
     Gen {
         file: String,
         /// Output file (standard output when absent).
-        #[arg(short, long)]
+        #[arg(short, long, conflicts_with = "krate")]
         output: Option<String>,
+        /// Write a standalone no_std crate for this model into DIR instead (a firmware's path
+        /// dependency: kernels, `Model`, and the controller re-exported).
+        #[arg(long = "crate", value_name = "DIR")]
+        krate: Option<String>,
+        /// With --crate: the skyarm source tree whose `model/` and `controller/` the crate
+        /// depends on (default: where this binary was built).
+        #[arg(long, value_name = "DIR", requires = "krate")]
+        skyarm_path: Option<String>,
     },
     /// Run experiment 1 (turn in place) or 2 (obstacle) of the paper; results in results/.
     Experiment {
@@ -136,7 +144,15 @@ fn run(args: Args) -> Result<(), String> {
             println!("{}", serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?);
             Ok(())
         }
-        Command::Gen { file, output } => {
+        Command::Gen { file, krate: Some(dir), skyarm_path, .. } => {
+            let model = skyarm_spec::load(&file).map_err(|e| e.to_string())?;
+            let skyarm = skyarm_path.map_or_else(cli::codegen::default_skyarm_path, std::path::PathBuf::from);
+            let absolute = std::path::absolute(&skyarm).map_err(|e| format!("{}: {e}", skyarm.display()))?;
+            cli::codegen::write_crate(&model, std::path::Path::new(&dir), &absolute)?;
+            eprintln!("wrote the crate {} into {dir}", model.name);
+            Ok(())
+        }
+        Command::Gen { file, output, .. } => {
             let model = skyarm_spec::load(&file).map_err(|e| e.to_string())?;
             let generated = skyarm_codegen::generate(&model, skyarm_codegen::EmitOptions::default());
             match output {
@@ -149,9 +165,9 @@ fn run(args: Args) -> Result<(), String> {
             let scenario = cli::scenario::load(scenario.as_deref())?;
             let dir = std::path::Path::new(&out).join(format!("experiment{number}"));
             let outcome = if number == 1 {
-                skyarm_controller::experiments::paper::experiment1(&dir, &scenario)?
+                skyarm_sim::experiments::paper::experiment1(&dir, &scenario)?
             } else {
-                skyarm_controller::experiments::paper::experiment2(&dir, &scenario)?
+                skyarm_sim::experiments::paper::experiment2(&dir, &scenario)?
             };
             println!("experiment {}: {}", outcome.name, serde_json::to_string_pretty(&outcome.with).map_err(|e| e.to_string())?);
             println!(
@@ -167,7 +183,7 @@ fn run(args: Args) -> Result<(), String> {
             if let Some(index) = replay {
                 return cli::run::replay(&study, index, &std::path::Path::new(&out).join("montecarlo"));
             }
-            let summary = skyarm_controller::experiments::montecarlo::run_study(
+            let summary = skyarm_sim::experiments::montecarlo::run_study(
                 &study,
                 &std::path::Path::new(&out).join("montecarlo"),
                 cli::run::progress(),

@@ -18,9 +18,8 @@ use serde::Serialize;
 use super::plot;
 use super::setup::{Plantable, RunOptions, bent_arm, model, run, start_state};
 use super::stats::{Quartiles, quartiles};
-use crate::control::Controller;
-use crate::sim::{Bounds, Draw, Scenario};
 use crate::trajectory::Trajectory;
+use crate::{Bounds, Draw, Scenario};
 
 /// What to run.
 #[derive(Clone, Debug)]
@@ -117,14 +116,14 @@ fn trial_options(study: &Study, k: f64, index: usize) -> (u64, RunOptions) {
 /// The study's start state and figure eight for its model.
 fn course(plantable: &Plantable) -> (Vec<f64>, Trajectory) {
     let q0 = start_state(&plantable.model, 1.5, &bent_arm(&plantable.model));
-    let (position, rotation) = Controller::new(plantable.info, &plantable.model).end_effector(&q0);
+    let (position, rotation) = plantable.end_effector(&q0);
     (q0, eight(position, rotation))
 }
 
 /// Flies trial `index` of every condition again with every control step recorded, and
 /// writes its time series to `dir/replay_k{k}_trial{index}.csv` (the experiments' columns).
 /// Returns, per condition, the file and the run's summary.
-pub fn replay(study: &Study, index: usize, dir: &Path) -> Result<Vec<(std::path::PathBuf, crate::sim::Summary, Draw)>, String> {
+pub fn replay(study: &Study, index: usize, dir: &Path) -> Result<Vec<(std::path::PathBuf, crate::Summary, Draw)>, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let plantable = model(&study.model)?;
     let (q0, trajectory) = course(&plantable);
@@ -204,7 +203,7 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
                     None => reasons.push((t.reason.clone(), 1)),
                 }
             }
-            let smallest_inertia = |t: &Trial| crate::sim::perturb::lightest_inertia(&t.factors).map_or(f64::INFINITY, |(_, f)| f);
+            let smallest_inertia = |t: &Trial| crate::perturb::lightest_inertia(&t.factors).map_or(f64::INFINITY, |(_, f)| f);
             Condition {
                 k,
                 trials: of_k.len(),

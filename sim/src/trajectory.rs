@@ -3,7 +3,7 @@
 //! `s(x) = 35 x^4 - 84 x^5 + 70 x^6 - 20 x^7`, whose velocity, acceleration and jerk vanish
 //! at both ends.
 
-use crate::control::Desired;
+use skyarm_controller::Desired;
 
 /// `s, s', s''` of the septic smoothstep at `x` in [0, 1] (clamped outside).
 pub fn smoothstep(x: f64) -> (f64, f64, f64) {

@@ -9,13 +9,13 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use serde::Serialize;
-use skyarm_generated::{Kernels, ModelInfo};
+use skyarm_generated::{ModelInfo, SliceKernels};
 use skyarm_spec::Model;
 use skyarm_spec::reference::{Reference, allocation};
 use skyarm_spec::sample::{Rng, random_state};
 
-use crate::control::{Controller, Desired};
-use crate::sim::PlantStep;
+use skyarm_controller::{Controller, Desired, Kernels, Output, Real, Robot};
+use skyarm_sim::PlantStep;
 
 /// Nanoseconds per call of each quantity.
 #[derive(Clone, Debug, Default, Serialize)]
@@ -42,7 +42,10 @@ pub struct Report {
     pub numeric: Times,
     /// numeric / generated f64 per quantity: the median over rounds of each round's ratio.
     pub speedup_f64: Times,
+    /// One step of the no_std control law (kernels, damped inverse, redundancy, allocation,
+    /// rotor lead, observer) in f64 and in f32, ns.
     pub controller_step: f64,
+    pub controller_step_f32: f64,
     pub sim_step: f64,
     pub codegen_ms: f64,
     /// Operation counts by quantity, before and after optimisation (as `skyarm stats`).
@@ -117,7 +120,7 @@ impl Times {
 }
 
 /// The flat kernel of `quantity` and its output length.
-fn kernel<T>(k: &Kernels<T>, info: &ModelInfo, quantity: Quantity) -> (skyarm_generated::FlatKernel<T>, usize) {
+fn kernel<T>(k: &SliceKernels<T>, info: &ModelInfo, quantity: Quantity) -> (skyarm_generated::FlatKernel<T>, usize) {
     let layout = info.layout();
     match quantity {
         Quantity::MassMatrix => (k.mass_matrix, layout.mass_matrix().len()),
@@ -216,26 +219,17 @@ struct States {
 
 /// The whole benchmark on `states` random states of `info`.
 pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<Report, String> {
-    let model = skyarm_spec::load(info.spec_file).map_err(|e| e.to_string())?;
+    let model = skyarm_sim::compiled_model(info);
     let mut rng = Rng::new(1000);
     let (q, qd): (Vec<Vec<f64>>, Vec<Vec<f64>>) = (0..states).map(|_| random_state(&model, &mut rng, 80f64.to_radians(), 3.0)).unzip();
     let narrow = |v: &[Vec<f64>]| v.iter().map(|x| x.iter().map(|&y| y as f32).collect()).collect::<Vec<Vec<f32>>>();
     let random = States { q32: narrow(&q), qd32: narrow(&qd), q: q.clone(), qd: qd.clone() };
     let [g64, g32, num, speedup] = compare(info, &model, &random, rounds);
-    // One controller step: kernels, faer SVD pseudo-inverse, redundancy, allocation.
-    let mut controller = Controller::new(info, &model);
+    // Near hover: roll and pitch of the random states scaled down.
     let hover: Vec<Vec<f64>> =
         q.iter().map(|x| x.iter().enumerate().map(|(k, v)| if k == 3 || k == 4 { v * 0.1 } else { *v }).collect()).collect();
-    let desired: Vec<Desired> = hover
-        .iter()
-        .map(|x| {
-            let (p, r) = controller.end_effector(x);
-            Desired::at_rest(p, r)
-        })
-        .collect();
-    let controller_step = time(rounds, states, |i| {
-        let _ = black_box(controller.step(black_box(&hover[i]), black_box(&qd[i]), &desired[i]));
-    });
+    let (controller_step, controller_step_f32) =
+        skyarm_generated::visit(info.name, StepTimes { hover: &hover, qd: &qd, rounds }).ok_or("model not in the registry")?;
     let mut plant = PlantStep::new(&model, &hover[0], 380.0);
     let sim_step = time(rounds, states, |_| {
         black_box(plant.step(1e-3));
@@ -252,6 +246,7 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
         numeric: num,
         speedup_f64: speedup,
         controller_step,
+        controller_step_f32,
         sim_step,
         codegen_ms: stats.generation_ms,
         ops: stats.quantities.iter().map(|q| (q.quantity.clone(), serde_json::json!({"before": q.before, "after": q.after}))).collect(),
@@ -275,8 +270,57 @@ pub fn render(r: &Report) -> String {
         out += &format!("{name:<6} {a:>12.1} {b:>12.1} {c:>12.1} {:>8.1}x\n", c / a);
     }
     out += &format!(
-        "controller step {:.0} ns, simulation step (RK4) {:.0} ns, code generation {:.1} ms\n",
-        r.controller_step, r.sim_step, r.codegen_ms
+        "controller step {:.0} ns (f32: {:.0} ns), simulation step (RK4) {:.0} ns, code generation {:.1} ms\n",
+        r.controller_step, r.controller_step_f32, r.sim_step, r.codegen_ms
     );
     out
+}
+
+/// One controller step in f64 and in f32, interleaved, on states near hover with the
+/// desired pose at each state's own end-effector (the law's whole path, no fault).
+struct StepTimes<'a> {
+    hover: &'a [Vec<f64>],
+    qd: &'a [Vec<f64>],
+    rounds: usize,
+}
+
+struct Inputs<T, const NQ: usize> {
+    q: Vec<[T; NQ]>,
+    qd: Vec<[T; NQ]>,
+    desired: Vec<Desired<T>>,
+}
+
+impl StepTimes<'_> {
+    fn inputs<M: Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: usize>(&self) -> Inputs<T, NQ> {
+        let array = |x: &Vec<f64>| -> [T; NQ] { core::array::from_fn(|k| T::from_f64(x[k])) };
+        let q: Vec<[T; NQ]> = self.hover.iter().map(array).collect();
+        let desired = q
+            .iter()
+            .map(|x| {
+                let (p, r) = M::end_effector(x);
+                Desired::at_rest(p, r)
+            })
+            .collect();
+        Inputs { q, qd: self.qd.iter().map(array).collect(), desired }
+    }
+}
+
+impl skyarm_model::Visitor for StepTimes<'_> {
+    type Output = (f64, f64);
+    fn visit<M: Robot<NQ, NU>, const NQ: usize, const NU: usize>(self) -> (f64, f64) {
+        let (a, b) = (self.inputs::<M, f64, NQ, NU>(), self.inputs::<M, f32, NQ, NU>());
+        let mut c64 = Controller::<M, f64, NQ, NU>::default();
+        let mut c32 = Controller::<M, f32, NQ, NU>::default();
+        let (mut out64, mut out32) = (Output::default(), Output::default());
+        let mut step64 = |i: usize| {
+            let r = c64.step(black_box(&a.q[i]), black_box(&a.qd[i]), &a.desired[i], &mut out64);
+            black_box((&r, &out64));
+        };
+        let mut step32 = |i: usize| {
+            let r = c32.step(black_box(&b.q[i]), black_box(&b.qd[i]), &b.desired[i], &mut out32);
+            black_box((&r, &out32));
+        };
+        let t = interleaved(self.rounds, a.q.len(), &mut [&mut step64, &mut step32]);
+        (median(&t[0]), median(&t[1]))
+    }
 }

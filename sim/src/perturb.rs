@@ -173,7 +173,7 @@ mod tests {
     use super::*;
 
     fn shipped() -> Model {
-        skyarm_spec::load(skyarm_generated::MODELS[0].spec_file).unwrap()
+        crate::compiled_model(&skyarm_generated::MODELS[0])
     }
 
     #[test]

@@ -15,8 +15,11 @@
 //! commanded speed is clamped to the rotor bounds and the clamped value is the filter's state,
 //! so saturation does not wind it up.
 
+use skyarm_model::Real;
+
 /// Settings: the rotor time constant the controller assumes and the one it asks for.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct RotorLead {
     /// `tau_m`, s: the rotors' first-order time constant (an actuator property, identified
     /// on a test stand; not one of the model parameters Sec. 4.1 perturbs).
@@ -31,28 +34,31 @@ impl Default for RotorLead {
     }
 }
 
-/// The filter's state, one lane per rotor.
-#[derive(Clone, Debug, Default)]
-pub struct RotorLeadState {
-    previous: Option<(Vec<f64>, Vec<f64>)>,
+/// The filter's state, one lane per rotor: the last desired and commanded speeds.
+#[derive(Clone, Copy, Debug)]
+pub struct RotorLeadState<T, const NU: usize> {
+    previous: Option<([T; NU], [T; NU])>,
 }
 
-impl RotorLeadState {
+impl<T, const NU: usize> Default for RotorLeadState<T, NU> {
+    fn default() -> Self {
+        RotorLeadState { previous: None }
+    }
+}
+
+impl<T: Real, const NU: usize> RotorLeadState<T, NU> {
     /// Rotor speeds to command for the `desired` speeds (rad/s), each clamped to `[low, high]`.
-    pub fn filter(&mut self, lead: &RotorLead, period: f64, desired: &[f64], low: f64, high: f64) -> Vec<f64> {
-        let z = (-period / lead.time_constant).exp();
-        let p = (-period / lead.target).exp();
-        let gain = (1.0 - p) / (1.0 - z);
-        let out: Vec<f64> = match &self.previous {
-            Some((last_desired, last_out)) if last_desired.len() == desired.len() => desired
-                .iter()
-                .zip(last_desired)
-                .zip(last_out)
-                .map(|((d, ld), lo)| (p * lo + gain * (d - z * ld)).clamp(low, high))
-                .collect(),
-            _ => desired.iter().map(|d| d.clamp(low, high)).collect(),
+    pub fn filter(&mut self, lead: &RotorLead, period: f64, desired: &[T; NU], low: T, high: T) -> [T; NU] {
+        let z = libm::exp(-period / lead.time_constant);
+        let p = libm::exp(-period / lead.target);
+        let (gain, z, p) = (T::from_f64((1.0 - p) / (1.0 - z)), T::from_f64(z), T::from_f64(p));
+        let out: [T; NU] = match &self.previous {
+            Some((last_desired, last_out)) => {
+                core::array::from_fn(|k| (p * last_out[k] + gain * (desired[k] - z * last_desired[k])).clamp(low, high))
+            }
+            None => desired.map(|d| d.clamp(low, high)),
         };
-        self.previous = Some((desired.to_vec(), out.clone()));
+        self.previous = Some((*desired, out));
         out
     }
 }
@@ -72,7 +78,7 @@ mod tests {
         let h = 0.002;
         let (z, p) = ((-h / lead.time_constant).exp(), (-h / lead.target).exp());
         let mut state = RotorLeadState::default();
-        let mut rotor = state.filter(&lead, h, &[300.0], 0.0, 1e4)[0];
+        let mut rotor: f64 = state.filter(&lead, h, &[300.0], 0.0, 1e4)[0];
         assert_eq!(rotor, 300.0, "the first command passes unchanged");
         for k in 1..=60 {
             let cmd = state.filter(&lead, h, &[400.0], 0.0, 1e4)[0];
@@ -85,7 +91,7 @@ mod tests {
     #[test]
     fn clamps_and_does_not_wind_up() {
         let lead = RotorLead::default();
-        let mut state = RotorLeadState::default();
+        let mut state = RotorLeadState::<f64, 1>::default();
         let _ = state.filter(&lead, 0.002, &[300.0], 100.0, 500.0);
         let first = state.filter(&lead, 0.002, &[490.0], 100.0, 500.0)[0];
         assert_eq!(first, 500.0);

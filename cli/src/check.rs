@@ -48,5 +48,8 @@ pub fn hover_inputs(model: &Model, q: &[f64]) -> Option<(Vec<f64>, usize)> {
     let g = Reference::new(model).gravity(q);
     let mut gw = vec![0.0; 6 * nu];
     allocation(model, [q[3], q[4], q[5]], &mut gw);
-    skyarm_spec::reference::bounded_inputs(&gw, nu, &g[..6], model.u_min, model.u_max).ok()
+    let wrench = [g[0], g[1], g[2], g[3], g[4], g[5]];
+    let mut u = vec![0.0; nu];
+    let clamped = skyarm_controller::allocation::bounded_inputs(&gw, &wrench, model.u_min, model.u_max, &mut u).ok()?;
+    Some((u, clamped))
 }

@@ -14,9 +14,9 @@ use skyarm_spec::reference::Reference;
 
 use super::plot::{self, Panel, Pose2d, Series};
 use super::setup::{Plantable, RunOptions, model, run, start_state};
-use crate::control::{Controller, Obstacle};
-use crate::sim::{Run, Scenario};
 use crate::trajectory::Trajectory;
+use crate::{Run, Scenario};
+use skyarm_controller::{Obstacle, Settings};
 
 /// The figures every experiment reports (`metrics.json`).
 #[derive(Clone, Debug, Serialize)]
@@ -85,7 +85,7 @@ fn unwrap(values: &mut [f64]) {
     }
 }
 
-fn series(label: &str, run: &Run, f: impl Fn(&crate::sim::Sample) -> f64) -> Series {
+fn series(label: &str, run: &Run, f: impl Fn(&crate::Sample) -> f64) -> Series {
     Series { label: label.into(), points: run.samples.iter().map(|s| (s.t, f(s))).collect() }
 }
 
@@ -198,10 +198,10 @@ fn options(scenario: &Scenario, level: bool, obstacles: Vec<Obstacle>, avoid: bo
 }
 
 /// Experiment II's controller: the paper's inner loop (eq. 8, no disturbance observer) and a
-/// light self-motion damping (`K_N = 8`). The defaults (observer, `K_N = 25`) are tuned for
+/// light self-motion damping (`K_N = 8`). The defaults (observer, `K_N = 16`) are tuned for
 /// robustness to model errors (experiment III) and make the null space too sluggish to dodge:
 /// the damping resists the very self-motion H2 asks for.
-fn dodging_controller(c: &mut Controller) {
+fn dodging_controller(c: &mut Settings) {
     c.observer = None;
     c.redundancy.null_damping = 8.0;
 }
@@ -225,7 +225,7 @@ pub fn experiment1(dir: &Path, scenario: &Scenario) -> Result<Outcome, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let p = model("tilthex_arm2")?;
     let q0 = start_state(&p.model, 1.5, &[0.0, 0.3]);
-    let (position, rotation) = Controller::new(p.info, &p.model).end_effector(&q0);
+    let (position, rotation) = p.end_effector(&q0);
     let trajectory = Trajectory::TurnInPlace { position, rotation, angle: std::f64::consts::TAU, start: 2.0, duration: 10.0 };
     let with = run(&p, &q0, trajectory.clone(), options(scenario, true, vec![], false));
     // Without H1 the platform may tip over: stop at the bounds so the figures stay meaningful.
@@ -295,7 +295,7 @@ pub fn experiment2(dir: &Path, scenario: &Scenario) -> Result<Outcome, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let p = model("tilthex_arm2")?;
     let q0 = start_state(&p.model, 1.5, &[0.0, 0.3]);
-    let (position, rotation) = Controller::new(p.info, &p.model).end_effector(&q0);
+    let (position, rotation) = p.end_effector(&q0);
     let trajectory = Trajectory::Translate { position, rotation, offset: [2.0, 0.0, 0.0], start: 1.0, duration: 10.0 };
     let obstacle = experiment2_obstacle([q0[0], q0[1], q0[2]]);
     let with = run(
@@ -350,7 +350,7 @@ pub fn experiment2(dir: &Path, scenario: &Scenario) -> Result<Outcome, String> {
         &ee,
     )?;
     // The part of the run where H2 acts: clearance below its activation distance.
-    let active = crate::control::Redundancy::for_model(&p.model).obstacles.map_or(f64::INFINITY, |h2| h2.activation_distance);
+    let active = p.controller(crate::Precision::F64).settings().redundancy.obstacles.map_or(f64::INFINITY, |h2| h2.activation_distance);
     let clearance = |run: &Run, label: &str| Series {
         label: label.into(),
         points: run.samples.iter().filter(|s| s.clearance < active).map(|s| (s.t, s.clearance)).collect(),

@@ -1,0 +1,361 @@
+//! The end-effector controller of Sec. 3: exact feedback linearisation (inner loop, eq. 8),
+//! task-space PD with the damped inverse and null-space projection (outer loop, eq. 11-14),
+//! and the redundancy objectives of Sec. 3.2, on the compiled kernels of the nominal model:
+//!
+//! `u_e = a_d + K_1 (v_d - J qd) + K_2 e`                         (eq. 12-13)
+//! `u_q = J^# (u_e - Jdot qd) + (I - J^# J) z`, `z = -grad H - K_N qd`   (eq. 11, 17)
+//! `[u; tau_arm] = K^-1 (M u_q + c + d + g)`, `K = blockdiag(G_w, I)`     (eq. 8)
+//!
+//! Frames: positions, velocities and `omega` are in W. The orientation error of eq. (14),
+//! `e_R = 1/2 [R_e^T R_d - R_d^T R_e]_v`, is in the end-effector frame; it is rotated into W
+//! (`R_e e_R`) before it enters eq. (13), where everything else is in W.
+//!
+//! The controller owns fixed-size buffers sized by the model's constants: a step allocates
+//! nothing and writes into the caller's [`Output`].
+
+use core::marker::PhantomData;
+
+use skyarm_model::{Kernels, Parameters, Real, Robot};
+
+use crate::allocation::bounded_inputs;
+use crate::damped_inverse::{Damping, damped_inverse};
+use crate::geometry::{Mat3, tr_mul, vee_of_skew_part};
+use crate::observer::{Observer, ObserverState};
+use crate::redundancy::Redundancy;
+use crate::rotor_lead::{RotorLead, RotorLeadState};
+
+/// Gains of eq. (12)-(13): each pair defines `s^2 + K_1 s + K_2`, Hurwitz when positive.
+/// The defaults are critically damped at 6 rad/s (position) and 9 rad/s (orientation): a
+/// body whose true inertia is a fraction of the model's sees the loop gain grow by the
+/// inverse of that fraction, and with the 4 ms delay and the 25 ms rotor lag these gains
+/// leave room for it (docs/simulation.md).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Gains {
+    /// `K_P2`
+    pub position: f64,
+    /// `K_P1`
+    pub velocity: f64,
+    /// `K_omega2`
+    pub orientation: f64,
+    /// `K_omega1`
+    pub angular_velocity: f64,
+}
+
+impl Default for Gains {
+    fn default() -> Self {
+        Gains { position: 36.0, velocity: 12.0, orientation: 81.0, angular_velocity: 18.0 }
+    }
+}
+
+/// Every setting of the controller, in SI units (f64 whatever precision the law runs in).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    pub gains: Gains,
+    pub redundancy: Redundancy,
+    pub damping: Damping,
+    /// `None`: the inner loop is the paper's eq. (8) alone.
+    pub observer: Option<Observer>,
+    /// `None`: rotor speeds are commanded as allocated (the paper's controller ignores the
+    /// rotors' lag).
+    pub rotor_lead: Option<RotorLead>,
+    /// Control period (s), for the observer's integration and the rotor lead.
+    pub period: f64,
+    /// `|cos theta|` below which commands are flagged `near_singularity` (0.1: 84 deg).
+    pub singularity_warning: f64,
+    /// `|cos theta|` below which no command is computed (1e-3: 89.94 deg).
+    pub singularity_limit: f64,
+}
+
+impl Settings {
+    /// The defaults for a model with these parameters.
+    pub fn for_model<const NQ: usize, const NU: usize>(parameters: &Parameters<NQ, NU>) -> Settings {
+        Settings {
+            gains: Gains::default(),
+            redundancy: Redundancy::for_model(parameters),
+            damping: Damping::default(),
+            observer: Some(Observer::default()),
+            rotor_lead: Some(RotorLead::default()),
+            period: 0.002,
+            singularity_warning: 0.1,
+            singularity_limit: 1e-3,
+        }
+    }
+}
+
+/// A desired end-effector state, everything in W.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Desired<T = f64> {
+    pub position: [T; 3],
+    pub velocity: [T; 3],
+    pub acceleration: [T; 3],
+    pub rotation: [[T; 3]; 3],
+    pub angular_velocity: [T; 3],
+    pub angular_acceleration: [T; 3],
+}
+
+impl<T: Real> Desired<T> {
+    /// Holding `position` and `rotation` at rest.
+    pub fn at_rest(position: [T; 3], rotation: [[T; 3]; 3]) -> Desired<T> {
+        Desired {
+            position,
+            velocity: [T::ZERO; 3],
+            acceleration: [T::ZERO; 3],
+            rotation,
+            angular_velocity: [T::ZERO; 3],
+            angular_acceleration: [T::ZERO; 3],
+        }
+    }
+
+    /// The same in another precision.
+    pub fn cast<U: Real>(&self) -> Desired<U> {
+        let v = |x: [T; 3]| x.map(|y| U::from_f64(y.to_f64()));
+        Desired {
+            position: v(self.position),
+            velocity: v(self.velocity),
+            acceleration: v(self.acceleration),
+            rotation: self.rotation.map(v),
+            angular_velocity: v(self.angular_velocity),
+            angular_acceleration: v(self.angular_acceleration),
+        }
+    }
+}
+
+/// What one control step measured besides the command.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Report<T> {
+    /// How many rotor inputs the allocation had to clamp this step with the wrench left
+    /// inexact (a saturated wrench; inputs moved to a bound through the null space of a
+    /// redundant rotor set do not count, nor does the lead's clamping on a fast change).
+    pub clamped: usize,
+    /// `|p_d - p_e|`, m, from the nominal kinematics.
+    pub position_error: T,
+    /// Angle of `R_e^T R_d`, rad.
+    pub orientation_error: T,
+    /// Estimated smallest singular value of J and the damping used for `J^#`.
+    pub sigma_min: T,
+    pub damping: T,
+    /// Smallest clearance of the platform's cylinder to an obstacle (m; +inf without).
+    pub clearance: T,
+    pub barrier_saturated: bool,
+    /// `|cos theta|` is below [`Settings::singularity_warning`]: roll-pitch-yaw is near its
+    /// singularity (`det T = cos theta`, eq. 16), where `M` and `G_w` lose rank.
+    pub near_singularity: bool,
+}
+
+/// What one control step produced, in the caller's memory.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Output<T, const NQ: usize, const NU: usize> {
+    /// Rotor inputs `u` (squared speeds), within the spec's bounds, after the rotor lead.
+    pub rotors: [T; NU],
+    /// Generalized forces `M u_q + c + d + g`: the base's six (which the rotors give through
+    /// `G_w`), then the joint torques (forces for prismatic joints), `tau[6..]`.
+    pub tau: [T; NQ],
+    pub report: Report<T>,
+}
+
+impl<T: Real, const NQ: usize, const NU: usize> Default for Output<T, NQ, NU> {
+    fn default() -> Self {
+        let report = Report {
+            clamped: 0,
+            position_error: T::ZERO,
+            orientation_error: T::ZERO,
+            sigma_min: T::ZERO,
+            damping: T::ZERO,
+            clearance: T::INFINITY,
+            barrier_saturated: false,
+            near_singularity: false,
+        };
+        Output { rotors: [T::ZERO; NU], tau: [T::ZERO; NQ], report }
+    }
+}
+
+impl<T, const NQ: usize, const NU: usize> Output<T, NQ, NU> {
+    /// Joint torques (forces for prismatic joints).
+    pub fn joints(&self) -> &[T] {
+        &self.tau[6..]
+    }
+}
+
+/// Why a step could not produce a command.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ControlFault {
+    /// A measurement is NaN or infinite: which (`"q"` or `"qd"`) and its index.
+    NonFiniteMeasurement(&'static str, usize),
+    /// The task Jacobian could not be inverted (non-finite kernel output).
+    Jacobian,
+    /// The allocation matrix is singular at this attitude.
+    Allocation,
+    /// The pitch is at the roll-pitch-yaw singularity (eq. 16).
+    EulerSingularity { pitch: f64, cos: f64 },
+}
+
+impl core::fmt::Display for ControlFault {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ControlFault::NonFiniteMeasurement(name, k) => write!(f, "non-finite measurement: {name}[{k}]"),
+            ControlFault::Jacobian => write!(f, "the task Jacobian could not be inverted (non-finite kernel output)"),
+            ControlFault::Allocation => write!(f, "the allocation matrix is singular at this attitude"),
+            ControlFault::EulerSingularity { pitch, cos } => {
+                write!(f, "pitch {pitch:.4} rad is at the roll-pitch-yaw singularity (cos theta = {cos:.1e}, eq. 16)")
+            }
+        }
+    }
+}
+
+impl core::error::Error for ControlFault {}
+
+/// The controller of model `M` in precision `T` (`f32` or `f64`).
+#[derive(Clone, Debug)]
+pub struct Controller<M, T, const NQ: usize, const NU: usize> {
+    pub settings: Settings,
+    observer: ObserverState<T, NQ>,
+    rotor_lead: RotorLeadState<T, NU>,
+    /// The damped inverse's inverse-iteration vector, carried between steps.
+    inverse_guess: [T; 6],
+    model: PhantomData<M>,
+}
+
+fn row_dot<T: Real, const N: usize>(row: &[T; N], x: &[T; N]) -> T {
+    let mut s = T::ZERO;
+    for k in 0..N {
+        s += row[k] * x[k];
+    }
+    s
+}
+
+impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: usize> Default for Controller<M, T, NQ, NU> {
+    fn default() -> Self {
+        Self::new(Settings::for_model(&M::PARAMETERS))
+    }
+}
+
+impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: usize> Controller<M, T, NQ, NU> {
+    /// A controller with `settings` (see [`Settings::for_model`]), at rest.
+    pub fn new(settings: Settings) -> Self {
+        Controller {
+            settings,
+            observer: ObserverState::default(),
+            rotor_lead: RotorLeadState::default(),
+            inverse_guess: [T::ZERO; 6],
+            model: PhantomData,
+        }
+    }
+
+    /// Forgets the filters' and observer's state (before a new flight).
+    pub fn reset(&mut self) {
+        *self = Self::new(self.settings);
+    }
+
+    /// The observer's current estimate of the unmodelled generalized acceleration.
+    pub fn disturbance(&self) -> &[T; NQ] {
+        self.observer.disturbance()
+    }
+
+    /// The end-effector pose at `q` from the kernels (for initialising trajectories).
+    pub fn end_effector(&self, q: &[T; NQ]) -> ([T; 3], Mat3<T>) {
+        M::end_effector(q)
+    }
+
+    /// One control step at the measured state `(q, qd)`, into `out`. On a fault `out` is left
+    /// as it was (the last command), so that a caller can hold it.
+    pub fn step(&mut self, q: &[T; NQ], qd: &[T; NQ], desired: &Desired<T>, out: &mut Output<T, NQ, NU>) -> Result<(), ControlFault> {
+        for (name, v) in [("q", q), ("qd", qd)] {
+            if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+                return Err(ControlFault::NonFiniteMeasurement(name, k));
+            }
+        }
+        let s = &self.settings;
+        let cos_pitch = q[4].cos().abs();
+        if cos_pitch < T::from_f64(s.singularity_limit) {
+            return Err(ControlFault::EulerSingularity { pitch: q[4].to_f64(), cos: cos_pitch.to_f64() });
+        }
+        if let Some(observer) = &s.observer {
+            self.observer.observe(observer, s.period, qd);
+        }
+        let k = M::evaluate(q, qd);
+        let (jac, re) = (&k.jacobian, &k.rotation);
+        let ve: [T; 6] = core::array::from_fn(|r| row_dot(&jac[r], qd));
+
+        // Eq. (12)-(14): task-space accelerations.
+        let g = s.gains;
+        let (kp, kv, ko, kw) =
+            (T::from_f64(g.position), T::from_f64(g.velocity), T::from_f64(g.orientation), T::from_f64(g.angular_velocity));
+        let mut task = [T::ZERO; 6];
+        let mut position_error = T::ZERO;
+        for i in 0..3 {
+            let e = desired.position[i] - k.position[i];
+            position_error += e * e;
+            task[i] = desired.acceleration[i] + kv * (desired.velocity[i] - ve[i]) + kp * e;
+        }
+        let relative = tr_mul(re, &desired.rotation);
+        let e_rotation = vee_of_skew_part(&relative);
+        for i in 0..3 {
+            let e_world = re[i][0] * e_rotation[0] + re[i][1] * e_rotation[1] + re[i][2] * e_rotation[2];
+            task[3 + i] = desired.angular_acceleration[i] + kw * (desired.angular_velocity[i] - ve[3 + i]) + ko * e_world;
+        }
+        let trace = relative[0][0] + relative[1][1] + relative[2][2];
+        let half = T::from_f64(0.5);
+        let orientation_error = ((trace - T::ONE) * half).clamp(-T::ONE, T::ONE).acos();
+
+        // Eq. (11): u_q = J^# (u_e - Jdot qd - J z) + z.
+        let inverse = damped_inverse(jac, &s.damping, &mut self.inverse_guess).ok_or(ControlFault::Jacobian)?;
+        let mut gradient = [T::ZERO; NQ];
+        let objectives = s.redundancy.gradient(&M::PARAMETERS.limits, q, &mut gradient);
+        let null_damping = T::from_f64(s.redundancy.null_damping);
+        let z: [T; NQ] = core::array::from_fn(|i| -gradient[i] - null_damping * qd[i]);
+        let residual: [T; 6] = core::array::from_fn(|r| task[r] - row_dot(&k.jacobian_dot[r], qd) - row_dot(&jac[r], &z));
+        let correction = inverse.apply(jac, residual);
+        let uq: [T; NQ] = core::array::from_fn(|i| correction[i] + z[i]);
+
+        // Eq. (8): [u; tau_arm] = K^-1 (M u_q + c + d + g), K = blockdiag(G_w, I), with the
+        // observer's estimate taken out of what is asked of the plant.
+        let compensated: [T; NQ] = match s.observer {
+            Some(_) => core::array::from_fn(|i| uq[i] - self.observer.disturbance()[i]),
+            None => uq,
+        };
+        let damping = &M::PARAMETERS.damping;
+        let tau: [T; NQ] = core::array::from_fn(|i| {
+            row_dot(&k.mass_matrix[i], &compensated) + k.coriolis[i] + T::from_f64(damping[i]) * qd[i] + k.gravity[i]
+        });
+        // Minimum-norm allocation (the inverse when nu = 6) within the rotor bounds.
+        let (u_min, u_max) = (T::from_f64(M::PARAMETERS.u_min), T::from_f64(M::PARAMETERS.u_max));
+        let wrench = [tau[0], tau[1], tau[2], tau[3], tau[4], tau[5]];
+        let mut rotors = [T::ZERO; NU];
+        let clamped =
+            bounded_inputs(k.allocation.as_flattened(), &wrench, u_min, u_max, &mut rotors).map_err(|_| ControlFault::Allocation)?;
+        if let Some(lead) = &s.rotor_lead {
+            let speeds = rotors.map(|u| u.sqrt());
+            let commanded = self.rotor_lead.filter(lead, s.period, &speeds, u_min.sqrt(), u_max.sqrt());
+            rotors = commanded.map(|w| w * w);
+        }
+        self.observer.applied(&compensated);
+        *out = Output {
+            rotors,
+            tau,
+            report: Report {
+                clamped,
+                position_error: position_error.sqrt(),
+                orientation_error,
+                sigma_min: inverse.sigma_min,
+                damping: inverse.lambda,
+                clearance: objectives.clearance,
+                barrier_saturated: objectives.barrier_saturated,
+                near_singularity: cos_pitch < T::from_f64(s.singularity_warning),
+            },
+        };
+        Ok(())
+    }
+
+    /// [`Controller::step`] on nalgebra vectors, returning the command.
+    pub fn step_vectors(
+        &mut self,
+        q: &nalgebra::SVector<T, NQ>,
+        qd: &nalgebra::SVector<T, NQ>,
+        desired: &Desired<T>,
+    ) -> Result<Output<T, NQ, NU>, ControlFault> {
+        let mut out = Output::default();
+        self.step(&(*q).into(), &(*qd).into(), desired, &mut out)?;
+        Ok(out)
+    }
+}

@@ -1,0 +1,175 @@
+//! The interface between a compiled skyarm model and the code that uses it.
+//!
+//! `skyarm-codegen` turns a spec into a module of straight-line kernels; that module also
+//! defines a unit type `Model` implementing [`Robot`] (sizes, the spec's text, the constants
+//! a controller reads) and [`Kernels`] for `f64` and `f32`. A controller generic over
+//! `M: Robot<NQ, NU>` then has the whole model compiled in: nothing is read from a file at
+//! run time. Coordinates, frames and layouts are those of docs/spec.md:
+//! `q = [x, y, z, phi, theta, psi, q_1 .. q_n]`, matrices as arrays of rows.
+//!
+//! `no_std`, no heap. With the default `nalgebra` feature, [`nalgebra_kernels`] gives the same
+//! kernels on nalgebra's `SVector`/`SMatrix`.
+
+#![no_std]
+
+mod real;
+
+#[cfg(feature = "nalgebra")]
+pub mod nalgebra_kernels;
+
+pub use real::Real;
+
+/// Everything `evaluate` computes at one state (docs/spec.md, "Quantities").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Quantities<T, const NQ: usize, const NU: usize> {
+    /// `M(q)`, `nq x nq`.
+    pub mass_matrix: [[T; NQ]; NQ],
+    /// `c(q, qd) = C(q, qd) qd`.
+    pub coriolis: [T; NQ],
+    /// `g(q)`.
+    pub gravity: [T; NQ],
+    /// `J(q)`, `6 x nq`, `[p_e_dot; omega_e] = J qd` in W.
+    pub jacobian: [[T; NQ]; 6],
+    pub jacobian_dot: [[T; NQ]; 6],
+    /// `G_w(eta)`, `6 x nu`.
+    pub allocation: [[T; NU]; 6],
+    /// `p_e` in W.
+    pub position: [T; 3],
+    /// `R_e`, rows.
+    pub rotation: [[T; 3]; 3],
+}
+
+/// The spec's numbers a controller needs, in SI units and the frames of docs/spec.md.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Parameters<const NQ: usize, const NU: usize> {
+    /// Gravity in W, m/s^2.
+    pub gravity: [f64; 3],
+    pub base_mass: f64,
+    /// Base and arm, kg.
+    pub total_mass: f64,
+    /// Viscous damping per generalized coordinate: `d(qd) = diag(damping) qd`.
+    pub damping: [f64; NQ],
+    /// `[lower, upper]` per coordinate; `None` for the base and for joints without limits.
+    pub limits: [Option<[f64; 2]>; NQ],
+    /// Rotor thrust and drag constants: thrust `k_f u`, drag moment `k_d u` per input `u`.
+    pub k_f: f64,
+    pub k_d: f64,
+    /// Bounds on each rotor input `u` (squared speed, rad^2/s^2); `u_max` may be infinite.
+    pub u_min: f64,
+    pub u_max: f64,
+    /// Each rotor's position in R (m), relative to the base's centre of mass, its unit thrust
+    /// axis in R, and its spin (+1 or -1).
+    pub rotor_positions: [[f64; 3]; NU],
+    pub rotor_axes: [[f64; 3]; NU],
+    pub rotor_spins: [f64; NU],
+}
+
+impl<const NQ: usize, const NU: usize> Parameters<NQ, NU> {
+    /// Arm joints.
+    pub const fn joints(&self) -> usize {
+        NQ - 6
+    }
+    /// The largest distance of a rotor from the base's z axis, m.
+    pub fn rotor_reach(&self) -> f64 {
+        self.rotor_positions.iter().map(|p| libm::sqrt(p[0] * p[0] + p[1] * p[1])).fold(0.0, f64::max)
+    }
+}
+
+/// One precision's kernels of a compiled model: straight-line, no heap, no panics.
+pub trait Kernels<T, const NQ: usize, const NU: usize> {
+    /// `M(q)` (eq. 1), symmetric positive definite.
+    fn mass_matrix(q: &[T; NQ]) -> [[T; NQ]; NQ];
+    /// `c(q, qd) = C(q, qd) qd`.
+    fn coriolis(q: &[T; NQ], qd: &[T; NQ]) -> [T; NQ];
+    /// `g(q) = dV/dq`.
+    fn gravity(q: &[T; NQ]) -> [T; NQ];
+    /// The geometric end-effector Jacobian (eq. 9), `6 x nq`, in W.
+    fn jacobian(q: &[T; NQ]) -> [[T; NQ]; 6];
+    fn jacobian_dot(q: &[T; NQ], qd: &[T; NQ]) -> [[T; NQ]; 6];
+    /// `G_w(eta)` (eq. 6), `6 x nu`, at `eta = [phi, theta, psi]`.
+    fn allocation(eta: &[T; 3]) -> [[T; NU]; 6];
+    /// `p_e` in W and `R_e` (rows).
+    fn end_effector(q: &[T; NQ]) -> ([T; 3], [[T; 3]; 3]);
+    /// Every quantity at once, sharing trigonometry and common subexpressions.
+    fn evaluate(q: &[T; NQ], qd: &[T; NQ]) -> Quantities<T, NQ, NU>;
+}
+
+/// A compiled model: `NQ = 6 + joints` coordinates, `NU` rotors, kernels in both precisions.
+pub trait Robot<const NQ: usize, const NU: usize>: Kernels<f64, NQ, NU> + Kernels<f32, NQ, NU> + Send + Sync + 'static {
+    /// The spec's `name`.
+    const NAME: &'static str;
+    /// The spec's whole text, so that a program can rebuild the full model (for a simulator's
+    /// plant, say) from the binary alone.
+    const SPEC: &'static str;
+    /// FNV-1a 64 of [`Robot::SPEC`].
+    const SPEC_HASH: u64;
+    const PARAMETERS: Parameters<NQ, NU>;
+}
+
+/// Code generic over the model, called with a model chosen at run time (by name, say): the
+/// compiled-model registry calls `visit` with the model's type and sizes.
+pub trait Visitor {
+    type Output;
+    fn visit<M: Robot<NQ, NU>, const NQ: usize, const NU: usize>(self) -> Self::Output;
+}
+
+/// The `Model` type of a generated module and its trait implementations: expanded at the end
+/// of every module `skyarm-codegen` emits, which defines `NAME`, `SPEC`, `SPEC_HASH`,
+/// `PARAMETERS`, `NQ`, `NU` and the `f64` and `f32` kernel modules.
+#[macro_export]
+macro_rules! compiled_model {
+    () => {
+        /// This model, for code generic over [`skyarm_model::Robot`].
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+        pub struct Model;
+
+        impl $crate::Robot<NQ, NU> for Model {
+            const NAME: &'static str = NAME;
+            const SPEC: &'static str = SPEC;
+            const SPEC_HASH: u64 = SPEC_HASH;
+            const PARAMETERS: $crate::Parameters<NQ, NU> = PARAMETERS;
+        }
+
+        $crate::compiled_model!(@kernels f64);
+        $crate::compiled_model!(@kernels f32);
+    };
+    (@kernels $p:ident) => {
+        impl $crate::Kernels<::core::primitive::$p, NQ, NU> for Model {
+            #[inline]
+            fn mass_matrix(q: &[::core::primitive::$p; NQ]) -> [[::core::primitive::$p; NQ]; NQ] {
+                $p::mass_matrix(q)
+            }
+            #[inline]
+            fn coriolis(q: &[::core::primitive::$p; NQ], qd: &[::core::primitive::$p; NQ]) -> [::core::primitive::$p; NQ] {
+                $p::coriolis(q, qd)
+            }
+            #[inline]
+            fn gravity(q: &[::core::primitive::$p; NQ]) -> [::core::primitive::$p; NQ] {
+                $p::gravity(q)
+            }
+            #[inline]
+            fn jacobian(q: &[::core::primitive::$p; NQ]) -> [[::core::primitive::$p; NQ]; 6] {
+                $p::jacobian(q)
+            }
+            #[inline]
+            fn jacobian_dot(q: &[::core::primitive::$p; NQ], qd: &[::core::primitive::$p; NQ]) -> [[::core::primitive::$p; NQ]; 6] {
+                $p::jacobian_dot(q, qd)
+            }
+            #[inline]
+            fn allocation(eta: &[::core::primitive::$p; 3]) -> [[::core::primitive::$p; NU]; 6] {
+                $p::allocation(eta)
+            }
+            #[inline]
+            fn end_effector(q: &[::core::primitive::$p; NQ]) -> ([::core::primitive::$p; 3], [[::core::primitive::$p; 3]; 3]) {
+                $p::end_effector(q)
+            }
+            #[inline]
+            fn evaluate(
+                q: &[::core::primitive::$p; NQ],
+                qd: &[::core::primitive::$p; NQ],
+            ) -> $crate::Quantities<::core::primitive::$p, NQ, NU> {
+                $p::evaluate(q, qd)
+            }
+        }
+    };
+}

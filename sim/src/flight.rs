@@ -1,0 +1,124 @@
+//! The no_std controller of a compiled model behind slices, for the simulator: the model is
+//! chosen by name at run time, the control law is generic over it, and
+//! `skyarm_generated::visit` joins the two. The precision is a choice too: the f32 law on the
+//! f32 kernels is what a Cortex-M4F runs.
+
+use skyarm_controller::{ControlFault, Controller, Desired, Kernels, Output, Real, Robot, Settings};
+use skyarm_generated::ModelInfo;
+
+/// The precision the control law runs in.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub enum Precision {
+    #[default]
+    F64,
+    F32,
+}
+
+/// What one control step produced, in f64 whatever the law's precision.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Command {
+    /// Rotor inputs `u` (squared speeds), within the spec's bounds, after the rotor lead.
+    pub rotors: Vec<f64>,
+    /// Joint torques (forces for prismatic joints).
+    pub joints: Vec<f64>,
+    /// Rotor inputs the allocation clamped with the wrench left inexact.
+    pub clamped: usize,
+    pub position_error: f64,
+    /// Angle of `R_e^T R_d`, rad.
+    pub orientation_error: f64,
+    /// Smallest singular value of J (estimated) and the damping used for `J^#`.
+    pub sigma_min: f64,
+    pub damping: f64,
+    pub clearance: f64,
+    pub barrier_saturated: bool,
+    pub near_singularity: bool,
+}
+
+/// A control law the simulator can fly.
+pub trait Flight: Send {
+    fn settings(&self) -> &Settings;
+    fn settings_mut(&mut self) -> &mut Settings;
+    /// One control step at the measured `(q, qd)` (each of length nq).
+    fn step(&mut self, q: &[f64], qd: &[f64], desired: &Desired) -> Result<Command, ControlFault>;
+    /// The end-effector pose from the law's own kernels.
+    fn end_effector(&self, q: &[f64]) -> ([f64; 3], [[f64; 3]; 3]);
+    /// The observer's estimate of the unmodelled generalized acceleration.
+    fn disturbance(&self) -> Vec<f64>;
+    fn precision(&self) -> Precision;
+}
+
+struct Law<M, T, const NQ: usize, const NU: usize> {
+    controller: Controller<M, T, NQ, NU>,
+    out: Output<T, NQ, NU>,
+    precision: Precision,
+}
+
+fn narrow<T: Real, const N: usize>(x: &[f64]) -> [T; N] {
+    core::array::from_fn(|k| T::from_f64(x[k]))
+}
+
+fn widen<T: Real>(x: &[T]) -> Vec<f64> {
+    x.iter().map(|v| v.to_f64()).collect()
+}
+
+impl<M, T, const NQ: usize, const NU: usize> Flight for Law<M, T, NQ, NU>
+where
+    M: Robot<NQ, NU> + Kernels<T, NQ, NU> + Send,
+    T: Real + Send,
+{
+    fn settings(&self) -> &Settings {
+        &self.controller.settings
+    }
+    fn settings_mut(&mut self) -> &mut Settings {
+        &mut self.controller.settings
+    }
+    fn step(&mut self, q: &[f64], qd: &[f64], desired: &Desired) -> Result<Command, ControlFault> {
+        assert!(q.len() == NQ && qd.len() == NQ, "the simulator passes states of the model's size");
+        self.controller.step(&narrow(q), &narrow(qd), &desired.cast(), &mut self.out)?;
+        let (out, r) = (&self.out, &self.out.report);
+        Ok(Command {
+            rotors: widen(&out.rotors),
+            joints: widen(out.joints()),
+            clamped: r.clamped,
+            position_error: r.position_error.to_f64(),
+            orientation_error: r.orientation_error.to_f64(),
+            sigma_min: r.sigma_min.to_f64(),
+            damping: r.damping.to_f64(),
+            clearance: r.clearance.to_f64(),
+            barrier_saturated: r.barrier_saturated,
+            near_singularity: r.near_singularity,
+        })
+    }
+    fn end_effector(&self, q: &[f64]) -> ([f64; 3], [[f64; 3]; 3]) {
+        let (p, r) = self.controller.end_effector(&narrow(q));
+        (p.map(T::to_f64), r.map(|row| row.map(T::to_f64)))
+    }
+    fn disturbance(&self) -> Vec<f64> {
+        widen(self.controller.disturbance())
+    }
+    fn precision(&self) -> Precision {
+        self.precision
+    }
+}
+
+struct Make(Precision);
+
+impl skyarm_model::Visitor for Make {
+    type Output = Box<dyn Flight>;
+    fn visit<M: Robot<NQ, NU>, const NQ: usize, const NU: usize>(self) -> Box<dyn Flight> {
+        match self.0 {
+            Precision::F64 => {
+                Box::new(Law { controller: Controller::<M, f64, NQ, NU>::default(), out: Output::default(), precision: self.0 })
+            }
+            Precision::F32 => {
+                Box::new(Law { controller: Controller::<M, f32, NQ, NU>::default(), out: Output::default(), precision: self.0 })
+            }
+        }
+    }
+}
+
+/// The controller of the compiled model `info` with its default settings.
+pub fn controller(info: &ModelInfo, precision: Precision) -> Box<dyn Flight> {
+    // `info` comes from the registry, whose every entry `visit` knows.
+    skyarm_generated::visit(info.name, Make(precision)).expect("a model of the registry")
+}

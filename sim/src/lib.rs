@@ -1,0 +1,21 @@
+//! skyarm's simulator and experiments (desktop): the plant of Sec. 4.1 on the numeric
+//! reference, the controller of `skyarm-controller` flying it through [`flight::Flight`], the
+//! paper's experiments I-III, the Monte Carlo study, the report and its figures.
+
+pub mod experiments;
+pub mod flight;
+pub mod perturb;
+mod simulation;
+pub mod trajectory;
+
+pub use flight::{Command, Flight, Precision};
+pub use perturb::{Draw, ParameterErrors, perturb};
+pub use simulation::*;
+
+/// The model compiled as `info`, rebuilt from the spec text compiled into the binary (no
+/// file is read: the binary runs wherever it is copied).
+pub fn compiled_model(info: &skyarm_generated::ModelInfo) -> skyarm_spec::Model {
+    // The build validated this very text; failing here would be a build-system defect.
+    skyarm_spec::parse_str(info.spec, &format!("{}.yaml (compiled in)", info.name))
+        .unwrap_or_else(|e| panic!("compiled-in spec of {}: {e}", info.name))
+}
