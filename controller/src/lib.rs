@@ -18,6 +18,8 @@
 #![no_std]
 // `!(x > 0.0)` is how the checks refuse NaN along with the non-positive numbers.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Index loops read like the sums they implement (`sum_k a_ik b_kj`).
+#![allow(clippy::needless_range_loop)]
 
 pub mod allocation;
 mod cholesky;

@@ -122,3 +122,35 @@ pub fn controller(info: &ModelInfo, precision: Precision) -> Box<dyn Flight> {
     // `info` comes from the registry, whose every entry `visit` knows.
     skyarm_generated::visit(info.name, Make(precision)).expect("a model of the registry")
 }
+
+/// A controller's inputs at one step: the measured `(q, qd)` and the desired pose.
+pub type Inputs = (Vec<f64>, Vec<f64>, Desired);
+
+/// Wraps a controller and keeps every step's inputs (to replay a flight through another
+/// controller: a firmware, the other precision, a counting allocator).
+pub struct Recorder {
+    pub inner: Box<dyn Flight>,
+    pub inputs: Vec<Inputs>,
+}
+
+impl Flight for Recorder {
+    fn settings(&self) -> &Settings {
+        self.inner.settings()
+    }
+    fn settings_mut(&mut self) -> &mut Settings {
+        self.inner.settings_mut()
+    }
+    fn step(&mut self, q: &[f64], qd: &[f64], desired: &Desired) -> Result<Command, ControlFault> {
+        self.inputs.push((q.to_vec(), qd.to_vec(), *desired));
+        self.inner.step(q, qd, desired)
+    }
+    fn end_effector(&self, q: &[f64]) -> ([f64; 3], [[f64; 3]; 3]) {
+        self.inner.end_effector(q)
+    }
+    fn disturbance(&self) -> Vec<f64> {
+        self.inner.disturbance()
+    }
+    fn precision(&self) -> Precision {
+        self.inner.precision()
+    }
+}

@@ -11,6 +11,7 @@ pub mod trajectory;
 pub use flight::{Command, Flight, Precision};
 pub use perturb::{Draw, ParameterErrors, perturb};
 pub use simulation::*;
+pub use skyarm_controller::{ControlFault, Settings};
 
 /// The model compiled as `info`, rebuilt from the spec text compiled into the binary (no
 /// file is read: the binary runs wherever it is copied).

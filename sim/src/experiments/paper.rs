@@ -15,7 +15,7 @@ use skyarm_spec::reference::Reference;
 use super::plot::{self, Panel, Pose2d, Series};
 use super::setup::{Plantable, RunOptions, model, run, start_state};
 use crate::trajectory::Trajectory;
-use crate::{Run, Scenario};
+use crate::{Precision, Run, Scenario};
 use skyarm_controller::{Obstacle, Settings};
 
 /// The figures every experiment reports (`metrics.json`).
@@ -68,6 +68,9 @@ pub struct Outcome {
     pub without: Metrics,
     /// The objective switched off in the second run.
     pub objective: &'static str,
+    /// The first run again with the control law in single precision on the f32 kernels (what
+    /// a Cortex-M4F runs), where the experiment flies it.
+    pub single_precision: Option<Metrics>,
 }
 
 fn euler(r: &[[f64; 3]; 3]) -> [f64; 3] {
@@ -220,14 +223,26 @@ struct Report<'a> {
     objective: &'a str,
 }
 
-/// Experiment I into `dir`.
-pub fn experiment1(dir: &Path, scenario: &Scenario) -> Result<Outcome, String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+/// Experiment I's model, start and trajectory: a full turn of the end-effector in place.
+pub fn experiment1_course() -> Result<(Plantable, Vec<f64>, Trajectory), String> {
     let p = model("tilthex_arm2")?;
     let q0 = start_state(&p.model, 1.5, &[0.0, 0.3]);
     let (position, rotation) = p.end_effector(&q0);
-    let trajectory = Trajectory::TurnInPlace { position, rotation, angle: std::f64::consts::TAU, start: 2.0, duration: 10.0 };
-    let with = run(&p, &q0, trajectory.clone(), options(scenario, true, vec![], false));
+    Ok((p, q0, Trajectory::TurnInPlace { position, rotation, angle: std::f64::consts::TAU, start: 2.0, duration: 10.0 }))
+}
+
+/// Experiment I's run options (with H1) for `scenario`.
+pub fn experiment1_options(scenario: &Scenario) -> RunOptions {
+    options(scenario, true, vec![], false)
+}
+
+/// Experiment I into `dir`.
+pub fn experiment1(dir: &Path, scenario: &Scenario) -> Result<Outcome, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let (p, q0, trajectory) = experiment1_course()?;
+    let (_, rotation) = p.end_effector(&q0);
+    let with = run(&p, &q0, trajectory.clone(), experiment1_options(scenario));
+    let single = run(&p, &q0, trajectory.clone(), RunOptions { precision: Precision::F32, ..experiment1_options(scenario) });
     // Without H1 the platform may tip over: stop at the bounds so the figures stay meaningful.
     let without = run(&p, &q0, trajectory.clone(), RunOptions { stop_at_bounds: true, ..options(scenario, false, vec![], false) });
     let deg = 180.0 / std::f64::consts::PI;
@@ -278,7 +293,11 @@ pub fn experiment1(dir: &Path, scenario: &Scenario) -> Result<Outcome, String> {
         series: vec![tilt(&with, "with H1"), tilt(&without, "without H1")],
     }];
     plot::panels(&dir.join("tilt_with_and_without_h1.png"), "Experiment I: what H1 buys", &compare, 1)?;
-    finish(dir, &p, scenario, [&with, &without], ("I", "H1", "H1 (level platform)"), false)
+    let mut outcome = finish(dir, &p, scenario, [&with, &without], ("I", "H1", "H1 (level platform)"), false)?;
+    let metrics = Metrics::of(&single, scenario, &p, false);
+    save(dir, "metrics_f32.json", &metrics)?;
+    outcome.single_precision = Some(metrics);
+    Ok(outcome)
 }
 
 /// The obstacle of experiment II, relative to the start of the platform: a ball 0.3 m across
@@ -378,8 +397,13 @@ fn finish(
     let (name, objective, description) = names;
     write_csv(&dir.join("timeseries.csv"), with, p.model.nq())?;
     write_csv(&dir.join(format!("timeseries_without_{}.csv", objective.to_lowercase())), without, p.model.nq())?;
-    let outcome =
-        Outcome { name, with: Metrics::of(with, scenario, p, obstacles), without: Metrics::of(without, scenario, p, obstacles), objective };
+    let outcome = Outcome {
+        name,
+        with: Metrics::of(with, scenario, p, obstacles),
+        without: Metrics::of(without, scenario, p, obstacles),
+        objective,
+        single_precision: None,
+    };
     save(dir, "metrics.json", &Report { with: &outcome.with, without: &outcome.without, objective: description })?;
     Ok(outcome)
 }

@@ -64,6 +64,18 @@ pub fn write(
         "\nRotor bounds of the spec: {:.0} .. {:.0} rad/s.\n",
         one.with.rotor_speed_bounds_rad_s[0], one.with.rotor_speed_bounds_rad_s[1]
     );
+    if let Some(f32) = &one.single_precision {
+        let _ = writeln!(
+            r,
+            "The same run (with H1) with the controller in single precision on the f32 kernels, as on a Cortex-M4F (`experiment1/metrics_f32.json`): max position error {:.4} m (f64: {:.4} m), max orientation error {:.2} deg, max tilt {:.2} deg, {} rotor clamps{}.\n",
+            f32.max_position_error_m,
+            one.with.max_position_error_m,
+            deg(f32.max_orientation_error_rad),
+            deg(f32.max_platform_tilt_rad),
+            f32.rotor_clamps,
+            stop(f32)
+        );
+    }
     let _ = writeln!(
         r,
         "![Fig. 4](experiment1/fig4.png)\n\n![Fig. 3](experiment1/fig3.png)\n\n![tilt](experiment1/tilt_with_and_without_h1.png)\n"

@@ -103,6 +103,13 @@ impl RunOptions {
 
 /// Runs `trajectory` from `q0` on `plantable` with `options`.
 pub fn run(plantable: &Plantable, q0: &[f64], trajectory: Trajectory, options: RunOptions) -> Run {
+    let (mut controller, cylinder) = configured(plantable, &options);
+    fly(plantable, q0, trajectory, options, controller.as_mut(), cylinder)
+}
+
+/// The controller `options` ask for, and the platform's virtual cylinder (radius, half
+/// height) by which the true clearance is measured.
+pub fn configured(plantable: &Plantable, options: &RunOptions) -> (Box<dyn Flight>, (f64, f64)) {
     let mut controller = plantable.controller(options.precision);
     let settings = controller.settings_mut();
     settings.period = options.scenario.control_period;
@@ -124,10 +131,22 @@ pub fn run(plantable: &Plantable, q0: &[f64], trajectory: Trajectory, options: R
     } else {
         redundancy.obstacles = None;
     }
+    (controller, cylinder)
+}
+
+/// Flies `controller` (from [`configured`], or a wrapper of it) as [`run`] does.
+pub fn fly(
+    plantable: &Plantable,
+    q0: &[f64],
+    trajectory: Trajectory,
+    options: RunOptions,
+    controller: &mut dyn Flight,
+    cylinder: (f64, f64),
+) -> Run {
     let mut sim = Simulation {
         scenario: options.scenario,
         bounds: options.bounds,
-        controller: controller.as_mut(),
+        controller,
         model: &plantable.model,
         trajectory,
         record_every: options.record_every,

@@ -1,0 +1,187 @@
+//! skyarm on a Cortex-M4F: the compiled kernels of `robot` (a crate `skyarm gen --crate`
+//! wrote) and the no_std controller, in f32 on the FPU, on inputs recorded from a host flight
+//! (`io/inputs.bin`, written by qemu-test.sh). Prints every output as f32 bit patterns over
+//! semihosting for the host to compare, and the peak stack of one controller step, measured
+//! by painting the stack.
+//!
+//! No heap: the global allocator calls a function that is defined nowhere, so any heap use
+//! that survives optimisation fails to link.
+
+#![no_std]
+#![no_main]
+
+use core::alloc::{GlobalAlloc, Layout};
+use core::fmt::Write;
+
+use cortex_m_rt::entry;
+use cortex_m_semihosting::{debug, hio};
+use robot::skyarm_controller::{Controller, Desired, Output};
+use robot::skyarm_model::{Kernels, Quantities};
+use robot::{Model, NQ, NU};
+
+unsafe extern "C" {
+    /// Defined nowhere: a reference to it is a link error.
+    fn skyarm_firmware_must_not_allocate() -> !;
+}
+
+struct NoHeap;
+
+unsafe impl GlobalAlloc for NoHeap {
+    unsafe fn alloc(&self, _: Layout) -> *mut u8 {
+        unsafe { skyarm_firmware_must_not_allocate() }
+    }
+    unsafe fn dealloc(&self, _: *mut u8, _: Layout) {
+        unsafe { skyarm_firmware_must_not_allocate() }
+    }
+}
+
+#[global_allocator]
+static HEAP: NoHeap = NoHeap;
+
+/// `2 nq + 24` little-endian f32 a step: `q`, `qd`, then the desired position, velocity,
+/// acceleration, rotation (rows), angular velocity and acceleration.
+static INPUTS: &[u8] = include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/io/inputs.bin"));
+const PER_STEP: usize = 2 * NQ + 24;
+/// States whose kernels are printed (the host expects the same number).
+const KERNEL_STATES: usize = 16;
+/// Steps whose stack is measured (each painted afresh).
+const STACK_STEPS: usize = 20;
+const PAINT: u32 = 0x5ca1_ab1e;
+
+fn value(i: usize) -> f32 {
+    let b = &INPUTS[4 * i..4 * i + 4];
+    f32::from_le_bytes([b[0], b[1], b[2], b[3]])
+}
+
+fn input(step: usize) -> ([f32; NQ], [f32; NQ], Desired<f32>) {
+    let at = step * PER_STEP;
+    let v3 = |k: usize| [value(at + 2 * NQ + k), value(at + 2 * NQ + k + 1), value(at + 2 * NQ + k + 2)];
+    let desired = Desired {
+        position: v3(0),
+        velocity: v3(3),
+        acceleration: v3(6),
+        rotation: [v3(9), v3(12), v3(15)],
+        angular_velocity: v3(18),
+        angular_acceleration: v3(21),
+    };
+    (core::array::from_fn(|k| value(at + k)), core::array::from_fn(|k| value(at + NQ + k)), desired)
+}
+
+/// A line of text in a fixed buffer, written with one semihosting call.
+struct Line {
+    buf: [u8; 8192],
+    len: usize,
+}
+
+impl Write for Line {
+    fn write_str(&mut self, s: &str) -> core::fmt::Result {
+        let end = self.len + s.len();
+        self.buf.get_mut(self.len..end).ok_or(core::fmt::Error)?.copy_from_slice(s.as_bytes());
+        self.len = end;
+        Ok(())
+    }
+}
+
+impl Line {
+    fn new(tag: &str) -> Line {
+        let mut line = Line { buf: [0; 8192], len: 0 };
+        let _ = line.write_str(tag);
+        line
+    }
+    fn words(&mut self, values: impl IntoIterator<Item = f32>) {
+        for v in values {
+            let _ = write!(self, " {:08x}", v.to_bits());
+        }
+    }
+    fn send(mut self, out: &mut hio::HostStream) {
+        let _ = self.write_str("\n");
+        let _ = out.write_all(&self.buf[..self.len]);
+    }
+}
+
+fn print_quantities(out: &mut hio::HostStream, k: &Quantities<f32, NQ, NU>) {
+    let mut line = Line::new("K");
+    line.words(k.mass_matrix.iter().flatten().copied());
+    line.words(k.coriolis);
+    line.words(k.gravity);
+    line.words(k.jacobian.iter().flatten().copied());
+    line.words(k.jacobian_dot.iter().flatten().copied());
+    line.words(k.allocation.iter().flatten().copied());
+    line.words(k.position);
+    line.words(k.rotation.iter().flatten().copied());
+    line.send(out);
+}
+
+unsafe extern "C" {
+    /// End of .data and .bss (cortex-m-rt's linker script): the stack may grow down to here.
+    static mut __sheap: u32;
+}
+
+/// Bytes of stack `f` used below the caller's frame: the stack is painted from the end of
+/// the static data up to just below the current stack pointer, `f` runs, and the lowest
+/// word no longer painted marks its deepest frame.
+#[inline(never)]
+fn stack_used(f: &mut dyn FnMut()) -> usize {
+    let sp = cortex_m::register::msp::read() as usize;
+    let bottom = core::ptr::addr_of_mut!(__sheap) as usize;
+    let top = sp - 64; // this function's own frame lies above
+    let words = (top - bottom) / 4;
+    let base = bottom as *mut u32;
+    for i in 0..words {
+        // SAFETY: [bottom, top) is unused stack between the statics and this frame.
+        unsafe { base.add(i).write_volatile(PAINT) };
+    }
+    f();
+    let first_used = (0..words).find(|&i| unsafe { base.add(i).read_volatile() } != PAINT).unwrap_or(words);
+    sp - (bottom + 4 * first_used)
+}
+
+#[entry]
+fn main() -> ! {
+    let Ok(mut out) = hio::hstdout() else {
+        debug::exit(debug::EXIT_FAILURE);
+        loop {}
+    };
+    let steps = INPUTS.len() / (4 * PER_STEP);
+    for s in 0..KERNEL_STATES.min(steps) {
+        let (q, qd, _) = input(s);
+        print_quantities(&mut out, &<Model as Kernels<f32, NQ, NU>>::evaluate(&q, &qd));
+    }
+    let mut controller = Controller::<Model, f32, NQ, NU>::default();
+    let mut command = Output::default();
+    let mut peak = 0;
+    for s in 0..steps {
+        let (q, qd, desired) = input(s);
+        let mut status = 0u32;
+        let mut step = || {
+            status = match controller.step(&q, &qd, &desired, &mut command) {
+                Ok(()) => 0,
+                Err(_) => 1,
+            };
+        };
+        if s < STACK_STEPS {
+            peak = peak.max(stack_used(&mut step));
+        } else {
+            step();
+        }
+        let mut line = Line::new("S");
+        let _ = write!(line, " {status}");
+        line.words(command.rotors);
+        line.words(command.tau);
+        line.send(&mut out);
+    }
+    let mut line = Line::new("STACK");
+    let _ = write!(line, " {peak}");
+    line.send(&mut out);
+    debug::exit(debug::EXIT_SUCCESS);
+    loop {}
+}
+
+#[panic_handler]
+fn panic(info: &core::panic::PanicInfo) -> ! {
+    if let Ok(mut out) = hio::hstderr() {
+        let _ = writeln!(out, "panic: {info}");
+    }
+    debug::exit(debug::EXIT_FAILURE);
+    loop {}
+}
