@@ -45,12 +45,25 @@ timeout 300 qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none 
   -semihosting-config enable=on,target=native -kernel "$elf" >"$log" 2>"$here/io/qemu.err" \
   || { echo "error: the firmware failed under QEMU (exit $?):" >&2; tail -5 "$here/io/qemu.err" "$log" >&2; exit 1; }
 
-# Flash by crate: text symbols of the model's crate (kernels) and of the controller and
-# model-trait crates; code inlined into a caller counts with the caller.
+# Flash by crate: text symbols of the model's crate and the firmware's `kernels` wrapper
+# (kernels), of the controller and model-trait crates and the firmware's `control_step`
+# wrapper (controller); code inlined into a caller counts with the caller.
 sizes="$("$nm" --demangle --print-size -t d "$elf")"
 bytes() { echo "$sizes" | awk -v pat="$1" '$3 ~ /^[tT]$/ { name = $4; for (i = 5; i <= NF; i++) name = name " " $i; if (name ~ pat) s += $2 } END { print s + 0 }'; }
-kernels=$(bytes "^$MODEL::")
-controller=$(bytes "^(<)?skyarm_(controller|model)::")
+kernels=$(bytes "^($MODEL::|skyarm_firmware::kernels)")
+controller=$(bytes "^(<)?(skyarm_(controller|model)::|skyarm_firmware::control_step)")
 total=$(bytes ".")
+# The f32 path must not run emulated double precision (the M4F's FPU is single precision):
+# no call from the kernels, the controller or the step to a soft-double routine.
+objdump="$(dirname "$nm")/llvm-objdump"
+if [ -x "$objdump" ]; then
+  doubles=$("$objdump" -d --demangle "$elf" | awk -v pat="^<($MODEL::|skyarm_controller::|skyarm_firmware::(kernels|control_step))" '
+    /^[0-9a-f]+ <.*>:$/ { inside = ($2 ~ pat) }
+    inside && /\tbl\t/ && /<(__aeabi_d|__(add|sub|mul|div)df3|__aeabi_f2d|libm::math::[a-z0-9_]+::[a-z0-9_]*[^f]::)/ { n++ }
+    END { print n + 0 }')
+else
+  doubles=null
+fi
+[ "$doubles" = "0" ] || [ "$doubles" = "null" ] || { echo "error: the f32 step calls $doubles soft-double routines" >&2; exit 1; }
 cargo run -q --release -p skyarm-sim --example firmware_io -- compare "$MODEL" "$here/io" "$log" \
-  "flash_kernels_bytes=$kernels" "flash_controller_bytes=$controller" "flash_text_total_bytes=$total"
+  "flash_kernels_bytes=$kernels" "flash_controller_bytes=$controller" "flash_text_total_bytes=$total" "double_precision_calls=$doubles"

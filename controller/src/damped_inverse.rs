@@ -40,6 +40,13 @@ impl Default for Damping {
     }
 }
 
+impl Damping {
+    /// `(threshold, lambda_max)` in the law's precision.
+    pub fn coefficients<T: Real>(&self) -> (T, T) {
+        (T::from_f64(self.threshold), T::from_f64(self.lambda_max))
+    }
+}
+
 /// Inverse-iteration steps per call (warm-started; see the module comment).
 const ITERATIONS: usize = 3;
 
@@ -72,7 +79,7 @@ fn smallest_eigenvalue<T: Real>(g: &[[T; 6]; 6], l: &[[T; 6]; 6], guess: &mut [T
         let n = x.iter().fold(T::ZERO, |s, v| s + *v * *v).sqrt();
         (n > T::ZERO && n.is_finite()).then(|| x.map(|v| v / n))
     };
-    let mut x = normalise(*guess).unwrap_or([T::ONE / T::from_f64(6f64.sqrt()); 6]);
+    let mut x = normalise(*guess).unwrap_or([T::from_f64(0.408_248_290_463_863_1); 6]);
     for _ in 0..ITERATIONS {
         match normalise(cholesky::solve(l, x)) {
             Some(y) => x = y,
@@ -91,7 +98,11 @@ fn smallest_eigenvalue<T: Real>(g: &[[T; 6]; 6], l: &[[T; 6]; 6], guess: &mut [T
 
 /// The damped inverse of `j` (6 x N), or `None` when `j` is not finite. `guess` carries the
 /// inverse iteration's vector from one call to the next.
-pub fn damped_inverse<T: Real, const N: usize>(j: &[[T; N]; 6], damping: &Damping, guess: &mut [T; 6]) -> Option<DampedInverse<T>> {
+pub fn damped_inverse<T: Real, const N: usize>(
+    j: &[[T; N]; 6],
+    (threshold, lambda_max): (T, T),
+    guess: &mut [T; 6],
+) -> Option<DampedInverse<T>> {
     if j.iter().flatten().any(|x| !x.is_finite()) {
         return None;
     }
@@ -100,12 +111,11 @@ pub fn damped_inverse<T: Real, const N: usize>(j: &[[T; N]; 6], damping: &Dampin
         Some(l) => smallest_eigenvalue(&g, &l, guess).sqrt(),
         None => T::ZERO, // rank-deficient to round-off
     };
-    let threshold = T::from_f64(damping.threshold);
     let lambda = if sigma_min >= threshold {
         T::ZERO
     } else {
         let ratio = sigma_min / threshold;
-        T::from_f64(damping.lambda_max) * (T::ONE - ratio * ratio).sqrt()
+        lambda_max * (T::ONE - ratio * ratio).sqrt()
     };
     let mut damped = g;
     for (k, row) in damped.iter_mut().enumerate() {
@@ -158,8 +168,8 @@ mod tests {
             let shrink = [1.0, 0.05, 1e-3][case as usize % 3];
             let j = random(case + 1, shrink);
             let mut guess = [0.0; 6];
-            let _ = damped_inverse(&j, &Damping::default(), &mut guess).unwrap();
-            let p = damped_inverse(&j, &Damping::default(), &mut guess).unwrap();
+            let _ = damped_inverse(&j, Damping::default().coefficients(), &mut guess).unwrap();
+            let p = damped_inverse(&j, Damping::default().coefficients(), &mut guess).unwrap();
             let svd = Mat::<f64>::from_fn(6, 10, |r, c| j[r][c]).thin_svd().unwrap();
             let (u, sv, v) = (svd.U(), svd.S(), svd.V());
             let (s1, s2) = (sv[5], sv[4]);
@@ -186,7 +196,7 @@ mod tests {
         for (k, row) in j.iter_mut().enumerate() {
             row[k] = if k == 0 { 1e-12 } else { 1.0 };
         }
-        let p = damped_inverse(&j, &Damping::default(), &mut [0.0; 6]).unwrap();
+        let p = damped_inverse(&j, Damping::default().coefficients(), &mut [0.0; 6]).unwrap();
         assert!(p.lambda > 0.09, "lambda {}", p.lambda);
         let x = p.apply(&j, [1.0; 6]);
         assert!(x.iter().all(|v| v.abs() <= 1.0 + 1e-12), "{x:?}");
@@ -196,6 +206,6 @@ mod tests {
     fn refuses_a_non_finite_jacobian() {
         let mut j = random(3, 1.0);
         j[2][7] = f64::NAN;
-        assert!(damped_inverse(&j, &Damping::default(), &mut [0.0; 6]).is_none());
+        assert!(damped_inverse(&j, Damping::default().coefficients(), &mut [0.0; 6]).is_none());
     }
 }

@@ -20,9 +20,9 @@ use skyarm_model::{Kernels, Parameters, Real, Robot};
 use crate::allocation::bounded_inputs;
 use crate::damped_inverse::{Damping, damped_inverse};
 use crate::geometry::{Mat3, tr_mul, vee_of_skew_part};
-use crate::observer::{Observer, ObserverState};
-use crate::redundancy::Redundancy;
-use crate::rotor_lead::{RotorLead, RotorLeadState};
+use crate::observer::{Observer, ObserverCoefficients, ObserverState};
+use crate::redundancy::{Prepared, Redundancy};
+use crate::rotor_lead::{LeadCoefficients, RotorLead, RotorLeadState};
 
 /// Gains of eq. (12)-(13): each pair defines `s^2 + K_1 s + K_2`, Hurwitz when positive.
 /// The defaults are critically damped at 6 rad/s (position) and 9 rad/s (orientation): a
@@ -205,10 +205,50 @@ impl core::fmt::Display for ControlFault {
 
 impl core::error::Error for ControlFault {}
 
+/// The settings and the model's constants as the law uses them, computed once in its
+/// precision when the settings are set: a Cortex-M4F emulates doubles, so no f64 arithmetic
+/// runs per step.
+#[derive(Clone, Copy, Debug)]
+struct Coefficients<T, const NQ: usize> {
+    /// `K_P2, K_P1, K_omega2, K_omega1`.
+    gains: [T; 4],
+    objectives: Prepared<T, NQ>,
+    damping: (T, T),
+    observer: Option<ObserverCoefficients<T>>,
+    lead: Option<LeadCoefficients<T>>,
+    /// The model's viscous damping per coordinate.
+    viscous: [T; NQ],
+    /// Rotor input bounds and the speed bounds (their roots).
+    inputs: (T, T),
+    speeds: (T, T),
+    singularity_warning: T,
+    singularity_limit: T,
+}
+
+impl<T: Real, const NQ: usize> Coefficients<T, NQ> {
+    fn new<const NU: usize>(s: &Settings, model: &Parameters<NQ, NU>) -> Self {
+        let g = s.gains;
+        let (u_min, u_max) = (T::from_f64(model.u_min), T::from_f64(model.u_max));
+        Coefficients {
+            gains: [g.position, g.velocity, g.orientation, g.angular_velocity].map(T::from_f64),
+            objectives: s.redundancy.prepare(&model.limits),
+            damping: s.damping.coefficients(),
+            observer: s.observer.map(|o| ObserverCoefficients::new(&o, s.period)),
+            lead: s.rotor_lead.map(|l| LeadCoefficients::new(&l, s.period)),
+            viscous: model.damping.map(T::from_f64),
+            inputs: (u_min, u_max),
+            speeds: (u_min.max(T::ZERO).sqrt(), u_max.sqrt()),
+            singularity_warning: T::from_f64(s.singularity_warning),
+            singularity_limit: T::from_f64(s.singularity_limit),
+        }
+    }
+}
+
 /// The controller of model `M` in precision `T` (`f32` or `f64`).
 #[derive(Clone, Debug)]
 pub struct Controller<M, T, const NQ: usize, const NU: usize> {
-    pub settings: Settings,
+    settings: Settings,
+    coefficients: Coefficients<T, NQ>,
     observer: ObserverState<T, NQ>,
     rotor_lead: RotorLeadState<T, NU>,
     /// The damped inverse's inverse-iteration vector, carried between steps.
@@ -235,6 +275,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
     pub fn new(settings: Settings) -> Self {
         Controller {
             settings,
+            coefficients: Coefficients::new(&settings, &M::PARAMETERS),
             observer: ObserverState::default(),
             rotor_lead: RotorLeadState::default(),
             inverse_guess: [T::ZERO; 6],
@@ -245,6 +286,16 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
     /// Forgets the filters' and observer's state (before a new flight).
     pub fn reset(&mut self) {
         *self = Self::new(self.settings);
+    }
+
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// New settings from the next step on (the filters' and observer's state are kept).
+    pub fn set_settings(&mut self, settings: Settings) {
+        self.settings = settings;
+        self.coefficients = Coefficients::new(&settings, &M::PARAMETERS);
     }
 
     /// The observer's current estimate of the unmodelled generalized acceleration.
@@ -265,22 +316,20 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
                 return Err(ControlFault::NonFiniteMeasurement(name, k));
             }
         }
-        let s = &self.settings;
+        let c = &self.coefficients;
         let cos_pitch = q[4].cos().abs();
-        if cos_pitch < T::from_f64(s.singularity_limit) {
+        if cos_pitch < c.singularity_limit {
             return Err(ControlFault::EulerSingularity { pitch: q[4].to_f64(), cos: cos_pitch.to_f64() });
         }
-        if let Some(observer) = &s.observer {
-            self.observer.observe(observer, s.period, qd);
+        if let Some(observer) = &c.observer {
+            self.observer.observe(observer, qd);
         }
         let k = M::evaluate(q, qd);
         let (jac, re) = (&k.jacobian, &k.rotation);
         let ve: [T; 6] = core::array::from_fn(|r| row_dot(&jac[r], qd));
 
         // Eq. (12)-(14): task-space accelerations.
-        let g = s.gains;
-        let (kp, kv, ko, kw) =
-            (T::from_f64(g.position), T::from_f64(g.velocity), T::from_f64(g.orientation), T::from_f64(g.angular_velocity));
+        let [kp, kv, ko, kw] = c.gains;
         let mut task = [T::ZERO; 6];
         let mut position_error = T::ZERO;
         for i in 0..3 {
@@ -299,34 +348,31 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         let orientation_error = ((trace - T::ONE) * half).clamp(-T::ONE, T::ONE).acos();
 
         // Eq. (11): u_q = J^# (u_e - Jdot qd - J z) + z.
-        let inverse = damped_inverse(jac, &s.damping, &mut self.inverse_guess).ok_or(ControlFault::Jacobian)?;
+        let inverse = damped_inverse(jac, c.damping, &mut self.inverse_guess).ok_or(ControlFault::Jacobian)?;
         let mut gradient = [T::ZERO; NQ];
-        let objectives = s.redundancy.gradient(&M::PARAMETERS.limits, q, &mut gradient);
-        let null_damping = T::from_f64(s.redundancy.null_damping);
-        let z: [T; NQ] = core::array::from_fn(|i| -gradient[i] - null_damping * qd[i]);
+        let objectives = c.objectives.gradient(q, &mut gradient);
+        let z: [T; NQ] = core::array::from_fn(|i| -gradient[i] - c.objectives.null_damping * qd[i]);
         let residual: [T; 6] = core::array::from_fn(|r| task[r] - row_dot(&k.jacobian_dot[r], qd) - row_dot(&jac[r], &z));
         let correction = inverse.apply(jac, residual);
         let uq: [T; NQ] = core::array::from_fn(|i| correction[i] + z[i]);
 
         // Eq. (8): [u; tau_arm] = K^-1 (M u_q + c + d + g), K = blockdiag(G_w, I), with the
         // observer's estimate taken out of what is asked of the plant.
-        let compensated: [T; NQ] = match s.observer {
+        let compensated: [T; NQ] = match c.observer {
             Some(_) => core::array::from_fn(|i| uq[i] - self.observer.disturbance()[i]),
             None => uq,
         };
-        let damping = &M::PARAMETERS.damping;
-        let tau: [T; NQ] = core::array::from_fn(|i| {
-            row_dot(&k.mass_matrix[i], &compensated) + k.coriolis[i] + T::from_f64(damping[i]) * qd[i] + k.gravity[i]
-        });
+        let tau: [T; NQ] =
+            core::array::from_fn(|i| row_dot(&k.mass_matrix[i], &compensated) + k.coriolis[i] + c.viscous[i] * qd[i] + k.gravity[i]);
         // Minimum-norm allocation (the inverse when nu = 6) within the rotor bounds.
-        let (u_min, u_max) = (T::from_f64(M::PARAMETERS.u_min), T::from_f64(M::PARAMETERS.u_max));
+        let (u_min, u_max) = c.inputs;
         let wrench = [tau[0], tau[1], tau[2], tau[3], tau[4], tau[5]];
         let mut rotors = [T::ZERO; NU];
         let clamped =
             bounded_inputs(k.allocation.as_flattened(), &wrench, u_min, u_max, &mut rotors).map_err(|_| ControlFault::Allocation)?;
-        if let Some(lead) = &s.rotor_lead {
+        if let Some(lead) = &c.lead {
             let speeds = rotors.map(|u| u.sqrt());
-            let commanded = self.rotor_lead.filter(lead, s.period, &speeds, u_min.sqrt(), u_max.sqrt());
+            let commanded = self.rotor_lead.filter(lead, &speeds, c.speeds.0, c.speeds.1);
             rotors = commanded.map(|w| w * w);
         }
         self.observer.applied(&compensated);
@@ -341,7 +387,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
                 damping: inverse.lambda,
                 clearance: objectives.clearance,
                 barrier_saturated: objectives.barrier_saturated,
-                near_singularity: cos_pitch < T::from_f64(s.singularity_warning),
+                near_singularity: cos_pitch < c.singularity_warning,
             },
         };
         Ok(())

@@ -29,6 +29,26 @@ impl Default for Observer {
     }
 }
 
+/// The observer's gains at a control period, in the law's precision: `l1`, `l2`, `h`, limit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObserverCoefficients<T> {
+    l1: T,
+    l2: T,
+    period: T,
+    limit: T,
+}
+
+impl<T: Real> ObserverCoefficients<T> {
+    pub fn new(settings: &Observer, period: f64) -> ObserverCoefficients<T> {
+        ObserverCoefficients {
+            l1: T::from_f64(2.0 * settings.bandwidth),
+            l2: T::from_f64(settings.bandwidth * settings.bandwidth),
+            period: T::from_f64(period),
+            limit: T::from_f64(settings.limit),
+        }
+    }
+}
+
 /// The observer's state, one lane per coordinate.
 #[derive(Clone, Copy, Debug)]
 pub struct ObserverState<T, const NQ: usize> {
@@ -50,14 +70,12 @@ impl<T: Real, const NQ: usize> ObserverState<T, NQ> {
     }
 
     /// Advances the observer by one `period` with the measured velocities (explicit Euler).
-    pub fn observe(&mut self, settings: &Observer, period: f64, qd: &[T; NQ]) {
+    pub fn observe(&mut self, c: &ObserverCoefficients<T>, qd: &[T; NQ]) {
         let Some(applied) = &self.last_applied else {
             self.velocity = *qd;
             return;
         };
-        let (l1, l2, h) =
-            (T::from_f64(2.0 * settings.bandwidth), T::from_f64(settings.bandwidth * settings.bandwidth), T::from_f64(period));
-        let limit = T::from_f64(settings.limit);
+        let (l1, l2, h, limit) = (c.l1, c.l2, c.period, c.limit);
         for k in 0..NQ {
             let e = qd[k] - self.velocity[k];
             self.velocity[k] += h * (applied[k] + self.disturbance[k] + l1 * e);
@@ -82,18 +100,19 @@ mod tests {
     #[test]
     fn estimates_the_whole_disturbance() {
         const NQ: usize = 10;
-        let (settings, period) = (Observer::default(), 0.002);
+        let gains = ObserverCoefficients::new(&Observer::default(), 0.002);
+        let period = 0.002;
         let mut state = ObserverState::<f64, NQ>::default();
         let applied: [f64; NQ] = core::array::from_fn(|k| 0.3 * k as f64 - 1.0);
         let w: [f64; NQ] = core::array::from_fn(|k| 2.0 - 0.45 * k as f64);
         let mut qd = [0.1; NQ];
-        state.observe(&settings, period, &qd);
+        state.observe(&gains, &qd);
         state.applied(&applied);
         for _ in 0..2500 {
             for k in 0..NQ {
                 qd[k] += period * (applied[k] + w[k]);
             }
-            state.observe(&settings, period, &qd);
+            state.observe(&gains, &qd);
         }
         for (k, (estimate, truth)) in state.disturbance().iter().zip(&w).enumerate() {
             assert!((estimate - truth).abs() < 1e-9, "coordinate {k}: {estimate} vs {truth}");

@@ -200,57 +200,113 @@ pub fn clearance<T: Real>(q: &[T], cylinder_radius: f64, cylinder_half_height: f
         .fold(T::INFINITY, T::min)
 }
 
+/// The objectives with every coefficient computed once in the law's precision (a Cortex-M4F
+/// has no double-precision unit: nothing of the settings' f64 arithmetic runs per step).
+#[derive(Clone, Copy, Debug)]
+pub struct Prepared<T, const NQ: usize> {
+    /// H1: `k1 / 4` and `gamma`.
+    level: Option<(T, T)>,
+    /// H3 per coordinate: `k3 / (2 m gamma^2)`, `gamma`, the middle of the range.
+    limits: [Option<(T, T, T)>; NQ],
+    avoid: Option<Avoid<T>>,
+    pub null_damping: T,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Avoid<T> {
+    gain: T,
+    activation: T,
+    inverse_activation: T,
+    radius: T,
+    half_height: T,
+    closest: T,
+    attitude_weight: T,
+    centers: [Vec3<T>; MAX_OBSTACLES],
+    radii: [T; MAX_OBSTACLES],
+    len: usize,
+}
+
 impl Redundancy {
-    /// `grad (H1 + H2 + H3)` at `q`, written into `grad`; `limits` are the model's (per
-    /// coordinate, docs/spec.md).
-    pub fn gradient<T: Real, const NQ: usize>(&self, limits: &[Option<[f64; 2]>; NQ], q: &[T; NQ], grad: &mut [T; NQ]) -> Objectives<T> {
-        grad.iter_mut().for_each(|g| *g = T::ZERO);
-        let mut out = Objectives { clearance: T::INFINITY, barrier_saturated: false };
-        if let Some(h1) = &self.level {
-            let gamma = T::from_f64(core::f64::consts::PI / (2.0 * h1.max_tilt));
-            for k in [3, 4] {
-                grad[k] += T::from_f64(h1.gain / 4.0) * tan_squared_gradient(gamma, q[k], &mut out.barrier_saturated);
-            }
-        }
+    /// These objectives for a model with per-coordinate `limits` (docs/spec.md), in `T`.
+    pub fn prepare<T: Real, const NQ: usize>(&self, limits: &[Option<[f64; 2]>; NQ]) -> Prepared<T, NQ> {
+        let level = self.level.map(|h1| (T::from_f64(h1.gain / 4.0), T::from_f64(core::f64::consts::PI / (2.0 * h1.max_tilt))));
+        let mut prepared_limits = [None; NQ];
         if let Some(h3) = &self.joint_limits {
             let m = limits.iter().filter(|l| l.is_some()).count().max(1) as f64;
-            for (k, limit) in limits.iter().enumerate() {
-                let Some([lo, hi]) = *limit else { continue };
-                let gamma = core::f64::consts::PI / (hi - lo);
-                let x = q[k] - T::from_f64(0.5 * (lo + hi));
-                grad[k] += T::from_f64(h3.gain / (2.0 * m * gamma * gamma))
-                    * tan_squared_gradient(T::from_f64(gamma), x, &mut out.barrier_saturated);
+            for (out, limit) in prepared_limits.iter_mut().zip(limits) {
+                *out = limit.map(|[lo, hi]| {
+                    let gamma = core::f64::consts::PI / (hi - lo);
+                    (T::from_f64(h3.gain / (2.0 * m * gamma * gamma)), T::from_f64(gamma), T::from_f64(0.5 * (lo + hi)))
+                });
             }
         }
-        if let Some(h2) = &self.obstacles {
+        let avoid = self.obstacles.as_ref().map(|h2| {
+            let list = h2.obstacles.as_slice();
+            Avoid {
+                gain: T::from_f64(h2.gain),
+                activation: T::from_f64(h2.activation_distance),
+                inverse_activation: T::from_f64(1.0 / h2.activation_distance),
+                radius: T::from_f64(h2.cylinder_radius),
+                half_height: T::from_f64(h2.cylinder_half_height),
+                closest: T::from_f64(h2.closest_distance),
+                attitude_weight: T::from_f64(h2.attitude_weight),
+                centers: core::array::from_fn(|i| list.get(i).map_or([T::ZERO; 3], |o| vec3(o.center))),
+                radii: core::array::from_fn(|i| list.get(i).map_or(T::ZERO, |o| T::from_f64(o.radius))),
+                len: list.len(),
+            }
+        });
+        Prepared { level, limits: prepared_limits, avoid, null_damping: T::from_f64(self.null_damping) }
+    }
+
+    /// `grad (H1 + H2 + H3)` at `q`, written into `grad` (preparing on every call: for tests
+    /// and one-off use; the controller prepares once).
+    pub fn gradient<T: Real, const NQ: usize>(&self, limits: &[Option<[f64; 2]>; NQ], q: &[T; NQ], grad: &mut [T; NQ]) -> Objectives<T> {
+        self.prepare(limits).gradient(q, grad)
+    }
+}
+
+impl<T: Real, const NQ: usize> Prepared<T, NQ> {
+    /// `grad (H1 + H2 + H3)` at `q`, written into `grad`.
+    pub fn gradient(&self, q: &[T; NQ], grad: &mut [T; NQ]) -> Objectives<T> {
+        grad.iter_mut().for_each(|g| *g = T::ZERO);
+        let mut out = Objectives { clearance: T::INFINITY, barrier_saturated: false };
+        if let Some((gain, gamma)) = self.level {
+            for k in [3, 4] {
+                grad[k] += gain * tan_squared_gradient(gamma, q[k], &mut out.barrier_saturated);
+            }
+        }
+        for (k, limit) in self.limits.iter().enumerate() {
+            if let Some((gain, gamma, mid)) = *limit {
+                grad[k] += gain * tan_squared_gradient(gamma, q[k] - mid, &mut out.barrier_saturated);
+            }
+        }
+        if let Some(h2) = &self.avoid {
             obstacle_gradient(h2, q, grad, &mut out);
         }
         out
     }
 }
 
-fn obstacle_gradient<T: Real, const NQ: usize>(h2: &ObstacleAvoidance, q: &[T; NQ], grad: &mut [T; NQ], out: &mut Objectives<T>) {
+fn obstacle_gradient<T: Real, const NQ: usize>(h2: &Avoid<T>, q: &[T; NQ], grad: &mut [T; NQ], out: &mut Objectives<T>) {
     let eta = [q[3], q[4], q[5]];
     let (rot, rates) = (base_rotation(eta), euler_rate_matrix(eta));
     let base = [q[0], q[1], q[2]];
-    for o in h2.obstacles.as_slice() {
-        let v = sub(vec3(o.center), base);
-        let (surface, normal) =
-            cylinder_distance(tr_mul_vec(&rot, v), T::from_f64(h2.cylinder_radius), T::from_f64(h2.cylinder_half_height));
-        let d = surface - T::from_f64(o.radius);
+    for (center, radius) in h2.centers.iter().zip(&h2.radii).take(h2.len) {
+        let v = sub(*center, base);
+        let (surface, normal) = cylinder_distance(tr_mul_vec(&rot, v), h2.radius, h2.half_height);
+        let d = surface - *radius;
         out.clearance = out.clearance.min(d);
-        if d >= T::from_f64(h2.activation_distance) {
+        if d >= h2.activation {
             continue;
         }
-        let d_eff = d.max(T::from_f64(h2.closest_distance));
-        let dh_dd = -T::from_f64(h2.gain) * (T::ONE / d_eff - T::from_f64(1.0 / h2.activation_distance));
+        let d_eff = d.max(h2.closest);
+        let dh_dd = -h2.gain * (T::ONE / d_eff - h2.inverse_activation);
         let n_world = mul_vec(&rot, normal);
         // d depends on the point o_R = R_r^T (o - p): dd/dp = -R_r n, dd/domega = (R_r n) x v.
         let d_eta = tr_mul_vec(&rates, cross(n_world, v));
-        let weight = T::from_f64(h2.attitude_weight);
         for k in 0..3 {
             grad[k] -= dh_dd * n_world[k];
-            grad[3 + k] += weight * dh_dd * d_eta[k];
+            grad[3 + k] += h2.attitude_weight * dh_dd * d_eta[k];
         }
     }
 }

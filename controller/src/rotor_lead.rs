@@ -46,12 +46,26 @@ impl<T, const NU: usize> Default for RotorLeadState<T, NU> {
     }
 }
 
-impl<T: Real, const NU: usize> RotorLeadState<T, NU> {
-    /// Rotor speeds to command for the `desired` speeds (rad/s), each clamped to `[low, high]`.
-    pub fn filter(&mut self, lead: &RotorLead, period: f64, desired: &[T; NU], low: T, high: T) -> [T; NU] {
+/// The filter's coefficients at a control period, in the law's precision: `z`, `p`, `K`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LeadCoefficients<T> {
+    z: T,
+    p: T,
+    gain: T,
+}
+
+impl<T: Real> LeadCoefficients<T> {
+    pub fn new(lead: &RotorLead, period: f64) -> LeadCoefficients<T> {
         let z = libm::exp(-period / lead.time_constant);
         let p = libm::exp(-period / lead.target);
-        let (gain, z, p) = (T::from_f64((1.0 - p) / (1.0 - z)), T::from_f64(z), T::from_f64(p));
+        LeadCoefficients { z: T::from_f64(z), p: T::from_f64(p), gain: T::from_f64((1.0 - p) / (1.0 - z)) }
+    }
+}
+
+impl<T: Real, const NU: usize> RotorLeadState<T, NU> {
+    /// Rotor speeds to command for the `desired` speeds (rad/s), each clamped to `[low, high]`.
+    pub fn filter(&mut self, c: &LeadCoefficients<T>, desired: &[T; NU], low: T, high: T) -> [T; NU] {
+        let (z, p, gain) = (c.z, c.p, c.gain);
         let out: [T; NU] = match &self.previous {
             Some((last_desired, last_out)) => {
                 core::array::from_fn(|k| (p * last_out[k] + gain * (desired[k] - z * last_desired[k])).clamp(low, high))
@@ -78,10 +92,10 @@ mod tests {
         let h = 0.002;
         let (z, p) = ((-h / lead.time_constant).exp(), (-h / lead.target).exp());
         let mut state = RotorLeadState::default();
-        let mut rotor: f64 = state.filter(&lead, h, &[300.0], 0.0, 1e4)[0];
+        let mut rotor: f64 = state.filter(&LeadCoefficients::new(&lead, h), &[300.0], 0.0, 1e4)[0];
         assert_eq!(rotor, 300.0, "the first command passes unchanged");
         for k in 1..=60 {
-            let cmd = state.filter(&lead, h, &[400.0], 0.0, 1e4)[0];
+            let cmd = state.filter(&LeadCoefficients::new(&lead, h), &[400.0], 0.0, 1e4)[0];
             rotor = z * rotor + (1.0 - z) * cmd;
             let target = 300.0 + 100.0 * (1.0 - p.powi(k));
             assert!((rotor - target).abs() < 1e-9, "period {k}: {rotor} against {target}");
@@ -92,14 +106,14 @@ mod tests {
     fn clamps_and_does_not_wind_up() {
         let lead = RotorLead::default();
         let mut state = RotorLeadState::<f64, 1>::default();
-        let _ = state.filter(&lead, 0.002, &[300.0], 100.0, 500.0);
-        let first = state.filter(&lead, 0.002, &[490.0], 100.0, 500.0)[0];
+        let _ = state.filter(&LeadCoefficients::new(&lead, 0.002), &[300.0], 100.0, 500.0);
+        let first = state.filter(&LeadCoefficients::new(&lead, 0.002), &[490.0], 100.0, 500.0)[0];
         assert_eq!(first, 500.0);
         // Held at the new desired speed, the command comes down to it instead of staying
         // clamped for as long as an unclamped state would take to unwind.
         let mut last = first;
         for _ in 0..100 {
-            last = state.filter(&lead, 0.002, &[490.0], 100.0, 500.0)[0];
+            last = state.filter(&LeadCoefficients::new(&lead, 0.002), &[490.0], 100.0, 500.0)[0];
         }
         assert!((last - 490.0).abs() < 1e-6, "{last}");
     }

@@ -99,6 +99,27 @@ impl Line {
     }
 }
 
+/// The kernels and the control law each behind one call, so that the flash figures can
+/// name them (what is inlined into these counts with them).
+#[inline(never)]
+fn kernels(q: &[f32; NQ], qd: &[f32; NQ]) -> Quantities<f32, NQ, NU> {
+    <Model as Kernels<f32, NQ, NU>>::evaluate(q, qd)
+}
+
+#[inline(never)]
+fn control_step(
+    controller: &mut Controller<Model, f32, NQ, NU>,
+    q: &[f32; NQ],
+    qd: &[f32; NQ],
+    desired: &Desired<f32>,
+    out: &mut Output<f32, NQ, NU>,
+) -> u32 {
+    match controller.step(q, qd, desired, out) {
+        Ok(()) => 0,
+        Err(_) => 1,
+    }
+}
+
 fn print_quantities(out: &mut hio::HostStream, k: &Quantities<f32, NQ, NU>) {
     let mut line = Line::new("K");
     line.words(k.mass_matrix.iter().flatten().copied());
@@ -138,14 +159,11 @@ fn stack_used(f: &mut dyn FnMut()) -> usize {
 
 #[entry]
 fn main() -> ! {
-    let Ok(mut out) = hio::hstdout() else {
-        debug::exit(debug::EXIT_FAILURE);
-        loop {}
-    };
+    let Ok(mut out) = hio::hstdout() else { exit(debug::EXIT_FAILURE) };
     let steps = INPUTS.len() / (4 * PER_STEP);
     for s in 0..KERNEL_STATES.min(steps) {
         let (q, qd, _) = input(s);
-        print_quantities(&mut out, &<Model as Kernels<f32, NQ, NU>>::evaluate(&q, &qd));
+        print_quantities(&mut out, &kernels(&q, &qd));
     }
     let mut controller = Controller::<Model, f32, NQ, NU>::default();
     let mut command = Output::default();
@@ -153,12 +171,7 @@ fn main() -> ! {
     for s in 0..steps {
         let (q, qd, desired) = input(s);
         let mut status = 0u32;
-        let mut step = || {
-            status = match controller.step(&q, &qd, &desired, &mut command) {
-                Ok(()) => 0,
-                Err(_) => 1,
-            };
-        };
+        let mut step = || status = control_step(&mut controller, &q, &qd, &desired, &mut command);
         if s < STACK_STEPS {
             peak = peak.max(stack_used(&mut step));
         } else {
@@ -173,8 +186,15 @@ fn main() -> ! {
     let mut line = Line::new("STACK");
     let _ = write!(line, " {peak}");
     line.send(&mut out);
-    debug::exit(debug::EXIT_SUCCESS);
-    loop {}
+    exit(debug::EXIT_SUCCESS)
+}
+
+/// Ends the emulation with `code` (semihosting's exit does not return under QEMU).
+fn exit(code: debug::ExitStatus) -> ! {
+    debug::exit(code);
+    loop {
+        cortex_m::asm::wfi();
+    }
 }
 
 #[panic_handler]
@@ -182,6 +202,5 @@ fn panic(info: &core::panic::PanicInfo) -> ! {
     if let Ok(mut out) = hio::hstderr() {
         let _ = writeln!(out, "panic: {info}");
     }
-    debug::exit(debug::EXIT_FAILURE);
-    loop {}
+    exit(debug::EXIT_FAILURE)
 }

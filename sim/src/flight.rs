@@ -37,7 +37,8 @@ pub struct Command {
 /// A control law the simulator can fly.
 pub trait Flight: Send {
     fn settings(&self) -> &Settings;
-    fn settings_mut(&mut self) -> &mut Settings;
+    /// New settings from the next step on.
+    fn set_settings(&mut self, settings: Settings);
     /// One control step at the measured `(q, qd)` (each of length nq).
     fn step(&mut self, q: &[f64], qd: &[f64], desired: &Desired) -> Result<Command, ControlFault>;
     /// The end-effector pose from the law's own kernels.
@@ -67,10 +68,10 @@ where
     T: Real + Send,
 {
     fn settings(&self) -> &Settings {
-        &self.controller.settings
+        self.controller.settings()
     }
-    fn settings_mut(&mut self) -> &mut Settings {
-        &mut self.controller.settings
+    fn set_settings(&mut self, settings: Settings) {
+        self.controller.set_settings(settings);
     }
     fn step(&mut self, q: &[f64], qd: &[f64], desired: &Desired) -> Result<Command, ControlFault> {
         assert!(q.len() == NQ && qd.len() == NQ, "the simulator passes states of the model's size");
@@ -137,8 +138,8 @@ impl Flight for Recorder {
     fn settings(&self) -> &Settings {
         self.inner.settings()
     }
-    fn settings_mut(&mut self) -> &mut Settings {
-        self.inner.settings_mut()
+    fn set_settings(&mut self, settings: Settings) {
+        self.inner.set_settings(settings);
     }
     fn step(&mut self, q: &[f64], qd: &[f64], desired: &Desired) -> Result<Command, ControlFault> {
         self.inputs.push((q.to_vec(), qd.to_vec(), *desired));

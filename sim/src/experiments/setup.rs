@@ -111,10 +111,10 @@ pub fn run(plantable: &Plantable, q0: &[f64], trajectory: Trajectory, options: R
 /// height) by which the true clearance is measured.
 pub fn configured(plantable: &Plantable, options: &RunOptions) -> (Box<dyn Flight>, (f64, f64)) {
     let mut controller = plantable.controller(options.precision);
-    let settings = controller.settings_mut();
+    let mut settings = *controller.settings();
     settings.period = options.scenario.control_period;
     if let Some(configure) = options.configure {
-        configure(settings);
+        configure(&mut settings);
     }
     let redundancy = &mut settings.redundancy;
     if !options.level {
@@ -131,6 +131,7 @@ pub fn configured(plantable: &Plantable, options: &RunOptions) -> (Box<dyn Fligh
     } else {
         redundancy.obstacles = None;
     }
+    controller.set_settings(settings);
     (controller, cylinder)
 }
 
