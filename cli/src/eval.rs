@@ -1,5 +1,5 @@
 //! `skyarm eval`: every model quantity at the given states, as JSON (the cross-checking
-//! interface of SPEC.md "Reference values"; keep the keys and layout stable).
+//! interface of docs/spec.md, "The `eval` interface"; keep the keys and layout stable).
 
 use serde::Serialize;
 use skyarm_spec::reference::{Reference, allocation};

@@ -4,6 +4,7 @@
 //! in operation order (observed ~1e-14; c at high pitch cancels the most).
 
 use skyarm_codegen::derive;
+use skyarm_model::Quantity;
 use skyarm_spec::Model;
 use skyarm_spec::reference::{Reference, allocation};
 use skyarm_spec::sample::{Rng, random_spec_text, random_state};
@@ -37,19 +38,25 @@ fn every_quantity_matches_the_reference() {
         for _ in 0..50 {
             let (q, qd) = random_state(&model, &mut rng, 80f64.to_radians(), 5.0);
             let values = derivation.graph.evaluate(&q, &qd);
-            let get = |name: &str| derivation.quantity(name).entries.iter().map(|id| values[id.0 as usize]).collect::<Vec<f64>>();
-            let tag = |what: &str| format!("{} {what}", model.name);
             let pose = reference.end_effector(&q);
-            check(&tag("pe"), &get("position"), &pose.pos.0);
-            check(&tag("Re"), &get("rotation"), &pose.rot.0.concat());
-            check(&tag("M"), &get("mass_matrix"), &reference.mass_matrix(&q));
-            check(&tag("c"), &get("coriolis"), &reference.coriolis(&q, &qd));
-            check(&tag("g"), &get("gravity"), &reference.gravity(&q));
-            check(&tag("J"), &get("jacobian"), &reference.jacobian(&q));
-            check(&tag("Jdot"), &get("jacobian_dot"), &reference.jacobian_dot(&q, &qd));
-            let mut gw = vec![0.0; 6 * model.nu()];
-            allocation(&model, [q[3], q[4], q[5]], &mut gw);
-            check(&tag("Gw"), &get("allocation"), &gw);
+            for kind in Quantity::ALL {
+                let got: Vec<f64> = derivation.quantity(kind).entries.iter().map(|id| values[id.0 as usize]).collect();
+                let want = match kind {
+                    Quantity::MassMatrix => reference.mass_matrix(&q),
+                    Quantity::Coriolis => reference.coriolis(&q, &qd),
+                    Quantity::Gravity => reference.gravity(&q),
+                    Quantity::Jacobian => reference.jacobian(&q),
+                    Quantity::JacobianDot => reference.jacobian_dot(&q, &qd),
+                    Quantity::Allocation => {
+                        let mut gw = vec![0.0; 6 * model.nu()];
+                        allocation(&model, [q[3], q[4], q[5]], &mut gw);
+                        gw
+                    }
+                    Quantity::Position => pose.pos.0.to_vec(),
+                    Quantity::Rotation => pose.rot.0.concat(),
+                };
+                check(&format!("{} {}", model.name, kind.symbol()), &got, &want);
+            }
         }
     }
 }

@@ -11,6 +11,8 @@
 
 #![no_std]
 
+pub use skyarm_model::Quantity;
+
 /// Offsets of each quantity in the flat output of [`ModelInfo::evaluate_f64`]:
 /// `M` (nq x nq, rows), `c`, `g`, `J` (6 x nq), `Jdot`, `G_w` (6 x nu), `p_e` (3), `R_e` (3 x 3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -20,40 +22,44 @@ pub struct Layout {
 }
 
 impl Layout {
+    /// Where `quantity` sits in the flat output: after every quantity before it in
+    /// [`Quantity::ALL`].
+    pub const fn range(&self, quantity: Quantity) -> core::ops::Range<usize> {
+        let mut start = 0;
+        let mut i = 0;
+        while (Quantity::ALL[i] as usize) < quantity as usize {
+            start += Quantity::ALL[i].entries(self.nq, self.nu);
+            i += 1;
+        }
+        start..start + quantity.entries(self.nq, self.nu)
+    }
     pub const fn mass_matrix(&self) -> core::ops::Range<usize> {
-        0..self.nq * self.nq
+        self.range(Quantity::MassMatrix)
     }
     pub const fn coriolis(&self) -> core::ops::Range<usize> {
-        let s = self.nq * self.nq;
-        s..s + self.nq
+        self.range(Quantity::Coriolis)
     }
     pub const fn gravity(&self) -> core::ops::Range<usize> {
-        let s = self.nq * self.nq + self.nq;
-        s..s + self.nq
+        self.range(Quantity::Gravity)
     }
     pub const fn jacobian(&self) -> core::ops::Range<usize> {
-        let s = self.nq * self.nq + 2 * self.nq;
-        s..s + 6 * self.nq
+        self.range(Quantity::Jacobian)
     }
     pub const fn jacobian_dot(&self) -> core::ops::Range<usize> {
-        let s = self.nq * self.nq + 8 * self.nq;
-        s..s + 6 * self.nq
+        self.range(Quantity::JacobianDot)
     }
     pub const fn allocation(&self) -> core::ops::Range<usize> {
-        let s = self.nq * self.nq + 14 * self.nq;
-        s..s + 6 * self.nu
+        self.range(Quantity::Allocation)
     }
     pub const fn position(&self) -> core::ops::Range<usize> {
-        let s = self.nq * self.nq + 14 * self.nq + 6 * self.nu;
-        s..s + 3
+        self.range(Quantity::Position)
     }
     pub const fn rotation(&self) -> core::ops::Range<usize> {
-        let s = self.nq * self.nq + 14 * self.nq + 6 * self.nu + 3;
-        s..s + 9
+        self.range(Quantity::Rotation)
     }
     /// Length of the whole flat output.
     pub const fn len(&self) -> usize {
-        self.nq * self.nq + 14 * self.nq + 6 * self.nu + 12
+        self.range(Quantity::ALL[Quantity::ALL.len() - 1]).end
     }
     pub const fn is_empty(&self) -> bool {
         false
@@ -95,8 +101,6 @@ pub struct ModelInfo {
     pub spec: &'static str,
     pub f64: SliceKernels<f64>,
     pub f32: SliceKernels<f32>,
-    /// The branch-free `(sin x, cos x)` the f64 kernels use (emitted into every module).
-    pub sin_cos: fn(f64) -> (f64, f64),
 }
 
 impl ModelInfo {
@@ -194,7 +198,6 @@ macro_rules! registry {
             spec: $model::SPEC,
             f64: kernels!($model, f64, f64),
             f32: kernels!($model, f32, f32),
-            sin_cos: $model::sin_cos,
         }),*];
 
         /// Calls `visitor` with the compiled model `name`'s type, for code generic over

@@ -1,4 +1,4 @@
-//! The skyarm model spec (SPEC.md): the YAML schema, validation with located errors, the
+//! The skyarm model spec (docs/spec.md): the YAML schema, validation with located errors, the
 //! validated [`Model`], and the numeric rigid-body reference every generated kernel is
 //! checked against.
 

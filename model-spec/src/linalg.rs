@@ -128,7 +128,7 @@ impl<T: Scalar> Mat3<T> {
 }
 
 impl Mat3<f64> {
-    /// `Rz(yaw) * Ry(pitch) * Rx(roll)`, the `rpy` convention of SPEC.md.
+    /// `Rz(yaw) * Ry(pitch) * Rx(roll)`, the `rpy` convention of docs/spec.md.
     pub fn from_rpy(rpy: [f64; 3]) -> Self {
         let r = |k: usize, a: f64| Self::rotation(k, a.sin(), a.cos());
         r(2, rpy[2]).mul_mat(r(1, rpy[1])).mul_mat(r(0, rpy[0]))

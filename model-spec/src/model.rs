@@ -1,4 +1,4 @@
-//! The validated, immutable model every other part of skyarm works from (SPEC.md).
+//! The validated, immutable model every other part of skyarm works from (docs/spec.md).
 //! Shorthands are expanded (the rotor `star`, default gravity, mount and tool), axes are
 //! unit length, inertia tensors are matrices. Build one with [`crate::load`] or
 //! [`crate::parse_str`]; the fields are public so that the simulator can perturb a copy.
@@ -33,7 +33,7 @@ pub struct Joint {
     pub inertia: Mat3<f64>,
 }
 
-/// One rotor: thrust `k_f u n`, drag moment `spin k_d u n` (SPEC.md, eq. 3-5).
+/// One rotor: thrust `k_f u n`, drag moment `spin k_d u n` (docs/spec.md, eq. 3-5).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Rotor {
     /// In the base frame R, relative to the base centre of mass.
@@ -88,7 +88,7 @@ impl Model {
         self.base_damping.iter().copied().chain(self.joints.iter().map(|j| j.damping)).collect()
     }
     /// Column i of the body-frame allocation `[k_f n_i; k_f p_i x n_i + s_i k_d n_i]`:
-    /// force and moment about the CoM per unit input, in R. `G_w(eta)` of SPEC.md rotates
+    /// force and moment about the CoM per unit input, in R. `G_w(eta)` of docs/spec.md rotates
     /// these into W (see `reference::allocation`).
     pub fn body_wrench_per_input(&self, i: usize) -> (Vec3<f64>, Vec3<f64>) {
         let r = &self.rotors[i];
@@ -98,7 +98,7 @@ impl Model {
     }
 }
 
-/// The DH transform of joint `j` at joint value `q` (SPEC.md, "Arm").
+/// The DH transform of joint `j` at joint value `q` (docs/spec.md, "Arm").
 pub fn dh_transform(j: &Joint, q: f64) -> Pose<f64> {
     let (theta, d) = match j.kind {
         JointKind::Revolute => (j.theta + q, j.d),

@@ -1,4 +1,4 @@
-//! The YAML file exactly as written (SPEC.md, "The file"): every leaf keeps its source
+//! The YAML file exactly as written (docs/spec.md, "The file"): every leaf keeps its source
 //! location so that validation can point at the line and column of a bad value.
 //! Unknown fields are refused by serde itself.
 

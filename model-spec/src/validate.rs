@@ -1,5 +1,5 @@
 //! From text to a validated [`Model`]: serde reads the file with locations, then every
-//! rule of SPEC.md is checked and each fault is reported at its line, column and field.
+//! rule of docs/spec.md is checked and each fault is reported at its line, column and field.
 //! Validation collects all faults instead of stopping at the first.
 
 use std::f64::consts::FRAC_PI_2;
@@ -270,7 +270,7 @@ impl Checker<'_> {
         Some((k_f, k_d, u_min, u_max, rotors))
     }
 
-    /// The `star` shorthand of SPEC.md.
+    /// The `star` shorthand of docs/spec.md.
     fn star(&mut self, s: &Spanned<RawStar>) -> Vec<Rotor> {
         let s = &s.value;
         let count = self.positive(&s.count, "rotors.star.count");

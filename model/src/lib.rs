@@ -12,11 +12,14 @@
 
 #![no_std]
 
+pub mod quantity;
 mod real;
+pub mod trig;
 
 #[cfg(feature = "nalgebra")]
 pub mod nalgebra_kernels;
 
+pub use quantity::Quantity;
 pub use real::Real;
 
 /// Everything `evaluate` computes at one state (docs/spec.md, "Quantities").

@@ -1,4 +1,4 @@
-//! SPEC.md's reference values: `golden/` holds a spec that exercises every convention
+//! The golden values: `tests/golden/` holds a spec that exercises every convention
 //! (rotated mount and tool, a prismatic joint, full inertia tensors, a phased star), four
 //! states and what an independent rigid-body library computes there. The numeric reference
 //! must agree to round-off: 1e-12 relative in the max norm of each quantity (the worst seen

@@ -1,4 +1,4 @@
-//! The allocation matrix (paper eq. 3-6 with SPEC.md's `T^T`): column i is
+//! The allocation matrix (paper eq. 3-6 with docs/spec.md's `T^T`): column i is
 //! `[R_r k_f n_i; T^T R_r (k_f p_i x n_i + s_i k_d n_i)]`. Since `T = R_r W`,
 //! `T^T R_r = W^T`, so the moment rows need no rotation at all: `W(eta)^T m_i`.
 

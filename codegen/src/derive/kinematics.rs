@@ -1,4 +1,4 @@
-//! Symbolic forward kinematics in the base frame R (SPEC.md, "Arm"): each arm link's
+//! Symbolic forward kinematics in the base frame R (docs/spec.md, "Arm"): each arm link's
 //! orientation `R_Ri(q_m)`, origin and centre of mass, the joint axes `z_{i-1}` in R, and the
 //! end-effector pose; plus the base's trigonometry, `R_r = Rz(psi) Ry(theta) Rx(phi)`,
 //! `T(eta)` (omega in W) and `W(eta) = R_r^T T(eta)` (body rates).

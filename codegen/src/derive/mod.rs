@@ -1,4 +1,4 @@
-//! Closed-form derivation of every quantity of a model (SPEC.md), one derivation per file.
+//! Closed-form derivation of every quantity of a model (docs/spec.md), one derivation per file.
 //!
 //! The floating base is handled in base-frame quasi-velocities `nu = S(eta) qd` with
 //! `S = blockdiag(R_r^T, W(eta), I_n)`: `u = R_r^T p_dot`, `omega_b = W eta_dot` (body rates)
@@ -22,6 +22,7 @@ mod spatial;
 
 use std::collections::HashMap;
 
+use skyarm_model::Quantity as Kind;
 use skyarm_spec::Model;
 
 use crate::expr::{Graph, Id, Node};
@@ -38,9 +39,10 @@ pub struct Derivation {
     pub quantities: Vec<Quantity>,
 }
 
-/// One output of the generated code, e.g. `mass_matrix` with its `nq x nq` entries.
+/// One output of the generated code, e.g. `M` with its `nq x nq` entries.
 #[derive(Debug, Clone)]
 pub struct Quantity {
+    pub kind: skyarm_model::Quantity,
     pub name: &'static str,
     pub rows: usize,
     pub cols: usize,
@@ -48,8 +50,9 @@ pub struct Quantity {
 }
 
 impl Derivation {
-    pub fn quantity(&self, name: &str) -> &Quantity {
-        self.quantities.iter().find(|q| q.name == name).unwrap_or_else(|| panic!("no quantity {name}"))
+    pub fn quantity(&self, kind: skyarm_model::Quantity) -> &Quantity {
+        // `derive` makes every kind of `Quantity::ALL`, in that order.
+        &self.quantities[kind as usize]
     }
 }
 
@@ -57,25 +60,34 @@ impl Derivation {
 pub fn derive(model: &Model) -> Derivation {
     let (quantities, graph) = with_graph(|| {
         let kin = Kinematics::new(model);
-        let quantity =
-            |name, rows, cols, entries: Vec<Sym>| Quantity { name, rows, cols, entries: entries.into_iter().map(|s| s.0).collect() };
-        let nq = model.nq();
+        let (nq, nu) = (model.nq(), model.nu());
+        let quantity = |kind: Kind, entries: Vec<Sym>| {
+            let (rows, cols) = kind.shape(nq, nu);
+            assert_eq!(entries.len(), rows * cols, "{} has {rows} x {cols} entries", kind.name());
+            Quantity { kind, name: kind.name(), rows, cols, entries: entries.into_iter().map(|s| s.0).collect() }
+        };
         let (jacobian, jacobian_dot) = jacobian::jacobian_and_derivative(&kin);
         let (position, rotation) = jacobian::end_effector_pose(&kin);
-        vec![
-            quantity("mass_matrix", nq, nq, {
-                let by_energy = mass_matrix::mass_matrix(&kin, &mass_matrix::quasi_velocity_mass_matrix(&kin));
-                let by_composites = mass_matrix::mass_matrix(&kin, &composite_inertia::quasi_velocity_mass_matrix(model));
-                fewest_operations(by_energy, by_composites)
-            }),
-            quantity("coriolis", nq, 1, fewest_operations(coriolis::coriolis(&kin), newton_euler::coriolis(&kin, model))),
-            quantity("gravity", nq, 1, gravity::gravity(&kin, model)),
-            quantity("jacobian", 6, nq, jacobian),
-            quantity("jacobian_dot", 6, nq, jacobian_dot),
-            quantity("allocation", 6, model.nu(), allocation::allocation(&kin, model)),
-            quantity("position", 3, 1, position),
-            quantity("rotation", 3, 3, rotation),
-        ]
+        let mut entries = [Some(jacobian), Some(jacobian_dot), Some(position), Some(rotation)];
+        Kind::ALL
+            .map(|kind| {
+                let derived = match kind {
+                    Kind::MassMatrix => {
+                        let by_energy = mass_matrix::mass_matrix(&kin, &mass_matrix::quasi_velocity_mass_matrix(&kin));
+                        let by_composites = mass_matrix::mass_matrix(&kin, &composite_inertia::quasi_velocity_mass_matrix(model));
+                        fewest_operations(by_energy, by_composites)
+                    }
+                    Kind::Coriolis => fewest_operations(coriolis::coriolis(&kin), newton_euler::coriolis(&kin, model)),
+                    Kind::Gravity => gravity::gravity(&kin, model),
+                    Kind::Jacobian => entries[0].take().unwrap_or_default(),
+                    Kind::JacobianDot => entries[1].take().unwrap_or_default(),
+                    Kind::Allocation => allocation::allocation(&kin, model),
+                    Kind::Position => entries[2].take().unwrap_or_default(),
+                    Kind::Rotation => entries[3].take().unwrap_or_default(),
+                };
+                quantity(kind, derived)
+            })
+            .to_vec()
     });
     Derivation { graph, nq: model.nq(), nu: model.nu(), quantities }
 }

@@ -1,4 +1,4 @@
-//! The rotor allocation matrix `G_w(eta)` (paper eq. 3-6, with the `T(eta)^T` of SPEC.md):
+//! The rotor allocation matrix `G_w(eta)` (paper eq. 3-6, with the `T(eta)^T` of docs/spec.md):
 //! column i is `[R_r k_f n_i; T(eta)^T R_r (k_f p_i x n_i + s_i k_d n_i)]`, so that the base's
 //! generalized forces are `G_w u`.
 
@@ -7,7 +7,7 @@ use crate::model::Model;
 
 use super::forward_dynamics::{NotPositiveDefinite, cholesky_solve};
 
-/// `T(eta)` with `omega_r = T(eta) eta_dot` in W (SPEC.md; `det T = cos theta`, eq. 16).
+/// `T(eta)` with `omega_r = T(eta) eta_dot` in W (docs/spec.md; `det T = cos theta`, eq. 16).
 pub fn euler_rate_matrix(phi_theta_psi: [f64; 3]) -> Mat3<f64> {
     let [_, theta, psi] = phi_theta_psi;
     let (st, ct, sp, cp) = (theta.sin(), theta.cos(), psi.sin(), psi.cos());

@@ -1,6 +1,6 @@
 //! The aerial manipulator as a serial chain of one-DoF joints (Featherstone's `jcalc`):
 //! the floating base as x, y, z translations, then yaw, pitch, roll rotations (so that
-//! `R_r = Rz(psi) Ry(theta) Rx(phi)` and the generalized forces are those of SPEC.md),
+//! `R_r = Rz(psi) Ry(theta) Rx(phi)` and the generalized forces are those of docs/spec.md),
 //! with the base body rigid to the roll joint; then the DH joints of the arm.
 
 use crate::linalg::{Mat3, Pose, Vec3};
@@ -37,7 +37,7 @@ pub struct Chain {
     pub model: Model,
     pub links: Vec<Link>,
     /// The end-effector frame E in the last link's frame: `tool`, or `mount * tool` when the
-    /// arm has no joints (E is then fixed to frame 0 of the arm, SPEC.md).
+    /// arm has no joints (E is then fixed to frame 0 of the arm, docs/spec.md).
     pub end_effector: Pose<f64>,
 }
 

@@ -3,7 +3,7 @@
 //! the plant of the simulator. Construction allocates; evaluation reuses its workspace.
 //!
 //! Layouts: matrices are row-major slices (`M` is `nq x nq`, `J` and `Jdot` are `6 x nq`,
-//! `G_w` is `6 x nu`), coordinates in the order of SPEC.md.
+//! `G_w` is `6 x nu`), coordinates in the order of docs/spec.md.
 
 mod allocation;
 mod chain;

@@ -2,7 +2,7 @@
 //! `tau = M(q) qdd + c(q, qd) + g(q)`. Gravity enters as a fictitious upward acceleration
 //! of the root, so `g(q) = RNEA(q, 0, 0)`, and `c(q, qd) = RNEA(q, qd, 0) - g(q)`, computed
 //! as RNEA without gravity so that no cancellation against `g` spoils its relative accuracy.
-//! Damping `d(qd)` is not part of it (SPEC.md keeps it separate).
+//! Damping `d(qd)` is not part of it (docs/spec.md keeps it separate).
 
 use super::Reference;
 use super::spatial::Motion;

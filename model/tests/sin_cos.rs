@@ -1,15 +1,11 @@
-//! The kernels' branch-free `sin_cos` against `libm`. Tolerance: 2 eps absolute. Both are
+//! The kernels' branch-free `sin_cos` (skyarm_model::trig) against `libm`. Tolerance: 2 eps absolute. Both are
 //! within an ulp of the true values (fdlibm's polynomials, a reduction exact to ~100 bits of
 //! pi/2), and sines and cosines enter the kernels as terms of sums, where an absolute error is
 //! what propagates.
 
-fn check(x: f64) {
-    for model in skyarm_generated::MODELS {
-        check_one(model.sin_cos, x);
-    }
-}
+use skyarm_model::trig::sin_cos;
 
-fn check_one(sin_cos: fn(f64) -> (f64, f64), x: f64) {
+fn check(x: f64) {
     let (s, c) = sin_cos(x);
     let (s0, c0) = libm::sincos(x);
     assert!((s - s0).abs() <= 2.0 * f64::EPSILON && (c - c0).abs() <= 2.0 * f64::EPSILON, "x = {x:e}: ({s}, {c}) vs ({s0}, {c0})");
@@ -42,10 +38,8 @@ fn agrees_with_libm_at_quadrant_boundaries_and_special_values() {
     for x in [0.0, -0.0, f64::MIN_POSITIVE, 1e6, -1e6, 1e300] {
         check(x);
     }
-    for model in skyarm_generated::MODELS {
-        for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-            let (s, c) = (model.sin_cos)(x);
-            assert!(s.is_nan() && c.is_nan());
-        }
+    for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let (s, c) = sin_cos(x);
+        assert!(s.is_nan() && c.is_nan());
     }
 }
