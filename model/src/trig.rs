@@ -35,7 +35,6 @@ impl Trig for f32 {
 }
 
 /// The f64 sines and cosines of the module comment.
-#[inline]
 pub fn sin_cos_all<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     const P1: f64 = 1.5707963267341256;
     const P2: f64 = 6.077100506303966e-11;
@@ -58,7 +57,7 @@ pub fn sin_cos_all<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
         -1.1359647557788195e-11,
     ];
     let (mut sines, mut cosines) = ([0.0; N], [0.0; N]);
-    if x.iter().any(|a| a.is_nan() || libm::fabs(*a) >= 1.0e6) {
+    if x.iter().any(|a| a.is_nan() || a.abs() >= 1.0e6) {
         for i in 0..N {
             (sines[i], cosines[i]) = libm::sincos(x[i]);
         }
