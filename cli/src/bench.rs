@@ -6,15 +6,14 @@
 //! so that nothing is optimised away.
 
 use std::hint::black_box;
-use std::time::Instant;
 
 use serde::Serialize;
-use skyarm_generated::{ModelInfo, SliceKernels};
+use skyarm_model::registry::{FlatKernel, ModelInfo, SliceKernels};
+use skyarm_sim::timing::{interleaved, median, time};
 use skyarm_spec::Model;
 use skyarm_spec::reference::{Reference, allocation};
 use skyarm_spec::sample::{Rng, random_state};
 
-use skyarm_controller::{Controller, Desired, Kernels, Output, Real, Robot};
 use skyarm_sim::PlantStep;
 
 /// Nanoseconds per call of each quantity.
@@ -50,36 +49,6 @@ pub struct Report {
     pub codegen_ms: f64,
     /// Operation counts by quantity, before and after optimisation (as `skyarm stats`).
     pub ops: serde_json::Map<String, serde_json::Value>,
-}
-
-/// Median over `rounds` of the mean ns per state of `f` over `n` states.
-fn time(rounds: usize, n: usize, mut f: impl FnMut(usize)) -> f64 {
-    let samples = interleaved(rounds, n, &mut [&mut f]);
-    median(&samples[0])
-}
-
-/// Per round, the mean ns per state of each of `fs` over `n` states, after a warm-up round.
-/// The functions take turns within every round, so that a slow spell of a shared machine
-/// falls on all of them alike and their ratio in that round stays true.
-fn interleaved(rounds: usize, n: usize, fs: &mut [&mut dyn FnMut(usize)]) -> Vec<Vec<f64>> {
-    for f in fs.iter_mut() {
-        (0..n).for_each(&mut *f);
-    }
-    let mut samples = vec![Vec::with_capacity(rounds); fs.len()];
-    for _ in 0..rounds {
-        for (f, out) in fs.iter_mut().zip(samples.iter_mut()) {
-            let start = Instant::now();
-            (0..n).for_each(&mut *f);
-            out.push(start.elapsed().as_nanos() as f64 / n as f64);
-        }
-    }
-    samples
-}
-
-fn median(v: &[f64]) -> f64 {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 /// What the bench times, in the order of the report.
@@ -120,7 +89,7 @@ impl Times {
 }
 
 /// The flat kernel of `quantity` and its output length.
-fn kernel<T>(k: &SliceKernels<T>, info: &ModelInfo, quantity: Quantity) -> (skyarm_generated::FlatKernel<T>, usize) {
+fn kernel<T>(k: &SliceKernels<T>, info: &ModelInfo, quantity: Quantity) -> (FlatKernel<T>, usize) {
     let layout = info.layout();
     match quantity {
         Quantity::MassMatrix => (k.mass_matrix, layout.mass_matrix().len()),
@@ -228,8 +197,7 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
     // Near hover: roll and pitch of the random states scaled down.
     let hover: Vec<Vec<f64>> =
         q.iter().map(|x| x.iter().enumerate().map(|(k, v)| if k == 3 || k == 4 { v * 0.1 } else { *v }).collect()).collect();
-    let (controller_step, controller_step_f32) =
-        skyarm_generated::visit(info.name, StepTimes { hover: &hover, qd: &qd, rounds }).ok_or("model not in the registry")?;
+    let (controller_step, controller_step_f32) = skyarm_sim::registry::find(info.name)?.controller_step_times(&hover, &qd, rounds);
     let mut plant = PlantStep::new(&model, &hover[0], 380.0);
     let sim_step = time(rounds, states, |_| {
         black_box(plant.step(1e-3));
@@ -274,53 +242,4 @@ pub fn render(r: &Report) -> String {
         r.controller_step, r.controller_step_f32, r.sim_step, r.codegen_ms
     );
     out
-}
-
-/// One controller step in f64 and in f32, interleaved, on states near hover with the
-/// desired pose at each state's own end-effector (the law's whole path, no fault).
-struct StepTimes<'a> {
-    hover: &'a [Vec<f64>],
-    qd: &'a [Vec<f64>],
-    rounds: usize,
-}
-
-struct Inputs<T, const NQ: usize> {
-    q: Vec<[T; NQ]>,
-    qd: Vec<[T; NQ]>,
-    desired: Vec<Desired<T>>,
-}
-
-impl StepTimes<'_> {
-    fn inputs<M: Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: usize>(&self) -> Inputs<T, NQ> {
-        let array = |x: &Vec<f64>| -> [T; NQ] { core::array::from_fn(|k| T::from_f64(x[k])) };
-        let q: Vec<[T; NQ]> = self.hover.iter().map(array).collect();
-        let desired = q
-            .iter()
-            .map(|x| {
-                let (p, r) = M::end_effector(x);
-                Desired::at_rest(p, r)
-            })
-            .collect();
-        Inputs { q, qd: self.qd.iter().map(array).collect(), desired }
-    }
-}
-
-impl skyarm_model::Visitor for StepTimes<'_> {
-    type Output = (f64, f64);
-    fn visit<M: Robot<NQ, NU>, const NQ: usize, const NU: usize>(self) -> (f64, f64) {
-        let (a, b) = (self.inputs::<M, f64, NQ, NU>(), self.inputs::<M, f32, NQ, NU>());
-        let mut c64 = Controller::<M, f64, NQ, NU>::default();
-        let mut c32 = Controller::<M, f32, NQ, NU>::default();
-        let (mut out64, mut out32) = (Output::default(), Output::default());
-        let mut step64 = |i: usize| {
-            let r = c64.step(black_box(&a.q[i]), black_box(&a.qd[i]), &a.desired[i], &mut out64);
-            black_box((&r, &out64));
-        };
-        let mut step32 = |i: usize| {
-            let r = c32.step(black_box(&b.q[i]), black_box(&b.qd[i]), &b.desired[i], &mut out32);
-            black_box((&r, &out32));
-        };
-        let t = interleaved(self.rounds, a.q.len(), &mut [&mut step64, &mut step32]);
-        (median(&t[0]), median(&t[1]))
-    }
 }

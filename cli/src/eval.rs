@@ -2,6 +2,7 @@
 //! interface of docs/spec.md, "The `eval` interface"; keep the keys and layout stable).
 
 use serde::Serialize;
+use skyarm_model::registry::ModelInfo;
 use skyarm_spec::reference::{Reference, allocation};
 
 use super::states::State;
@@ -48,15 +49,12 @@ pub fn evaluate_reference(reference: &mut Reference, states: &[State]) -> Vec<Ev
 }
 
 /// A compiled model by name, or the list of those that exist.
-pub fn compiled_model(name: &str) -> Result<&'static skyarm_generated::ModelInfo, String> {
-    skyarm_generated::find(name).ok_or_else(|| {
-        let known: Vec<&str> = skyarm_generated::MODELS.iter().map(|m| m.name).collect();
-        format!("unknown model {name:?}: compiled models are {}", known.join(", "))
-    })
+pub fn compiled_model(name: &str) -> Result<&'static ModelInfo, String> {
+    skyarm_sim::registry::find(name).map(|m| m.info())
 }
 
 /// The generated kernels at each state (f64, or f32 when `single` is set).
-pub fn evaluate_generated(info: &skyarm_generated::ModelInfo, states: &[State], single: bool) -> Vec<Evaluation> {
+pub fn evaluate_generated(info: &ModelInfo, states: &[State], single: bool) -> Vec<Evaluation> {
     let layout = info.layout();
     let mut out = vec![0.0f64; layout.len()];
     states

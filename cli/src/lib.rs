@@ -1,5 +1,6 @@
 //! The `skyarm` command line: each subcommand in its own file, errors rendered here once.
 
+pub mod app;
 pub mod bench;
 pub mod check;
 pub mod codegen;

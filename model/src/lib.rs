@@ -14,6 +14,7 @@
 
 pub mod quantity;
 mod real;
+pub mod registry;
 pub mod trig;
 
 #[cfg(feature = "nalgebra")]

@@ -250,6 +250,7 @@ fn compare(p: &Plantable, dir: &Path, log_path: &Path, extra: &[String]) -> Resu
 }
 
 fn main() -> std::process::ExitCode {
+    skyarm_sim::install_compiled_models!(skyarm_generated);
     let args: Vec<String> = std::env::args().skip(1).collect();
     let result = match args.iter().map(String::as_str).collect::<Vec<_>>().as_slice() {
         ["record", model, steps, dir] => steps

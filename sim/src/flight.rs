@@ -1,10 +1,9 @@
 //! The no_std controller of a compiled model behind slices, for the simulator: the model is
-//! chosen by name at run time, the control law is generic over it, and
-//! `skyarm_generated::visit` joins the two. The precision is a choice too: the f32 law on the
+//! chosen by name at run time, the control law is generic over it, and the registry
+//! (`registry.rs`) joins the two. The precision is a choice too: the f32 law on the
 //! f32 kernels is what a Cortex-M4F runs.
 
 use skyarm_controller::{ControlFault, Controller, Desired, Kernels, Output, Real, Robot, Settings};
-use skyarm_generated::ModelInfo;
 
 /// The precision the control law runs in.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
@@ -102,26 +101,12 @@ where
     }
 }
 
-struct Make(Precision);
-
-impl skyarm_model::Visitor for Make {
-    type Output = Box<dyn Flight>;
-    fn visit<M: Robot<NQ, NU>, const NQ: usize, const NU: usize>(self) -> Box<dyn Flight> {
-        match self.0 {
-            Precision::F64 => {
-                Box::new(Law { controller: Controller::<M, f64, NQ, NU>::default(), out: Output::default(), precision: self.0 })
-            }
-            Precision::F32 => {
-                Box::new(Law { controller: Controller::<M, f32, NQ, NU>::default(), out: Output::default(), precision: self.0 })
-            }
-        }
+/// The controller of model `M` in `precision` with its default settings.
+pub fn make_controller<M: Robot<NQ, NU>, const NQ: usize, const NU: usize>(precision: Precision) -> Box<dyn Flight> {
+    match precision {
+        Precision::F64 => Box::new(Law { controller: Controller::<M, f64, NQ, NU>::default(), out: Output::default(), precision }),
+        Precision::F32 => Box::new(Law { controller: Controller::<M, f32, NQ, NU>::default(), out: Output::default(), precision }),
     }
-}
-
-/// The controller of the compiled model `info` with its default settings.
-pub fn controller(info: &ModelInfo, precision: Precision) -> Box<dyn Flight> {
-    // `info` comes from the registry, whose every entry `visit` knows.
-    skyarm_generated::visit(info.name, Make(precision)).expect("a model of the registry")
 }
 
 /// A controller's inputs at one step: the measured `(q, qd)` and the desired pose.

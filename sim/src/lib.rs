@@ -5,7 +5,9 @@
 pub mod experiments;
 pub mod flight;
 pub mod perturb;
+pub mod registry;
 mod simulation;
+pub mod timing;
 pub mod trajectory;
 
 pub use flight::{Command, Flight, Precision};
@@ -15,7 +17,7 @@ pub use skyarm_controller::{ControlFault, Settings};
 
 /// The model compiled as `info`, rebuilt from the spec text compiled into the binary (no
 /// file is read: the binary runs wherever it is copied).
-pub fn compiled_model(info: &skyarm_generated::ModelInfo) -> skyarm_spec::Model {
+pub fn compiled_model(info: &skyarm_model::registry::ModelInfo) -> skyarm_spec::Model {
     // The build validated this very text; failing here would be a build-system defect.
     skyarm_spec::parse_str(info.spec, &format!("{}.yaml (compiled in)", info.name))
         .unwrap_or_else(|e| panic!("compiled-in spec of {}: {e}", info.name))

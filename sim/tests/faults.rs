@@ -14,6 +14,7 @@ fn hold(position: [f64; 3], rotation: [[f64; 3]; 3], seconds: f64) -> Trajectory
 
 #[test]
 fn non_finite_measurements_are_refused_and_the_run_goes_on() {
+    skyarm_sim::install_compiled_models!(skyarm_generated);
     let p = model("tilthex_arm2").unwrap();
     let q0 = start_state(&p.model, 1.5, &[0.0, 0.3]);
     let mut c = p.controller(Precision::F64);
@@ -33,6 +34,7 @@ fn non_finite_measurements_are_refused_and_the_run_goes_on() {
 
 #[test]
 fn a_desired_pose_out_of_reach_stops_at_the_error_bound() {
+    skyarm_sim::install_compiled_models!(skyarm_generated);
     let p = model("tilthex_arm2").unwrap();
     let q0 = start_state(&p.model, 1.5, &[0.0, 0.3]);
     let (pos, rot) = p.end_effector(&q0);
@@ -45,6 +47,7 @@ fn a_desired_pose_out_of_reach_stops_at_the_error_bound() {
 
 #[test]
 fn approaching_the_euler_singularity_is_flagged_then_refused() {
+    skyarm_sim::install_compiled_models!(skyarm_generated);
     let p = model("tilthex_arm4").unwrap();
     let mut c = p.controller(Precision::F64);
     let mut at = |pitch_deg: f64| {
@@ -67,6 +70,7 @@ fn approaching_the_euler_singularity_is_flagged_then_refused() {
 
 #[test]
 fn permanently_saturated_rotors_stop_the_run_with_the_reason() {
+    skyarm_sim::install_compiled_models!(skyarm_generated);
     // A platform four times heavier than its model: hover needs ~4 x 1.4e5 (rad/s)^2 per
     // rotor against the compiled-in bound of 4.77e5, so the rotors cannot carry it.
     let p = model("tilthex_arm2").unwrap();
@@ -83,6 +87,7 @@ fn permanently_saturated_rotors_stop_the_run_with_the_reason() {
 
 #[test]
 fn a_study_at_extreme_uncertainty_completes_and_counts_its_failures() {
+    skyarm_sim::install_compiled_models!(skyarm_generated);
     let dir = std::env::temp_dir().join(format!("skyarm-k50-{}", std::process::id()));
     let study = Study { trials: 6, conditions: vec![50.0], threads: 2, ..Study::default() };
     let summary = run_study(&study, &dir, false).unwrap();
@@ -98,6 +103,7 @@ fn a_study_at_extreme_uncertainty_completes_and_counts_its_failures() {
 
 #[test]
 fn the_same_seed_gives_the_same_numbers_on_any_thread_count() {
+    skyarm_sim::install_compiled_models!(skyarm_generated);
     let dir = std::env::temp_dir().join(format!("skyarm-threads-{}", std::process::id()));
     let one = run_study(&Study { trials: 3, conditions: vec![1.0, 5.0], threads: 1, ..Study::default() }, &dir.join("1"), false).unwrap();
     let two = run_study(&Study { trials: 3, conditions: vec![1.0, 5.0], threads: 2, ..Study::default() }, &dir.join("2"), false).unwrap();
@@ -113,6 +119,7 @@ fn the_same_seed_gives_the_same_numbers_on_any_thread_count() {
 /// step changes nothing the plant or controller sees).
 #[test]
 fn a_replayed_trial_is_the_trial_of_the_study() {
+    skyarm_sim::install_compiled_models!(skyarm_generated);
     let dir = std::env::temp_dir().join(format!("skyarm-replay-{}", std::process::id()));
     let study = Study { trials: 3, conditions: vec![10.0], ..Study::default() };
     run_study(&study, &dir, false).unwrap();
@@ -138,6 +145,7 @@ fn a_replayed_trial_is_the_trial_of_the_study() {
 /// rotors' lag) chatters the rotors against their bounds and tracks ten times worse.
 #[test]
 fn a_base_far_lighter_than_the_model_flies_with_the_rotor_lead() {
+    skyarm_sim::install_compiled_models!(skyarm_generated);
     let p = model("tilthex_arm4").unwrap();
     let mut light = p.model.clone();
     light.base_inertia = skyarm_spec::linalg::Mat3(p.model.base_inertia.0.map(|row| row.map(|x| 0.08 * x)));

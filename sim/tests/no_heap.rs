@@ -63,6 +63,7 @@ where
 
 #[test]
 fn no_control_step_of_experiment_one_allocates() {
+    skyarm_sim::install_compiled_models!(skyarm_generated);
     let (p, q0, trajectory) = experiment1_course().unwrap();
     let options = experiment1_options(&Scenario::default());
     let (inner, cylinder) = configured(&p, &options);

@@ -15,6 +15,7 @@ use skyarm_sim::trajectory::Trajectory;
 
 #[test]
 fn every_compiled_model_tracks_a_translation_with_the_defaults() {
+    skyarm_sim::install_compiled_models!(skyarm_generated);
     let (mut failures, mut flown) = (Vec::new(), 0);
     for info in MODELS {
         let model = skyarm_sim::compiled_model(info);

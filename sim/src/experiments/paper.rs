@@ -2,9 +2,11 @@
 //! objective under test and without it, to show what it buys.
 //!
 //! I: the end-effector holds its position while turning 360 deg about its own y axis (2 s
-//! hold, 10 s turn on a C3 profile, 2 s hold). II: the end-effector translates 2 m along x_W
-//! at constant orientation while a 5 cm sphere stands 7 cm above the platform's path,
-//! 1.6 m ahead: without H2 the platform's rim runs into it.
+//! hold, then a 10 s turn on the smooth profile of `trajectory.rs`; the run ends with the
+//! turn). II: the end-effector translates 2 m along x_W at constant orientation (1 s hold,
+//! 10 s translation) while a ball 0.3 m across hangs 1.6 m ahead with its underside 3 cm
+//! below the top of the platform's virtual cylinder (`experiment2_obstacle`): without H2 the
+//! platform runs into it.
 
 use std::fmt::Write as _;
 use std::path::Path;

@@ -1,11 +1,11 @@
 //! Shared set-up: a compiled model with its nominal spec, the start state, and the run.
 
-use skyarm_generated::ModelInfo;
+use skyarm_model::registry::ModelInfo;
 use skyarm_spec::Model;
 
 use skyarm_controller::{Obstacle, Obstacles, Settings};
 
-use crate::flight::{Flight, Precision, controller};
+use crate::flight::{Flight, Precision};
 use crate::trajectory::Trajectory;
 use crate::{Bounds, Run, Scenario, Simulation};
 
@@ -17,17 +17,15 @@ pub struct Plantable {
 
 /// The compiled model `name` and the spec it was built from (compiled in).
 pub fn model(name: &str) -> Result<Plantable, String> {
-    let info = skyarm_generated::find(name).ok_or_else(|| {
-        let known: Vec<&str> = skyarm_generated::MODELS.iter().map(|m| m.name).collect();
-        format!("unknown model {name:?}: compiled models are {}", known.join(", "))
-    })?;
+    let info = crate::registry::find(name)?.info();
     Ok(Plantable { info, model: crate::compiled_model(info) })
 }
 
 impl Plantable {
     /// The model's controller with its default settings.
     pub fn controller(&self, precision: Precision) -> Box<dyn Flight> {
-        controller(self.info, precision)
+        // `info` comes from the registry (see `model`).
+        crate::registry::find(self.info.name).map(|m| m.controller(precision)).unwrap_or_else(|e| panic!("{e}"))
     }
 
     /// The end-effector pose at `q` from the compiled kernels.

@@ -1,9 +1,10 @@
-//! The `skyarm` binary.
+//! The `skyarm` command line: arguments and dispatch. The binary (`cli/bin`) installs the
+//! compiled models and calls [`main`].
 
 use std::process::ExitCode;
 
+use crate as cli;
 use clap::{Parser, Subcommand};
-use skyarm_cli as cli;
 
 #[derive(Parser)]
 #[command(name = "skyarm", version, about = "Model compiler and controller for fully actuated aerial manipulators")]
@@ -110,7 +111,8 @@ enum Command {
     },
 }
 
-fn main() -> ExitCode {
+/// Parses the arguments and runs the command (the compiled models must be installed).
+pub fn main() -> ExitCode {
     match run(Args::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(message) => {

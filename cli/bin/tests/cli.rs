@@ -19,7 +19,7 @@ fn scratch(name: &str, contents: &[u8]) -> PathBuf {
 }
 
 fn models() -> String {
-    concat!(env!("CARGO_MANIFEST_DIR"), "/../model-spec/models").to_string()
+    concat!(env!("CARGO_MANIFEST_DIR"), "/../../model-spec/models").to_string()
 }
 
 fn refuses(args: &[&str], cause: &str) {

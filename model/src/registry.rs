@@ -1,0 +1,101 @@
+//! A compiled model for selection at run time: its sizes, spec text and kernels on slices
+//! in one flat layout (the registry `skyarm-generated` lists, and the C and JSON interfaces
+//! use). The slice adapters check lengths and write row-major.
+
+use crate::Quantity;
+
+/// Offsets of each quantity in the flat output of `evaluate` on slices:
+/// `M` (nq x nq, rows), `c`, `g`, `J` (6 x nq), `Jdot`, `G_w` (6 x nu), `p_e` (3), `R_e` (3 x 3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Layout {
+    pub nq: usize,
+    pub nu: usize,
+}
+
+impl Layout {
+    /// Where `quantity` sits in the flat output: after every quantity before it in
+    /// [`Quantity::ALL`].
+    pub const fn range(&self, quantity: Quantity) -> core::ops::Range<usize> {
+        let mut start = 0;
+        let mut i = 0;
+        while (Quantity::ALL[i] as usize) < quantity as usize {
+            start += Quantity::ALL[i].entries(self.nq, self.nu);
+            i += 1;
+        }
+        start..start + quantity.entries(self.nq, self.nu)
+    }
+    pub const fn mass_matrix(&self) -> core::ops::Range<usize> {
+        self.range(Quantity::MassMatrix)
+    }
+    pub const fn coriolis(&self) -> core::ops::Range<usize> {
+        self.range(Quantity::Coriolis)
+    }
+    pub const fn gravity(&self) -> core::ops::Range<usize> {
+        self.range(Quantity::Gravity)
+    }
+    pub const fn jacobian(&self) -> core::ops::Range<usize> {
+        self.range(Quantity::Jacobian)
+    }
+    pub const fn jacobian_dot(&self) -> core::ops::Range<usize> {
+        self.range(Quantity::JacobianDot)
+    }
+    pub const fn allocation(&self) -> core::ops::Range<usize> {
+        self.range(Quantity::Allocation)
+    }
+    pub const fn position(&self) -> core::ops::Range<usize> {
+        self.range(Quantity::Position)
+    }
+    pub const fn rotation(&self) -> core::ops::Range<usize> {
+        self.range(Quantity::Rotation)
+    }
+    /// Length of the whole flat output.
+    pub const fn len(&self) -> usize {
+        self.range(Quantity::ALL[Quantity::ALL.len() - 1]).end
+    }
+    pub const fn is_empty(&self) -> bool {
+        false
+    }
+}
+
+/// The flat output did not match the model: wrong `q`, `qd` or output length.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LengthMismatch;
+
+/// A kernel on slices: `(q, qd, out)`, `out` sized for its quantity (row-major).
+pub type FlatKernel<T> = fn(&[T], &[T], &mut [T]) -> Result<(), LengthMismatch>;
+
+/// One precision's kernels of a model on slices, for selection at run time. Each checks
+/// the lengths (`q` and `qd` of `nq`, `out` of the quantity's size) and writes row-major.
+#[derive(Clone, Copy, Debug)]
+pub struct SliceKernels<T> {
+    pub mass_matrix: FlatKernel<T>,
+    pub coriolis: FlatKernel<T>,
+    pub gravity: FlatKernel<T>,
+    pub jacobian: FlatKernel<T>,
+    pub jacobian_dot: FlatKernel<T>,
+    /// Reads only `q[3..6]`.
+    pub allocation: FlatKernel<T>,
+    /// `p_e` then `R_e` (12 values).
+    pub end_effector: FlatKernel<T>,
+    /// Every quantity, in the flat [`Layout`].
+    pub evaluate: FlatKernel<T>,
+}
+
+/// A compiled model.
+#[derive(Clone, Copy, Debug)]
+pub struct ModelInfo {
+    pub name: &'static str,
+    pub nq: usize,
+    pub nu: usize,
+    pub spec_hash: u64,
+    /// The spec's text (compiled in: no command reads the file it came from).
+    pub spec: &'static str,
+    pub f64: SliceKernels<f64>,
+    pub f32: SliceKernels<f32>,
+}
+
+impl ModelInfo {
+    pub const fn layout(&self) -> Layout {
+        Layout { nq: self.nq, nu: self.nu }
+    }
+}

@@ -1,0 +1,125 @@
+//! The compiled models, for code chosen at run time by a model's name. The control law is
+//! generic over the model's type; this crate is not, and it does not depend on the crate of
+//! generated kernels: a binary installs the registry once at start-up with
+//! [`install_compiled_models!`], which instantiates the generic parts (a controller factory,
+//! the step benchmark) for every model of `skyarm-generated`. Editing a spec then recompiles
+//! the kernels and that binary, not the simulator (README, "Edit and rebuild").
+
+use std::hint::black_box;
+use std::marker::PhantomData;
+use std::sync::OnceLock;
+
+use skyarm_controller::{Controller, Desired, Kernels, Output, Real, Robot};
+use skyarm_model::registry::ModelInfo;
+
+use crate::flight::{Flight, Precision, make_controller};
+use crate::timing::{interleaved, median};
+
+/// What the simulator and the CLI need of a compiled model, behind one object.
+pub trait CompiledModel: Send + Sync {
+    fn info(&self) -> &'static ModelInfo;
+    /// The model's controller with its default settings.
+    fn controller(&self, precision: Precision) -> Box<dyn Flight>;
+    /// ns per controller step in f64 and in f32, interleaved rounds, on the states
+    /// `(q[i], qd[i])` with the desired pose at each state's own end-effector.
+    fn controller_step_times(&self, q: &[Vec<f64>], qd: &[Vec<f64>], rounds: usize) -> (f64, f64);
+}
+
+struct Entry<M, const NQ: usize, const NU: usize> {
+    info: &'static ModelInfo,
+    model: PhantomData<fn() -> M>,
+}
+
+/// A visitor that makes the registry entry of a model (see [`install_compiled_models!`]).
+pub struct Entries(pub &'static ModelInfo);
+
+impl skyarm_model::Visitor for Entries {
+    type Output = Box<dyn CompiledModel>;
+    fn visit<M: Robot<NQ, NU>, const NQ: usize, const NU: usize>(self) -> Box<dyn CompiledModel> {
+        Box::new(Entry::<M, NQ, NU> { info: self.0, model: PhantomData })
+    }
+}
+
+struct Inputs<T, const NQ: usize> {
+    q: Vec<[T; NQ]>,
+    qd: Vec<[T; NQ]>,
+    desired: Vec<Desired<T>>,
+}
+
+fn inputs<M: Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: usize>(q: &[Vec<f64>], qd: &[Vec<f64>]) -> Inputs<T, NQ> {
+    let array = |x: &Vec<f64>| -> [T; NQ] { core::array::from_fn(|k| T::from_f64(x[k])) };
+    let q: Vec<[T; NQ]> = q.iter().map(array).collect();
+    let desired = q
+        .iter()
+        .map(|x| {
+            let (p, r) = M::end_effector(x);
+            Desired::at_rest(p, r)
+        })
+        .collect();
+    Inputs { q, qd: qd.iter().map(array).collect(), desired }
+}
+
+impl<M: Robot<NQ, NU>, const NQ: usize, const NU: usize> CompiledModel for Entry<M, NQ, NU> {
+    fn info(&self) -> &'static ModelInfo {
+        self.info
+    }
+
+    fn controller(&self, precision: Precision) -> Box<dyn Flight> {
+        make_controller::<M, NQ, NU>(precision)
+    }
+
+    fn controller_step_times(&self, q: &[Vec<f64>], qd: &[Vec<f64>], rounds: usize) -> (f64, f64) {
+        let (a, b) = (inputs::<M, f64, NQ, NU>(q, qd), inputs::<M, f32, NQ, NU>(q, qd));
+        let mut c64 = Controller::<M, f64, NQ, NU>::default();
+        let mut c32 = Controller::<M, f32, NQ, NU>::default();
+        let (mut out64, mut out32) = (Output::default(), Output::default());
+        let mut step64 = |i: usize| {
+            let r = c64.step(black_box(&a.q[i]), black_box(&a.qd[i]), &a.desired[i], &mut out64);
+            black_box((&r, &out64));
+        };
+        let mut step32 = |i: usize| {
+            let r = c32.step(black_box(&b.q[i]), black_box(&b.qd[i]), &b.desired[i], &mut out32);
+            black_box((&r, &out32));
+        };
+        let t = interleaved(rounds, a.q.len(), &mut [&mut step64, &mut step32]);
+        (median(&t[0]), median(&t[1]))
+    }
+}
+
+static REGISTRY: OnceLock<Vec<Box<dyn CompiledModel>>> = OnceLock::new();
+
+/// Installs the compiled models (once per process; later calls change nothing).
+pub fn install(models: impl FnOnce() -> Vec<Box<dyn CompiledModel>>) {
+    REGISTRY.get_or_init(models);
+}
+
+/// Every installed model.
+pub fn all() -> &'static [Box<dyn CompiledModel>] {
+    REGISTRY.get().map_or(&[], Vec::as_slice)
+}
+
+/// The installed model `name`, or an error naming the ones there are.
+pub fn find(name: &str) -> Result<&'static dyn CompiledModel, String> {
+    if let Some(m) = all().iter().find(|m| m.info().name == name) {
+        return Ok(m.as_ref());
+    }
+    if REGISTRY.get().is_none() {
+        return Err(format!("unknown model {name:?}: no compiled models are installed (skyarm_sim::install_compiled_models!)"));
+    }
+    let known: Vec<&str> = all().iter().map(|m| m.info().name).collect();
+    Err(format!("unknown model {name:?}: compiled models are {}", known.join(", ")))
+}
+
+/// Installs every model of a crate of generated kernels (`skyarm_generated`, or a crate with
+/// the same `MODELS` and `visit`): `skyarm_sim::install_compiled_models!(skyarm_generated);`.
+#[macro_export]
+macro_rules! install_compiled_models {
+    ($generated:ident) => {
+        $crate::registry::install(|| {
+            $generated::MODELS
+                .iter()
+                .map(|info| $generated::visit(info.name, $crate::registry::Entries(info)).expect("every model of MODELS is visitable"))
+                .collect()
+        })
+    };
+}
