@@ -77,8 +77,21 @@ enum Command {
         out: String,
         /// Fly trial INDEX of each condition again, every control step recorded
         /// (OUT/montecarlo/replay_k{k}_trial{INDEX}.csv), instead of the study.
-        #[arg(long, value_name = "INDEX")]
+        #[arg(long, value_name = "INDEX", conflicts_with = "shard")]
         replay: Option<usize>,
+        /// Fly only shard I of N of the study's trials into OUT/montecarlo (config.json,
+        /// trials.json, trials.csv); `skyarm merge` joins the shards.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+    },
+    /// Join the shards of one Monte Carlo study into OUT/montecarlo (the files of an
+    /// unsharded run), refusing missing, duplicated or mismatched shards.
+    Merge {
+        /// Shard directories: each OUT of `montecarlo --shard` (or its montecarlo/).
+        #[arg(required = true)]
+        dirs: Vec<String>,
+        #[arg(long, default_value = "results")]
+        out: String,
     },
     /// The main job: experiments I, II and III at the paper's scale, and results/report.md.
     Run {
@@ -179,17 +192,45 @@ fn run(args: Args) -> Result<(), String> {
             println!("results in {}", dir.display());
             Ok(())
         }
-        Command::Montecarlo { model, trials, k, seed, threads, scenario, out, replay } => {
+        Command::Montecarlo { model, trials, k, seed, threads, scenario, out, replay, shard } => {
             let scenario = cli::scenario::load(scenario.as_deref())?;
             let study = cli::run::study(model, trials, k, seed, threads, scenario)?;
             if let Some(index) = replay {
                 return cli::run::replay(&study, index, &std::path::Path::new(&out).join("montecarlo"));
+            }
+            if let Some(shard) = shard {
+                let shard = skyarm_sim::experiments::shard::Shard::parse(&shard)?;
+                let start = std::time::Instant::now();
+                let dir = std::path::Path::new(&out).join("montecarlo");
+                let n = skyarm_sim::experiments::shard::run_shard(&study, shard, &dir, cli::run::progress())?;
+                println!(
+                    "shard {}/{}: {n} trials in {:.1} s into {}",
+                    shard.index,
+                    shard.count,
+                    start.elapsed().as_secs_f64(),
+                    dir.display()
+                );
+                return Ok(());
             }
             let summary = skyarm_sim::experiments::montecarlo::run_study(
                 &study,
                 &std::path::Path::new(&out).join("montecarlo"),
                 cli::run::progress(),
             )?;
+            print!("{}", cli::run::render_study(&summary));
+            Ok(())
+        }
+        Command::Merge { dirs, out } => {
+            let dirs: Vec<std::path::PathBuf> = dirs
+                .iter()
+                .map(|d| {
+                    let d = std::path::PathBuf::from(d);
+                    if d.join("montecarlo").join("config.json").exists() { d.join("montecarlo") } else { d }
+                })
+                .collect();
+            let out = std::path::Path::new(&out).join("montecarlo");
+            let summary = skyarm_sim::experiments::shard::merge(&dirs, &out)?;
+            println!("merged {} shard directories into {}", dirs.len(), out.display());
             print!("{}", cli::run::render_study(&summary));
             Ok(())
         }

@@ -26,7 +26,8 @@ pub fn study(model: String, trials: usize, k: Vec<f64>, seed: u64, threads: usiz
 }
 
 pub fn render_study(s: &Summary) -> String {
-    let mut out = format!("{}: {} trials per condition in {:.1} s\n", s.model, s.trials_per_condition, s.seconds);
+    let time = if s.seconds > 0.0 { format!(" in {:.1} s", s.seconds) } else { String::new() };
+    let mut out = format!("{}: {} trials per condition{time}\n", s.model, s.trials_per_condition);
     for c in &s.conditions {
         out += &format!("  k = {:>5}: {:>3} unstable of {:>3}", c.k, c.unstable, c.trials);
         out += &if c.trials > c.unstable {

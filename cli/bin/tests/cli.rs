@@ -122,3 +122,12 @@ fn bench_json_has_the_documented_keys() {
     }
     assert!(v["ops"]["mass_matrix"]["after"]["mul"].as_f64().unwrap() > 0.0);
 }
+
+#[test]
+fn bad_shards_and_merges_are_refused_in_one_line() {
+    refuses(&["montecarlo", "--trials", "1", "--k", "1", "--shard", "0/3"], "1 <= I <= N");
+    refuses(&["montecarlo", "--trials", "1", "--k", "1", "--shard", "4/3"], "1 <= I <= N");
+    refuses(&["merge", "/nonexistent/shard"], "not a shard of a study");
+    let bad = scratch("config.json", b"{\"hash\": 1}");
+    refuses(&["merge", bad.parent().unwrap().to_str().unwrap()], "config.json");
+}

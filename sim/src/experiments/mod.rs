@@ -6,4 +6,5 @@ pub mod paper;
 pub mod plot;
 pub mod report;
 pub mod setup;
+pub mod shard;
 pub mod stats;

@@ -49,7 +49,7 @@ impl Default for Study {
 }
 
 /// One trial's outcome.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct Trial {
     pub k: f64,
     pub index: usize,
@@ -95,7 +95,9 @@ pub struct Summary {
     pub physical_inertia: bool,
     pub bounds: Bounds,
     pub conditions: Vec<Condition>,
-    /// Wall-clock time (not part of the results proper: it differs run to run).
+    /// Wall-clock time, printed but not written: `summary.json` holds results only, so that
+    /// a study run whole and one merged from shards compare byte for byte.
+    #[serde(skip)]
     pub seconds: f64,
 }
 
@@ -147,9 +149,21 @@ pub fn eight(position: [f64; 3], rotation: [[f64; 3]; 3]) -> Trajectory {
 pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, String> {
     let start = std::time::Instant::now();
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let trials = fly_trials(study, None, progress)?;
+    let mut summary = summarize(study, &trials);
+    summary.seconds = start.elapsed().as_secs_f64();
+    write_results(dir, &summary, &trials)?;
+    Ok(summary)
+}
+
+/// The trials of the study (in the order of its conditions, then index), or of one shard.
+pub(crate) fn fly_trials(study: &Study, shard: Option<super::shard::Shard>, progress: bool) -> Result<Vec<Trial>, String> {
     let plantable = model(&study.model)?;
     let (q0, trajectory) = course(&plantable);
-    let jobs: Vec<(usize, usize)> = (0..study.conditions.len()).flat_map(|c| (0..study.trials).map(move |i| (c, i))).collect();
+    let jobs: Vec<(usize, usize)> = (0..study.conditions.len())
+        .flat_map(|c| (0..study.trials).map(move |i| (c, i)))
+        .filter(|&(c, i)| shard.is_none_or(|s| s.owns(study.trials, c, i)))
+        .collect();
     let done = AtomicUsize::new(0);
     let bar = progress.then(|| {
         let bar = indicatif::ProgressBar::new(jobs.len() as u64);
@@ -190,6 +204,11 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
+    Ok(trials)
+}
+
+/// The per-condition statistics of `trials` (no wall-clock time: the caller sets it).
+pub(crate) fn summarize(study: &Study, trials: &[Trial]) -> Summary {
     let conditions: Vec<Condition> = study
         .conditions
         .iter()
@@ -219,7 +238,7 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
             }
         })
         .collect();
-    let summary = Summary {
+    Summary {
         model: study.model.clone(),
         trajectory: "figure eight, 1.2 m x 0.4 m, 16 s".into(),
         seed: study.seed,
@@ -227,21 +246,24 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
         physical_inertia: study.scenario.errors.physical,
         bounds: study.bounds,
         conditions,
-        seconds: start.elapsed().as_secs_f64(),
-    };
-    let text = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
+        seconds: 0.0,
+    }
+}
+
+/// `summary.json`, `trials.csv` and `fig7.png` in `dir`.
+pub(crate) fn write_results(dir: &Path, summary: &Summary, trials: &[Trial]) -> Result<(), String> {
+    let text = serde_json::to_string_pretty(summary).map_err(|e| e.to_string())?;
     std::fs::write(dir.join("summary.json"), text + "\n").map_err(|e| e.to_string())?;
-    write_trials(&dir.join("trials.csv"), &trials)?;
+    write_trials(&dir.join("trials.csv"), trials)?;
     let figure: Vec<(f64, usize, usize, Vec<f64>)> = summary
         .conditions
         .iter()
         .map(|c| (c.k, c.trials, c.unstable, trials.iter().filter(|t| t.k == c.k && t.stable).map(|t| t.rms_position_error).collect()))
         .collect();
-    plot::monte_carlo(&dir.join("fig7.png"), &figure, "RMS position error [m]")?;
-    Ok(summary)
+    plot::monte_carlo(&dir.join("fig7.png"), &figure, "RMS position error [m]")
 }
 
-fn write_trials(path: &Path, trials: &[Trial]) -> Result<(), String> {
+pub(crate) fn write_trials(path: &Path, trials: &[Trial]) -> Result<(), String> {
     let names: Vec<String> = trials.first().map(|t| t.factors.iter().map(|(n, _)| n.clone()).collect()).unwrap_or_default();
     let mut out =
         String::from("k,trial,seed,stable,reason,stop_time_s,rms_position_error_m,max_position_error_m,max_tilt_rad,unrealizable_inertias");
