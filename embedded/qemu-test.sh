@@ -33,7 +33,7 @@ if [ -z "$nm" ]; then
   nm="$(command -v arm-none-eabi-nm)" || { echo "error: no llvm-nm or arm-none-eabi-nm" >&2; exit 1; }
 fi
 
-cargo run -q --release -p skyarm-cli -- gen "model-spec/models/$MODEL.yaml" --crate "$here/robot" 2>/dev/null
+cargo run -q --release -p skyarm -- gen "model-spec/models/$MODEL.yaml" --crate "$here/robot"
 # The firmware names its model crate; another model needs its name there.
 grep -q "package = \"$MODEL\"" "$here/Cargo.toml" || { echo "error: embedded/Cargo.toml does not depend on $MODEL" >&2; exit 1; }
 cargo run -q --release -p skyarm-sim --example firmware_io -- record "$MODEL" "$STEPS" "$here/io"

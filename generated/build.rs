@@ -46,6 +46,10 @@ fn build(dir: &Path, out: &Path) -> Result<(), String> {
     }
     let list = names.join(", ");
     modules += &format!("registry!({list});\n");
+    // For crates that emit code per model (the C interface): `$callback!(model, ...)`.
+    modules += &format!(
+        "/// Calls `$callback!(model_a, model_b, ..)` with the module name of every compiled model.\n#[macro_export]\nmacro_rules! for_each_model {{\n    ($callback:ident) => {{\n        $callback!({list});\n    }};\n}}\n"
+    );
     write_if_changed(&out.join("models.rs"), &modules)
 }
 

@@ -84,6 +84,12 @@ enum Command {
         #[arg(long, value_name = "I/N")]
         shard: Option<String>,
     },
+    /// Print the C header of skyarm-capi for the compiled models.
+    Header {
+        /// Output file (standard output when absent).
+        #[arg(short, long)]
+        output: Option<String>,
+    },
     /// Join the shards of one Monte Carlo study into OUT/montecarlo (the files of an
     /// unsharded run), refusing missing, duplicated or mismatched shards.
     Merge {
@@ -218,6 +224,15 @@ fn run(args: Args) -> Result<(), String> {
                 cli::run::progress(),
             )?;
             print!("{}", cli::run::render_study(&summary));
+            Ok(())
+        }
+        Command::Header { output } => {
+            let models: Vec<&skyarm_model::registry::ModelInfo> = skyarm_sim::registry::all().iter().map(|m| m.info()).collect();
+            let text = cli::header::render(&models);
+            match output {
+                Some(path) => std::fs::write(&path, text).map_err(|e| format!("{path}: cannot write: {e}"))?,
+                None => print!("{text}"),
+            }
             Ok(())
         }
         Command::Merge { dirs, out } => {

@@ -5,6 +5,7 @@ pub mod bench;
 pub mod check;
 pub mod codegen;
 pub mod eval;
+pub mod header;
 pub mod run;
 pub mod scenario;
 pub mod states;

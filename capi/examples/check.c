@@ -1,0 +1,79 @@
+/* Every kernel of tilthex_arm2 and 100 controller steps through the C interface, for
+ * capi/tests/c_program.rs, which compiles this file against `skyarm header`'s output and
+ * libskyarm_capi.a and compares what it prints with the Rust side.
+ *
+ * Input (argv[1], whitespace-separated numbers): S, then S states (q, qd: 2 NQ values);
+ * T, then T controller steps (q, qd, then the 24 values of skyarm_desired).
+ * Output: per state one line per kernel, "<name> v...", and per step "step <status> v..."
+ * (rotors then tau); numbers as %.17g so that they read back exactly. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "skyarm.h"
+
+#define NQ SKYARM_TILTHEX_ARM2_NQ
+#define NU SKYARM_TILTHEX_ARM2_NU
+
+static void print(const char *name, const double *v, int n) {
+    printf("%s", name);
+    for (int i = 0; i < n; i++) printf(" %.17g", v[i]);
+    printf("\n");
+}
+
+static int read_values(FILE *f, double *v, int n) {
+    for (int i = 0; i < n; i++)
+        if (fscanf(f, "%lf", &v[i]) != 1) return 0;
+    return 1;
+}
+
+int main(int argc, char **argv) {
+    if (argc != 2) { fprintf(stderr, "usage: check INPUT\n"); return 2; }
+    FILE *f = fopen(argv[1], "r");
+    if (!f) { perror(argv[1]); return 2; }
+    int states = 0, steps = 0;
+    if (fscanf(f, "%d", &states) != 1) return 2;
+    for (int s = 0; s < states; s++) {
+        double q[NQ], qd[NQ], out[SKYARM_TILTHEX_ARM2_EVALUATE_LEN];
+        if (!read_values(f, q, NQ) || !read_values(f, qd, NQ)) return 2;
+        skyarm_tilthex_arm2_evaluate(q, qd, out);
+        print("evaluate", out, SKYARM_TILTHEX_ARM2_EVALUATE_LEN);
+        skyarm_tilthex_arm2_mass_matrix(q, out);
+        print("mass_matrix", out, NQ * NQ);
+        skyarm_tilthex_arm2_coriolis(q, qd, out);
+        print("coriolis", out, NQ);
+        skyarm_tilthex_arm2_gravity(q, out);
+        print("gravity", out, NQ);
+        skyarm_tilthex_arm2_jacobian(q, out);
+        print("jacobian", out, 6 * NQ);
+        skyarm_tilthex_arm2_jacobian_dot(q, qd, out);
+        print("jacobian_dot", out, 6 * NQ);
+        skyarm_tilthex_arm2_allocation(q + 3, out);
+        print("allocation", out, 6 * NU);
+        skyarm_tilthex_arm2_end_effector(q, out);
+        print("end_effector", out, 12);
+    }
+    void *controller = aligned_alloc(skyarm_tilthex_arm2_controller_align(),
+                                     ((skyarm_tilthex_arm2_controller_size() + skyarm_tilthex_arm2_controller_align() - 1) /
+                                      skyarm_tilthex_arm2_controller_align()) * skyarm_tilthex_arm2_controller_align());
+    if (!controller || skyarm_tilthex_arm2_controller_init(controller) != SKYARM_OK) return 3;
+    if (skyarm_tilthex_arm2_controller_init(NULL) != SKYARM_BAD_ARGUMENT) return 4;
+    if (fscanf(f, "%d", &steps) != 1) return 2;
+    for (int s = 0; s < steps; s++) {
+        double q[NQ], qd[NQ], rotors[NU], tau[NQ], outputs[NU + NQ];
+        skyarm_desired desired;
+        skyarm_report report;
+        if (!read_values(f, q, NQ) || !read_values(f, qd, NQ) || !read_values(f, (double *)&desired, 24)) return 2;
+        memset(rotors, 0, sizeof rotors);
+        memset(tau, 0, sizeof tau);
+        int status = skyarm_tilthex_arm2_controller_step(controller, q, qd, &desired, rotors, tau, &report);
+        memcpy(outputs, rotors, sizeof rotors);
+        memcpy(outputs + NU, tau, sizeof tau);
+        char name[32];
+        snprintf(name, sizeof name, "step %d", status);
+        print(name, outputs, NU + NQ);
+    }
+    free(controller);
+    fclose(f);
+    return 0;
+}

@@ -1,0 +1,162 @@
+//! The exported functions of every compiled model, from one macro over
+//! `skyarm_generated::for_each_model!`: each kernel and the controller, for f64 and f32.
+
+/// The kernels of one model in one precision: `$real` and the suffix of the C names.
+macro_rules! kernels {
+    ($m:ident, $p:ident, $real:ty, $suffix:literal) => {
+        use skyarm_generated::$m::{NQ, NU};
+        use skyarm_model::Kernels;
+        type M = skyarm_generated::$m::Model;
+
+        /// `M(q)`, NQ x NQ row-major.
+        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_mass_matrix", $suffix))]
+        pub unsafe extern "C" fn mass_matrix(q: *const $real, out: *mut $real) {
+            let Some(q) = (unsafe { crate::read::<$real, NQ>(q) }) else { return };
+            unsafe { crate::write(out, <M as Kernels<$real, NQ, NU>>::mass_matrix(&q).as_flattened()) };
+        }
+        /// `c(q, qd)`, NQ.
+        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_coriolis", $suffix))]
+        pub unsafe extern "C" fn coriolis(q: *const $real, qd: *const $real, out: *mut $real) {
+            let (Some(q), Some(qd)) = (unsafe { crate::read::<$real, NQ>(q) }, unsafe { crate::read::<$real, NQ>(qd) }) else { return };
+            unsafe { crate::write(out, &<M as Kernels<$real, NQ, NU>>::coriolis(&q, &qd)) };
+        }
+        /// `g(q)`, NQ.
+        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_gravity", $suffix))]
+        pub unsafe extern "C" fn gravity(q: *const $real, out: *mut $real) {
+            let Some(q) = (unsafe { crate::read::<$real, NQ>(q) }) else { return };
+            unsafe { crate::write(out, &<M as Kernels<$real, NQ, NU>>::gravity(&q)) };
+        }
+        /// `J(q)`, 6 x NQ row-major.
+        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_jacobian", $suffix))]
+        pub unsafe extern "C" fn jacobian(q: *const $real, out: *mut $real) {
+            let Some(q) = (unsafe { crate::read::<$real, NQ>(q) }) else { return };
+            unsafe { crate::write(out, <M as Kernels<$real, NQ, NU>>::jacobian(&q).as_flattened()) };
+        }
+        /// `Jdot(q, qd)`, 6 x NQ row-major.
+        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_jacobian_dot", $suffix))]
+        pub unsafe extern "C" fn jacobian_dot(q: *const $real, qd: *const $real, out: *mut $real) {
+            let (Some(q), Some(qd)) = (unsafe { crate::read::<$real, NQ>(q) }, unsafe { crate::read::<$real, NQ>(qd) }) else { return };
+            unsafe { crate::write(out, <M as Kernels<$real, NQ, NU>>::jacobian_dot(&q, &qd).as_flattened()) };
+        }
+        /// `G_w(eta)`, 6 x NU row-major, `eta = [phi, theta, psi]`.
+        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_allocation", $suffix))]
+        pub unsafe extern "C" fn allocation(eta: *const $real, out: *mut $real) {
+            let Some(eta) = (unsafe { crate::read::<$real, 3>(eta) }) else { return };
+            unsafe { crate::write(out, <M as Kernels<$real, NQ, NU>>::allocation(&eta).as_flattened()) };
+        }
+        /// `p_e` (3) then `R_e` (9, rows).
+        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_end_effector", $suffix))]
+        pub unsafe extern "C" fn end_effector(q: *const $real, out: *mut $real) {
+            let Some(q) = (unsafe { crate::read::<$real, NQ>(q) }) else { return };
+            let (p, r) = <M as Kernels<$real, NQ, NU>>::end_effector(&q);
+            unsafe { crate::write(out, &p) };
+            if !out.is_null() {
+                unsafe { crate::write(out.add(3), r.as_flattened()) };
+            }
+        }
+        /// Every quantity in the flat layout of `skyarm_model::registry::Layout`.
+        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_evaluate", $suffix))]
+        pub unsafe extern "C" fn evaluate(q: *const $real, qd: *const $real, out: *mut $real) {
+            let (Some(q), Some(qd)) = (unsafe { crate::read::<$real, NQ>(q) }, unsafe { crate::read::<$real, NQ>(qd) }) else { return };
+            if out.is_null() {
+                return;
+            }
+            let k = <M as Kernels<$real, NQ, NU>>::evaluate(&q, &qd);
+            let mut at = 0;
+            let mut put = |values: &[$real]| {
+                unsafe { crate::write(out.add(at), values) };
+                at += values.len();
+            };
+            put(k.mass_matrix.as_flattened());
+            put(&k.coriolis);
+            put(&k.gravity);
+            put(k.jacobian.as_flattened());
+            put(k.jacobian_dot.as_flattened());
+            put(k.allocation.as_flattened());
+            put(&k.position);
+            put(k.rotation.as_flattened());
+        }
+
+        type Law = skyarm_controller::Controller<M, $real, NQ, NU>;
+
+        /// Bytes of memory a controller needs.
+        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_controller_size", $suffix))]
+        pub extern "C" fn controller_size() -> u32 {
+            core::mem::size_of::<Law>() as u32
+        }
+        /// Its alignment, bytes.
+        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_controller_align", $suffix))]
+        pub extern "C" fn controller_align() -> u32 {
+            core::mem::align_of::<Law>() as u32
+        }
+        /// A controller with the default settings, at rest, in `memory` (size and alignment
+        /// as above).
+        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_controller_init", $suffix))]
+        pub unsafe extern "C" fn controller_init(memory: *mut core::ffi::c_void) -> i32 {
+            let memory = memory as *mut Law;
+            if memory.is_null() || !memory.is_aligned() {
+                return crate::SKYARM_BAD_ARGUMENT;
+            }
+            // SAFETY: non-null, aligned, and the caller provides controller_size() bytes.
+            unsafe { memory.write(Law::default()) };
+            crate::SKYARM_OK
+        }
+        /// One control step: rotor inputs (NU, squared speeds) and generalized forces (NQ,
+        /// joint torques from index 6) into the caller's arrays, the report into `report`
+        /// (may be null). On a fault the outputs are left as they were.
+        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_controller_step", $suffix))]
+        pub unsafe extern "C" fn controller_step(
+            controller: *mut core::ffi::c_void,
+            q: *const $real,
+            qd: *const $real,
+            desired: *const crate::CDesired<$real>,
+            rotors: *mut $real,
+            tau: *mut $real,
+            report: *mut crate::CReport<$real>,
+        ) -> i32 {
+            let controller = controller as *mut Law;
+            if controller.is_null() || !controller.is_aligned() || desired.is_null() || rotors.is_null() || tau.is_null() {
+                return crate::SKYARM_BAD_ARGUMENT;
+            }
+            let (Some(q), Some(qd)) = (unsafe { crate::read::<$real, NQ>(q) }, unsafe { crate::read::<$real, NQ>(qd) }) else {
+                return crate::SKYARM_BAD_ARGUMENT;
+            };
+            // SAFETY: checked non-null and aligned; initialised by controller_init.
+            let (controller, desired) = unsafe { (&mut *controller, core::ptr::read_unaligned(desired)) };
+            let mut out = skyarm_controller::Output::default();
+            match controller.step(&q, &qd, &desired.to_desired(), &mut out) {
+                Ok(()) => {
+                    unsafe {
+                        crate::write(rotors, &out.rotors);
+                        crate::write(tau, &out.tau);
+                        if !report.is_null() {
+                            core::ptr::write_unaligned(report, crate::CReport::of(&out.report));
+                        }
+                    }
+                    crate::SKYARM_OK
+                }
+                Err(fault) => crate::status(&fault),
+            }
+        }
+    };
+}
+
+macro_rules! models {
+    ($($m:ident),* $(,)?) => {
+        $(
+            #[allow(clippy::missing_safety_doc)]
+            pub mod $m {
+                /// Double precision.
+                pub mod f64 {
+                    kernels!($m, f64, f64, "");
+                }
+                /// Single precision (the `_f32` functions).
+                pub mod f32 {
+                    kernels!($m, f32, f32, "_f32");
+                }
+            }
+        )*
+    };
+}
+
+skyarm_generated::for_each_model!(models);
