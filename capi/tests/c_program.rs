@@ -92,8 +92,15 @@ fn the_c_program_agrees_with_the_rust_side() {
         input.push('\n');
     }
     std::fs::write(dir.join("input.txt"), &input).unwrap();
-    let library = target_dir().join("libskyarm_capi.a");
-    assert!(library.exists(), "{} (built with this test's crate)", library.display());
+    // Built with this test's crate: in deps/ when it was built as this test's dependency, in
+    // the profile directory after `cargo build -p skyarm-capi`; the newer is this build's.
+    let library = ["deps/libskyarm_capi.a", "libskyarm_capi.a"]
+        .iter()
+        .map(|p| target_dir().join(p))
+        .filter_map(|p| std::fs::metadata(&p).and_then(|m| m.modified()).ok().map(|t| (t, p)))
+        .max()
+        .map(|(_, p)| p)
+        .unwrap_or_else(|| panic!("no libskyarm_capi.a under {}", target_dir().display()));
     let exe = dir.join("check");
     run(Command::new("cc")
         .args(["-std=c11", "-Wall", "-Werror", "-O2", "-I"])
