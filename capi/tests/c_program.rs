@@ -47,17 +47,6 @@ fn steps() -> Vec<([f64; NQ], [f64; NQ], Desired)> {
         .collect()
 }
 
-fn desired_values(d: &Desired) -> Vec<f64> {
-    let mut v = Vec::new();
-    v.extend(d.position);
-    v.extend(d.velocity);
-    v.extend(d.acceleration);
-    v.extend(d.rotation.iter().flatten());
-    v.extend(d.angular_velocity);
-    v.extend(d.angular_acceleration);
-    v
-}
-
 #[test]
 fn the_c_program_agrees_with_the_rust_side() {
     skyarm_sim::install_compiled_models!(skyarm_generated);
@@ -88,7 +77,7 @@ fn the_c_program_agrees_with_the_rust_side() {
     }
     input += &format!("{}\n", steps.len());
     for (q, qd, d) in &steps {
-        input += &q.iter().chain(qd).copied().chain(desired_values(d)).map(|x| format!("{x:e}")).collect::<Vec<_>>().join(" ");
+        input += &q.iter().chain(qd).copied().chain(d.to_array()).map(|x| format!("{x:e}")).collect::<Vec<_>>().join(" ");
         input.push('\n');
     }
     std::fs::write(dir.join("input.txt"), &input).unwrap();

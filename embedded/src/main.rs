@@ -55,15 +55,7 @@ fn value(i: usize) -> f32 {
 
 fn input(step: usize) -> ([f32; NQ], [f32; NQ], Desired<f32>) {
     let at = step * PER_STEP;
-    let v3 = |k: usize| [value(at + 2 * NQ + k), value(at + 2 * NQ + k + 1), value(at + 2 * NQ + k + 2)];
-    let desired = Desired {
-        position: v3(0),
-        velocity: v3(3),
-        acceleration: v3(6),
-        rotation: [v3(9), v3(12), v3(15)],
-        angular_velocity: v3(18),
-        angular_acceleration: v3(21),
-    };
+    let desired = Desired::from_array(&core::array::from_fn(|k| value(at + 2 * NQ + k)));
     (core::array::from_fn(|k| value(at + k)), core::array::from_fn(|k| value(at + NQ + k)), desired)
 }
 

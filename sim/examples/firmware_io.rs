@@ -37,17 +37,6 @@ const KERNEL_STATES: usize = 16;
 const KERNELS_TOLERANCE: f64 = 1e-5;
 const CONTROLLER_TOLERANCE: f64 = 1e-4;
 
-fn desired_values(d: &Desired) -> Vec<f64> {
-    let mut v = Vec::with_capacity(24);
-    v.extend(d.position);
-    v.extend(d.velocity);
-    v.extend(d.acceleration);
-    v.extend(d.rotation.iter().flatten());
-    v.extend(d.angular_velocity);
-    v.extend(d.angular_acceleration);
-    v
-}
-
 fn record(p: &Plantable, steps: usize, dir: &Path) -> Result<(), String> {
     let q0 = start_state(&p.model, 1.5, &bent_arm(&p.model));
     let (position, rotation) = p.end_effector(&q0);
@@ -73,7 +62,7 @@ fn record(p: &Plantable, steps: usize, dir: &Path) -> Result<(), String> {
     }
     let mut bytes = Vec::new();
     for (q, qd, d) in &recorder.inputs[..steps] {
-        for x in q.iter().chain(qd).copied().chain(desired_values(d)) {
+        for x in q.iter().chain(qd).copied().chain(d.to_array()) {
             bytes.extend((x as f32).to_le_bytes());
         }
     }
@@ -161,16 +150,7 @@ impl skyarm_model::Visitor for Compare<'_> {
             let x = &self.inputs[s * per_step..(s + 1) * per_step];
             let q = core::array::from_fn(|k| f64::from(x[k]));
             let qd = core::array::from_fn(|k| f64::from(x[NQ + k]));
-            let d: Vec<f64> = x[2 * NQ..].iter().map(|&v| f64::from(v)).collect();
-            let v3 = |at: usize| [d[at], d[at + 1], d[at + 2]];
-            let desired = Desired {
-                position: v3(0),
-                velocity: v3(3),
-                acceleration: v3(6),
-                rotation: [v3(9), v3(12), v3(15)],
-                angular_velocity: v3(18),
-                angular_acceleration: v3(21),
-            };
+            let desired = Desired::from_array(&core::array::from_fn(|k| f64::from(x[2 * NQ + k])));
             (q, qd, desired)
         };
         let narrow = |x: &[f64; NQ]| x.map(|v| v as f32);
