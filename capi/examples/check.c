@@ -44,6 +44,8 @@ int main(int argc, char **argv) {
         print("coriolis", out, NQ);
         skyarm_tilthex_arm2_gravity(q, out);
         print("gravity", out, NQ);
+        skyarm_tilthex_arm2_nonlinear_effects(q, qd, out);
+        print("nonlinear_effects", out, NQ);
         skyarm_tilthex_arm2_jacobian(q, out);
         print("jacobian", out, 6 * NQ);
         skyarm_tilthex_arm2_jacobian_dot(q, qd, out);

@@ -26,6 +26,12 @@ macro_rules! kernels {
             let Some(q) = (unsafe { crate::read::<$real, NQ>(q) }) else { return };
             unsafe { crate::write(out, &<M as Kernels<$real, NQ, NU>>::gravity(&q)) };
         }
+        /// `c(q, qd) + g(q)` in one pass, NQ.
+        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_nonlinear_effects", $suffix))]
+        pub unsafe extern "C" fn nonlinear_effects(q: *const $real, qd: *const $real, out: *mut $real) {
+            let (Some(q), Some(qd)) = (unsafe { crate::read::<$real, NQ>(q) }, unsafe { crate::read::<$real, NQ>(qd) }) else { return };
+            unsafe { crate::write(out, &<M as Kernels<$real, NQ, NU>>::nonlinear_effects(&q, &qd)) };
+        }
         /// `J(q)`, 6 x NQ row-major.
         #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_jacobian", $suffix))]
         pub unsafe extern "C" fn jacobian(q: *const $real, out: *mut $real) {
@@ -75,6 +81,7 @@ macro_rules! kernels {
             put(k.allocation.as_flattened());
             put(&k.position);
             put(k.rotation.as_flattened());
+            put(&k.nonlinear_effects);
         }
 
         type Law = skyarm_controller::Controller<M, $real, NQ, NU>;

@@ -116,13 +116,15 @@ fn the_c_program_agrees_with_the_rust_side() {
     };
     let flat = |rows: &[Vec<f64>]| rows.concat();
     for (s, e) in expected.iter().enumerate() {
-        let parts = [flat(&e.M), e.c.clone(), e.g.clone(), flat(&e.J), flat(&e.Jdot), flat(&e.Gw), e.pe.clone(), flat(&e.Re)];
+        let parts =
+            [flat(&e.M), e.c.clone(), e.g.clone(), flat(&e.J), flat(&e.Jdot), flat(&e.Gw), e.pe.clone(), flat(&e.Re), e.nle.clone()];
         let all = parts.concat();
         assert!(relative_error(&next("evaluate"), &all) <= 1e-12, "state {s}: evaluate");
         for (name, want) in [
             ("mass_matrix", &parts[0]),
             ("coriolis", &parts[1]),
             ("gravity", &parts[2]),
+            ("nonlinear_effects", &parts[8]),
             ("jacobian", &parts[3]),
             ("jacobian_dot", &parts[4]),
             ("allocation", &parts[5]),

@@ -23,6 +23,8 @@ pub struct Times {
     pub M: f64,
     pub c: f64,
     pub g: f64,
+    /// `c + g` in one call (the reference: RNEA at `qdd = 0`).
+    pub nle: f64,
     pub J: f64,
     pub Jdot: f64,
     pub Gw: f64,
@@ -57,16 +59,18 @@ enum Quantity {
     MassMatrix,
     Coriolis,
     Gravity,
+    NonlinearEffects,
     Jacobian,
     JacobianDot,
     Allocation,
     All,
 }
 
-const QUANTITIES: [Quantity; 7] = [
+const QUANTITIES: [Quantity; 8] = [
     Quantity::MassMatrix,
     Quantity::Coriolis,
     Quantity::Gravity,
+    Quantity::NonlinearEffects,
     Quantity::Jacobian,
     Quantity::JacobianDot,
     Quantity::Allocation,
@@ -79,6 +83,7 @@ impl Times {
             Quantity::MassMatrix => &mut self.M,
             Quantity::Coriolis => &mut self.c,
             Quantity::Gravity => &mut self.g,
+            Quantity::NonlinearEffects => &mut self.nle,
             Quantity::Jacobian => &mut self.J,
             Quantity::JacobianDot => &mut self.Jdot,
             Quantity::Allocation => &mut self.Gw,
@@ -95,6 +100,7 @@ fn kernel<T>(k: &SliceKernels<T>, info: &ModelInfo, quantity: Quantity) -> (Flat
         Quantity::MassMatrix => (k.mass_matrix, layout.mass_matrix().len()),
         Quantity::Coriolis => (k.coriolis, layout.coriolis().len()),
         Quantity::Gravity => (k.gravity, layout.gravity().len()),
+        Quantity::NonlinearEffects => (k.nonlinear_effects, layout.nonlinear_effects().len()),
         Quantity::Jacobian => (k.jacobian, layout.jacobian().len()),
         Quantity::JacobianDot => (k.jacobian_dot, layout.jacobian_dot().len()),
         Quantity::Allocation => (k.allocation, layout.allocation().len()),
@@ -108,6 +114,7 @@ struct Numeric<'a> {
     reference: Reference,
     m: Vec<f64>,
     v: Vec<f64>,
+    g: Vec<f64>,
     j: Vec<f64>,
     gw: Vec<f64>,
 }
@@ -120,6 +127,7 @@ impl Numeric<'_> {
             Quantity::MassMatrix => r.mass_matrix_into(&mut self.m, q),
             Quantity::Coriolis => r.coriolis_into(&mut self.v, q, qd),
             Quantity::Gravity => r.gravity_into(&mut self.v, q),
+            Quantity::NonlinearEffects => r.bias_into(&mut self.v, q, qd),
             Quantity::Jacobian => r.jacobian_into(&mut self.j, q),
             Quantity::JacobianDot => r.jacobian_dot_into(&mut self.j, q, qd),
             Quantity::Allocation => allocation(self.model, [q[3], q[4], q[5]], &mut self.gw),
@@ -127,10 +135,14 @@ impl Numeric<'_> {
             Quantity::All => {
                 r.mass_matrix_into(&mut self.m, q);
                 black_box(&self.m);
+                // c and g, and `evaluate`'s c + g as their sum (no second pass).
                 r.coriolis_into(&mut self.v, q, qd);
                 black_box(&self.v);
-                r.gravity_into(&mut self.v, q);
-                black_box(&self.v);
+                r.gravity_into(&mut self.g, q);
+                for (g, c) in self.g.iter_mut().zip(&self.v) {
+                    *g += c;
+                }
+                black_box(&self.g);
                 r.jacobian_into(&mut self.j, q);
                 black_box(&self.j);
                 r.jacobian_dot_into(&mut self.j, q, qd);
@@ -152,6 +164,7 @@ fn compare(info: &ModelInfo, model: &Model, states: &States, rounds: usize) -> [
         reference: Reference::new(model),
         m: vec![0.0; model.nq() * model.nq()],
         v: vec![0.0; model.nq()],
+        g: vec![0.0; model.nq()],
         j: vec![0.0; 6 * model.nq()],
         gw: vec![0.0; 6 * model.nu()],
     };
@@ -229,6 +242,7 @@ pub fn render(r: &Report) -> String {
         ("M", r.generated_f64.M, r.generated_f32.M, r.numeric.M),
         ("c", r.generated_f64.c, r.generated_f32.c, r.numeric.c),
         ("g", r.generated_f64.g, r.generated_f32.g, r.numeric.g),
+        ("nle", r.generated_f64.nle, r.generated_f32.nle, r.numeric.nle),
         ("J", r.generated_f64.J, r.generated_f32.J, r.numeric.J),
         ("Jdot", r.generated_f64.Jdot, r.generated_f32.Jdot, r.numeric.Jdot),
         ("Gw", r.generated_f64.Gw, r.generated_f32.Gw, r.numeric.Gw),

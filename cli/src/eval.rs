@@ -19,6 +19,8 @@ pub struct Evaluation {
     pub Gw: Vec<Vec<f64>>,
     pub pe: Vec<f64>,
     pub Re: Vec<Vec<f64>>,
+    /// `c + g` (one kernel of its own in the generated code).
+    pub nle: Vec<f64>,
 }
 
 pub fn rows(flat: &[f64], cols: usize) -> Vec<Vec<f64>> {
@@ -34,10 +36,12 @@ pub fn evaluate_reference(reference: &mut Reference, states: &[State]) -> Vec<Ev
             let mut gw = vec![0.0; 6 * nu];
             allocation(reference.model(), [s.q[3], s.q[4], s.q[5]], &mut gw);
             let pose = reference.end_effector(&s.q);
+            let (c, g) = (reference.coriolis(&s.q, &s.qd), reference.gravity(&s.q));
             Evaluation {
                 M: rows(&reference.mass_matrix(&s.q), nq),
-                c: reference.coriolis(&s.q, &s.qd),
-                g: reference.gravity(&s.q),
+                nle: c.iter().zip(&g).map(|(c, g)| c + g).collect(),
+                c,
+                g,
                 J: rows(&reference.jacobian(&s.q), nq),
                 Jdot: rows(&reference.jacobian_dot(&s.q, &s.qd), nq),
                 Gw: rows(&gw, nu),
@@ -81,6 +85,7 @@ pub fn evaluate_generated(info: &ModelInfo, states: &[State], single: bool) -> V
                 Gw: rows(&out[layout.allocation()], info.nu),
                 pe: out[layout.position()].to_vec(),
                 Re: rows(&out[layout.rotation()], 3),
+                nle: out[layout.nonlinear_effects()].to_vec(),
             }
         })
         .collect()

@@ -95,6 +95,8 @@ void {mass}(const {real} *q, {real} *out);
 void {coriolis}(const {real} *q, const {real} *qd, {real} *out);
 /* g(q), gravity's generalized forces: out[NQ]. */
 void {gravity}(const {real} *q, {real} *out);
+/* c(q, qd) + g(q), the bias of the inverse dynamics, in one pass: out[NQ]. */
+void {nle}(const {real} *q, const {real} *qd, {real} *out);
 /* J(q), the end-effector Jacobian in W, [v; omega] = J qd: out[6 * NQ]. */
 void {jacobian}(const {real} *q, {real} *out);
 /* dJ/dt(q, qd): out[6 * NQ]. */
@@ -121,6 +123,7 @@ int32_t {step}(void *controller, const {real} *q, const {real} *qd, const skyarm
         mass = f("mass_matrix"),
         coriolis = f("coriolis"),
         gravity = f("gravity"),
+        nle = f("nonlinear_effects"),
         jacobian = f("jacobian"),
         jacobian_dot = f("jacobian_dot"),
         allocation = f("allocation"),

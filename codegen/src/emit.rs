@@ -64,6 +64,12 @@ pub fn emit_module(model: &Model, derivation: &Derivation, options: EmitOptions)
         ("coriolis", "Coriolis and centrifugal forces `c(q, qd) = C(q, qd) qd` (eq. 1).", Inputs::State, vec![q(Kind::Coriolis)]),
         ("gravity", "Gravity `g(q) = dV/dq` (eq. 1): at rest with no input, `qdd = -M^-1 g`.", Inputs::Position, vec![q(Kind::Gravity)]),
         (
+            "nonlinear_effects",
+            "The bias of eq. (8), `c(q, qd) + g(q)`, in one pass.",
+            Inputs::State,
+            vec![&derivation.fused_nonlinear_effects],
+        ),
+        (
             "jacobian",
             "The geometric end-effector Jacobian `J(q)` (eq. 9), `6 x nq`: `[p_e_dot; omega_e] = J qd`, in W.",
             Inputs::Position,

@@ -64,6 +64,9 @@ macro_rules! kernels {
             gravity: kernel!($model, $p, $real, NQ, |q, qd, out, at| {
                 copy_into(out, &mut at, &gravity(q));
             }),
+            nonlinear_effects: kernel!($model, $p, $real, NQ, |q, qd, out, at| {
+                copy_into(out, &mut at, &nonlinear_effects(q, qd));
+            }),
             jacobian: kernel!($model, $p, $real, 6 * NQ, |q, qd, out, at| {
                 copy_into(out, &mut at, jacobian(q).as_flattened());
             }),
@@ -88,6 +91,7 @@ macro_rules! kernels {
                 copy_into(out, &mut at, r.allocation.as_flattened());
                 copy_into(out, &mut at, &r.position);
                 copy_into(out, &mut at, r.rotation.as_flattened());
+                copy_into(out, &mut at, &r.nonlinear_effects);
             }),
         }
     }};

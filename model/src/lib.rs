@@ -41,6 +41,8 @@ pub struct Quantities<T, const NQ: usize, const NU: usize> {
     pub position: [T; 3],
     /// `R_e`, rows.
     pub rotation: [[T; 3]; 3],
+    /// `c + g`.
+    pub nonlinear_effects: [T; NQ],
 }
 
 /// The spec's numbers a controller needs, in SI units and the frames of docs/spec.md.
@@ -87,6 +89,8 @@ pub trait Kernels<T, const NQ: usize, const NU: usize> {
     fn coriolis(q: &[T; NQ], qd: &[T; NQ]) -> [T; NQ];
     /// `g(q) = dV/dq`.
     fn gravity(q: &[T; NQ]) -> [T; NQ];
+    /// `c(q, qd) + g(q)` in one pass (what eq. 8 needs).
+    fn nonlinear_effects(q: &[T; NQ], qd: &[T; NQ]) -> [T; NQ];
     /// The geometric end-effector Jacobian (eq. 9), `6 x nq`, in W.
     fn jacobian(q: &[T; NQ]) -> [[T; NQ]; 6];
     fn jacobian_dot(q: &[T; NQ], qd: &[T; NQ]) -> [[T; NQ]; 6];
@@ -150,6 +154,10 @@ macro_rules! compiled_model {
             #[inline]
             fn gravity(q: &[::core::primitive::$p; NQ]) -> [::core::primitive::$p; NQ] {
                 $p::gravity(q)
+            }
+            #[inline]
+            fn nonlinear_effects(q: &[::core::primitive::$p; NQ], qd: &[::core::primitive::$p; NQ]) -> [::core::primitive::$p; NQ] {
+                $p::nonlinear_effects(q, qd)
             }
             #[inline]
             fn jacobian(q: &[::core::primitive::$p; NQ]) -> [[::core::primitive::$p; NQ]; 6] {

@@ -26,6 +26,9 @@ pub trait MatrixKernels<T: Scalar, const NQ: usize, const NU: usize>: Kernels<T,
     fn gravity_of(q: &SVector<T, NQ>) -> SVector<T, NQ> {
         Self::gravity(&q.clone().into()).into()
     }
+    fn nonlinear_effects_of(q: &SVector<T, NQ>, qd: &SVector<T, NQ>) -> SVector<T, NQ> {
+        Self::nonlinear_effects(&q.clone().into(), &qd.clone().into()).into()
+    }
     fn jacobian_of(q: &SVector<T, NQ>) -> SMatrix<T, 6, NQ> {
         rows(Self::jacobian(&q.clone().into()))
     }

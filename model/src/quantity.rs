@@ -13,11 +13,13 @@ pub enum Quantity {
     Allocation,
     Position,
     Rotation,
+    /// `c(q, qd) + g(q)`, the bias of eq. 8, in one pass.
+    NonlinearEffects,
 }
 
 impl Quantity {
     /// Every quantity, in layout order.
-    pub const ALL: [Quantity; 8] = [
+    pub const ALL: [Quantity; 9] = [
         Quantity::MassMatrix,
         Quantity::Coriolis,
         Quantity::Gravity,
@@ -26,6 +28,7 @@ impl Quantity {
         Quantity::Allocation,
         Quantity::Position,
         Quantity::Rotation,
+        Quantity::NonlinearEffects,
     ];
 
     /// The field of `Quantities` and the name in operation counts (`skyarm stats`).
@@ -39,6 +42,7 @@ impl Quantity {
             Quantity::Allocation => "allocation",
             Quantity::Position => "position",
             Quantity::Rotation => "rotation",
+            Quantity::NonlinearEffects => "nonlinear_effects",
         }
     }
 
@@ -53,6 +57,7 @@ impl Quantity {
             Quantity::Allocation => "Gw",
             Quantity::Position => "pe",
             Quantity::Rotation => "Re",
+            Quantity::NonlinearEffects => "nle",
         }
     }
 
@@ -61,7 +66,7 @@ impl Quantity {
     pub const fn shape(self, nq: usize, nu: usize) -> (usize, usize) {
         match self {
             Quantity::MassMatrix => (nq, nq),
-            Quantity::Coriolis | Quantity::Gravity => (nq, 1),
+            Quantity::Coriolis | Quantity::Gravity | Quantity::NonlinearEffects => (nq, 1),
             Quantity::Jacobian | Quantity::JacobianDot => (6, nq),
             Quantity::Allocation => (6, nu),
             Quantity::Position => (3, 1),
@@ -77,7 +82,7 @@ impl Quantity {
 
     /// Whether it depends on the velocities `qd`.
     pub const fn needs_velocity(self) -> bool {
-        matches!(self, Quantity::Coriolis | Quantity::JacobianDot)
+        matches!(self, Quantity::Coriolis | Quantity::JacobianDot | Quantity::NonlinearEffects)
     }
 }
 

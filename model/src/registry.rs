@@ -48,6 +48,9 @@ impl Layout {
     pub const fn rotation(&self) -> core::ops::Range<usize> {
         self.range(Quantity::Rotation)
     }
+    pub const fn nonlinear_effects(&self) -> core::ops::Range<usize> {
+        self.range(Quantity::NonlinearEffects)
+    }
     /// Length of the whole flat output.
     pub const fn len(&self) -> usize {
         self.range(Quantity::ALL[Quantity::ALL.len() - 1]).end
@@ -71,6 +74,8 @@ pub struct SliceKernels<T> {
     pub mass_matrix: FlatKernel<T>,
     pub coriolis: FlatKernel<T>,
     pub gravity: FlatKernel<T>,
+    /// `c + g` in one pass.
+    pub nonlinear_effects: FlatKernel<T>,
     pub jacobian: FlatKernel<T>,
     pub jacobian_dot: FlatKernel<T>,
     /// Reads only `q[3..6]`.

@@ -138,6 +138,7 @@ fn quantities<T: Copy + Into<f64>, const NQ: usize, const NU: usize>(k: &skyarm_
     v.extend(k.allocation.iter().flatten().map(|&x| x.into()));
     v.extend(k.position.iter().map(|&x| x.into()));
     v.extend(k.rotation.iter().flatten().map(|&x| x.into()));
+    v.extend(k.nonlinear_effects.iter().map(|&x| x.into()));
     v
 }
 
@@ -154,7 +155,7 @@ impl skyarm_model::Visitor for Compare<'_> {
             (q, qd, desired)
         };
         let narrow = |x: &[f64; NQ]| x.map(|v| v as f32);
-        let shape = [NQ * NQ, NQ, NQ, 6 * NQ, 6 * NQ, 6 * NU, 3, 9];
+        let shape = skyarm_model::Quantity::ALL.map(|q| q.entries(NQ, NU));
         if self.log.kernels.len() != KERNEL_STATES.min(steps) || self.log.steps.len() != steps {
             return Err(format!(
                 "the firmware printed {} kernel states and {} steps; expected {} and {steps}",
@@ -171,7 +172,7 @@ impl skyarm_model::Visitor for Compare<'_> {
             if got.len() != want.len() {
                 return Err(format!("kernel state {s}: {} values, expected {}", got.len(), want.len()));
             }
-            kernels = chunk_errors(&got, &want, &shape, &[f64::MIN_POSITIVE; 8]).into_iter().fold(kernels, f64::max);
+            kernels = chunk_errors(&got, &want, &shape, &[f64::MIN_POSITIVE; 9]).into_iter().fold(kernels, f64::max);
         }
         // Host f64 and host f32 on the same inputs.
         let mut c64 = Controller::<M, f64, NQ, NU>::default();

@@ -9,7 +9,7 @@
 //! rounded state, so only the kernels' own single-precision round-off counts: a few
 //! hundred operations at eps = 6e-8, amplified by the same cancellation.
 
-use skyarm_generated::{MODELS, ModelInfo};
+use skyarm_generated::{MODELS, ModelInfo, Quantity};
 use skyarm_spec::reference::{Reference, allocation};
 use skyarm_spec::sample::{Rng, random_state};
 use skyarm_tests::relative_error;
@@ -31,6 +31,8 @@ fn reference_values(reference: &mut Reference, q: &[f64], qd: &[f64]) -> Vec<f64
     out.extend(gw);
     out.extend(pose.pos.0);
     out.extend(pose.rot.0.concat());
+    let (c, g) = (reference.coriolis(q, qd), reference.gravity(q));
+    out.extend(c.iter().zip(&g).map(|(c, g)| c + g));
     out
 }
 
@@ -39,16 +41,7 @@ fn check_model(info: &ModelInfo) -> (f64, f64) {
     assert_eq!(model.hash, info.spec_hash, "{}: compiled from another version of the spec", info.name);
     let mut reference = Reference::new(&model);
     let layout = info.layout();
-    let ranges = [
-        ("M", layout.mass_matrix()),
-        ("c", layout.coriolis()),
-        ("g", layout.gravity()),
-        ("J", layout.jacobian()),
-        ("Jdot", layout.jacobian_dot()),
-        ("Gw", layout.allocation()),
-        ("pe", layout.position()),
-        ("Re", layout.rotation()),
-    ];
+    let ranges: Vec<(&str, std::ops::Range<usize>)> = Quantity::ALL.iter().map(|q| (q.symbol(), layout.range(*q))).collect();
     let mut rng = Rng::new(info.spec_hash ^ 0x5eed);
     let (mut worst64, mut worst32) = (0.0f64, 0.0f64);
     let mut out64 = vec![0.0; layout.len()];
@@ -101,6 +94,14 @@ fn one_quantity_kernels_equal_the_all_in_one_kernel() {
             (k.mass_matrix)(&q, &qd, &mut separate[layout.mass_matrix()]).unwrap();
             (k.coriolis)(&q, &qd, &mut separate[layout.coriolis()]).unwrap();
             (k.gravity)(&q, &qd, &mut separate[layout.gravity()]).unwrap();
+            // c + g is a kernel of its own, by another formula than evaluate's sum (one
+            // recursion with gravity as a base acceleration, when that is shorter): equal to
+            // round-off (a few ulps of the largest entry, 1e-13), not bit for bit.
+            let mut fused = vec![0.0; info.nq];
+            (k.nonlinear_effects)(&q, &qd, &mut fused).unwrap();
+            let e = relative_error(&fused, &all[layout.nonlinear_effects()]);
+            assert!(e <= 1e-13, "{}: fused c + g differs from evaluate's by {e:e}", info.name);
+            separate[layout.nonlinear_effects()].copy_from_slice(&all[layout.nonlinear_effects()]);
             (k.jacobian)(&q, &qd, &mut separate[layout.jacobian()]).unwrap();
             (k.jacobian_dot)(&q, &qd, &mut separate[layout.jacobian_dot()]).unwrap();
             (k.allocation)(&q, &qd, &mut separate[layout.allocation()]).unwrap();

@@ -37,6 +37,10 @@ pub struct Derivation {
     pub nq: usize,
     pub nu: usize,
     pub quantities: Vec<Quantity>,
+    /// `c + g` for the kernel of its own: one recursion with gravity as a base acceleration
+    /// when that emits fewer operations than the sum. (`evaluate`, which has `c` and `g`
+    /// anyway, keeps the sum: its `NonlinearEffects` entries.)
+    pub fused_nonlinear_effects: Quantity,
 }
 
 /// One output of the generated code, e.g. `M` with its `nq x nq` entries.
@@ -58,7 +62,7 @@ impl Derivation {
 
 /// Derives M, c, g, J, Jdot, G_w, p_e and R_e of `model`.
 pub fn derive(model: &Model) -> Derivation {
-    let (quantities, graph) = with_graph(|| {
+    let ((quantities, fused_nonlinear_effects), graph) = with_graph(|| {
         let kin = Kinematics::new(model);
         let (nq, nu) = (model.nq(), model.nu());
         let quantity = |kind: Kind, entries: Vec<Sym>| {
@@ -69,7 +73,14 @@ pub fn derive(model: &Model) -> Derivation {
         let (jacobian, jacobian_dot) = jacobian::jacobian_and_derivative(&kin);
         let (position, rotation) = jacobian::end_effector_pose(&kin);
         let mut entries = [Some(jacobian), Some(jacobian_dot), Some(position), Some(rotation)];
-        Kind::ALL
+        let coriolis = fewest_operations(coriolis::coriolis(&kin), newton_euler::coriolis(&kin, model));
+        let gravity = gravity::gravity(&kin, model);
+        // c + g: the sum of the two (sharing them in `evaluate`) or one recursion with gravity
+        // as a base acceleration, whichever a kernel of its own emits in fewer operations.
+        let summed: Vec<Sym> = coriolis.iter().zip(&gravity).map(|(c, g)| *c + *g).collect();
+        let fused = quantity(Kind::NonlinearEffects, fewest_operations(summed.clone(), newton_euler::nonlinear_effects(&kin, model)));
+        let (mut coriolis, mut gravity, mut nonlinear_effects) = (Some(coriolis), Some(gravity), Some(summed));
+        let quantities = Kind::ALL
             .map(|kind| {
                 let derived = match kind {
                     Kind::MassMatrix => {
@@ -77,8 +88,9 @@ pub fn derive(model: &Model) -> Derivation {
                         let by_composites = mass_matrix::mass_matrix(&kin, &composite_inertia::quasi_velocity_mass_matrix(model));
                         fewest_operations(by_energy, by_composites)
                     }
-                    Kind::Coriolis => fewest_operations(coriolis::coriolis(&kin), newton_euler::coriolis(&kin, model)),
-                    Kind::Gravity => gravity::gravity(&kin, model),
+                    Kind::Coriolis => coriolis.take().unwrap_or_default(),
+                    Kind::Gravity => gravity.take().unwrap_or_default(),
+                    Kind::NonlinearEffects => nonlinear_effects.take().unwrap_or_default(),
                     Kind::Jacobian => entries[0].take().unwrap_or_default(),
                     Kind::JacobianDot => entries[1].take().unwrap_or_default(),
                     Kind::Allocation => allocation::allocation(&kin, model),
@@ -87,9 +99,10 @@ pub fn derive(model: &Model) -> Derivation {
                 };
                 quantity(kind, derived)
             })
-            .to_vec()
+            .to_vec();
+        (quantities, fused)
     });
-    Derivation { graph, nq: model.nq(), nu: model.nu(), quantities }
+    Derivation { graph, nq: model.nq(), nu: model.nu(), quantities, fused_nonlinear_effects }
 }
 
 /// Of two derivations of the same quantity, the one whose emitted code is shorter.

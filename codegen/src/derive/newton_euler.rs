@@ -8,6 +8,10 @@
 //!
 //! The same quantity as coriolis.rs by a recursive route: O(n) instead of O(n^2) products,
 //! so fewer operations for longer arms. `derive` keeps whichever emits fewer.
+//!
+//! With the base accelerating at `-g` (`a_0 = (alpha_b, -R_r^T g_W)`, Featherstone's
+//! gravity trick for spatial accelerations) the same pass gives `c + g` at once
+//! ([`nonlinear_effects`]): every body's `m (a - g)` and the base wrench carry gravity.
 
 use std::collections::HashMap;
 
@@ -19,6 +23,15 @@ use super::{Kinematics, time_derivative};
 use crate::sym::Sym;
 
 pub fn coriolis(kin: &Kinematics, model: &Model) -> Vec<Sym> {
+    recursion(kin, model, false)
+}
+
+/// `c + g` in one recursion.
+pub fn nonlinear_effects(kin: &Kinematics, model: &Model) -> Vec<Sym> {
+    recursion(kin, model, true)
+}
+
+fn recursion(kin: &Kinematics, model: &Model, with_gravity: bool) -> Vec<Sym> {
     let n = model.joints.len();
     let chain = Chain::new(model);
     let omega_b = kin.body_rate();
@@ -26,7 +39,12 @@ pub fn coriolis(kin: &Kinematics, model: &Model) -> Vec<Sym> {
     let alpha_b = Vec3(omega_b.0.map(|x| time_derivative(x, &mut memo)));
     let base = &chain.base_inertia;
     let mut velocity = vec![Motion { w: omega_b, v: Vec3::zero() }];
-    let mut acceleration = vec![Motion { w: alpha_b, v: Vec3::zero() }];
+    let base_linear = if with_gravity {
+        kin.base.rotation.tr_mul_vec(Vec3::<Sym>::from_f64(model.gravity.0)).scale(Sym::constant(-1.0))
+    } else {
+        Vec3::zero()
+    };
+    let mut acceleration = vec![Motion { w: alpha_b, v: base_linear }];
     let mut forces = vec![base.apply(acceleration[0]).add_force(velocity[0].cross_force(base.apply(velocity[0])))];
     for i in 0..n {
         let (x, s, inertia) = (&chain.transforms[i], chain.subspaces[i], &chain.inertias[i]);
