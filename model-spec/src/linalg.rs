@@ -179,14 +179,43 @@ impl<T: Scalar> Pose<T> {
     }
 }
 
-/// Eigenvalues of a symmetric `n x n` matrix (row-major), ascending: nalgebra's symmetric
-/// eigendecomposition (Householder tridiagonalisation and implicit QR), exact to round-off
-/// for the small matrices here (inertia tensors, `G_w G_w^T`).
-pub fn symmetric_eigenvalues(a: &[f64], n: usize) -> Vec<f64> {
-    let m = nalgebra::DMatrix::from_row_slice(n, n, a);
-    let mut e: Vec<f64> = m.symmetric_eigenvalues().iter().copied().collect();
-    e.sort_by(f64::total_cmp);
-    e
+/// Eigenvalues of a symmetric `n x n` matrix (row-major, overwritten) by cyclic Jacobi
+/// rotations (Golub and Van Loan, Algorithm 8.5.3), ascending. Exact to round-off for
+/// the small matrices here (inertia tensors, `G_w G_w^T`).
+pub fn symmetric_eigenvalues(a: &mut [f64], n: usize) -> Vec<f64> {
+    for _sweep in 0..100 {
+        let off: f64 = (0..n).flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j))).map(|(i, j)| a[i * n + j].powi(2)).sum();
+        let diag: f64 = (0..n).map(|i| a[i * n + i].powi(2)).sum();
+        if off <= 1e-32 * diag || off == 0.0 {
+            break;
+        }
+        for p in 0..n {
+            for q in p + 1..n {
+                let apq = a[p * n + q];
+                if apq == 0.0 {
+                    continue;
+                }
+                let theta = (a[q * n + q] - a[p * n + p]) / (2.0 * apq);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..n {
+                    let (akp, akq) = (a[k * n + p], a[k * n + q]);
+                    a[k * n + p] = c * akp - s * akq;
+                    a[k * n + q] = s * akp + c * akq;
+                }
+                for k in 0..n {
+                    let (apk, aqk) = (a[p * n + k], a[q * n + k]);
+                    a[p * n + k] = c * apk - s * aqk;
+                    a[q * n + k] = s * apk + c * aqk;
+                }
+            }
+        }
+    }
+    let mut eig: Vec<f64> = (0..n).map(|i| a[i * n + i]).collect();
+    eig.sort_by(f64::total_cmp);
+    eig
 }
 
 #[cfg(test)]
@@ -213,10 +242,10 @@ mod tests {
     }
 
     #[test]
-    fn eigenvalues_of_known_matrix() {
+    fn jacobi_eigenvalues_of_known_matrix() {
         // [[2,1,0],[1,2,0],[0,0,5]] has eigenvalues 1, 3, 5.
-        let a = [2.0, 1.0, 0.0, 1.0, 2.0, 0.0, 0.0, 0.0, 5.0];
-        let e = symmetric_eigenvalues(&a, 3);
+        let mut a = [2.0, 1.0, 0.0, 1.0, 2.0, 0.0, 0.0, 0.0, 5.0];
+        let e = symmetric_eigenvalues(&mut a, 3);
         for (got, want) in e.iter().zip([1.0, 3.0, 5.0]) {
             assert!((got - want).abs() < 1e-14, "{got} vs {want}");
         }

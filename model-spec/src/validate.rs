@@ -139,9 +139,9 @@ impl Checker<'_> {
     fn inertia(&mut self, v: &Vector, field: &str) -> Option<Mat3<f64>> {
         let i = self.array::<6>(v, field)?;
         let m = Mat3::from_inertia(i);
-        let a: Vec<f64> = m.0.iter().flatten().copied().collect();
-        let e = symmetric_eigenvalues(&a, 3);
-        // Round-off of the eigensolver is ~1e-16 of the largest moment.
+        let mut a: Vec<f64> = m.0.iter().flatten().copied().collect();
+        let e = symmetric_eigenvalues(&mut a, 3);
+        // Round-off of the eigen-solver is ~1e-16 of the largest moment.
         if e[0] <= 1e-12 * e[2].abs() {
             self.error_at(
                 v.referenced,
@@ -413,7 +413,7 @@ pub fn allocation_singular_values(model: &Model) -> Vec<f64> {
             gram[r * 6 + c] = columns.iter().map(|col| col[r] * col[c]).sum();
         }
     }
-    symmetric_eigenvalues(&gram, 6).into_iter().map(|l| l.max(0.0).sqrt()).collect()
+    symmetric_eigenvalues(&mut gram, 6).into_iter().map(|l| l.max(0.0).sqrt()).collect()
 }
 
 /// serde-saphyr appends a source snippet to its messages; ours renders its own.
