@@ -81,7 +81,6 @@ macro_rules! kernels {
             put(k.allocation.as_flattened());
             put(&k.position);
             put(k.rotation.as_flattened());
-            put(&k.nonlinear_effects);
         }
 
         type Law = skyarm_controller::Controller<M, $real, NQ, NU>;

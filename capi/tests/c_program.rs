@@ -118,7 +118,7 @@ fn the_c_program_agrees_with_the_rust_side() {
     for (s, e) in expected.iter().enumerate() {
         let parts =
             [flat(&e.M), e.c.clone(), e.g.clone(), flat(&e.J), flat(&e.Jdot), flat(&e.Gw), e.pe.clone(), flat(&e.Re), e.nle.clone()];
-        let all = parts.concat();
+        let all = parts[..8].concat();
         assert!(relative_error(&next("evaluate"), &all) <= 1e-12, "state {s}: evaluate");
         for (name, want) in [
             ("mass_matrix", &parts[0]),

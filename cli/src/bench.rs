@@ -100,7 +100,7 @@ fn kernel<T>(k: &SliceKernels<T>, info: &ModelInfo, quantity: Quantity) -> (Flat
         Quantity::MassMatrix => (k.mass_matrix, layout.mass_matrix().len()),
         Quantity::Coriolis => (k.coriolis, layout.coriolis().len()),
         Quantity::Gravity => (k.gravity, layout.gravity().len()),
-        Quantity::NonlinearEffects => (k.nonlinear_effects, layout.nonlinear_effects().len()),
+        Quantity::NonlinearEffects => (k.nonlinear_effects, layout.coriolis().len()),
         Quantity::Jacobian => (k.jacobian, layout.jacobian().len()),
         Quantity::JacobianDot => (k.jacobian_dot, layout.jacobian_dot().len()),
         Quantity::Allocation => (k.allocation, layout.allocation().len()),
@@ -114,7 +114,6 @@ struct Numeric<'a> {
     reference: Reference,
     m: Vec<f64>,
     v: Vec<f64>,
-    g: Vec<f64>,
     j: Vec<f64>,
     gw: Vec<f64>,
 }
@@ -135,14 +134,10 @@ impl Numeric<'_> {
             Quantity::All => {
                 r.mass_matrix_into(&mut self.m, q);
                 black_box(&self.m);
-                // c and g, and `evaluate`'s c + g as their sum (no second pass).
                 r.coriolis_into(&mut self.v, q, qd);
                 black_box(&self.v);
-                r.gravity_into(&mut self.g, q);
-                for (g, c) in self.g.iter_mut().zip(&self.v) {
-                    *g += c;
-                }
-                black_box(&self.g);
+                r.gravity_into(&mut self.v, q);
+                black_box(&self.v);
                 r.jacobian_into(&mut self.j, q);
                 black_box(&self.j);
                 r.jacobian_dot_into(&mut self.j, q, qd);
@@ -164,7 +159,6 @@ fn compare(info: &ModelInfo, model: &Model, states: &States, rounds: usize) -> [
         reference: Reference::new(model),
         m: vec![0.0; model.nq() * model.nq()],
         v: vec![0.0; model.nq()],
-        g: vec![0.0; model.nq()],
         j: vec![0.0; 6 * model.nq()],
         gw: vec![0.0; 6 * model.nu()],
     };

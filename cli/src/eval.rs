@@ -64,16 +64,18 @@ pub fn evaluate_generated(info: &ModelInfo, states: &[State], single: bool) -> V
     states
         .iter()
         .map(|s| {
+            let mut nle = vec![0.0f64; info.nq];
             let ok = if single {
                 let narrow = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
-                let mut o32 = vec![0.0f32; layout.len()];
-                let r = (info.f32.evaluate)(&narrow(&s.q), &narrow(&s.qd), &mut o32);
-                for (o, x) in out.iter_mut().zip(&o32) {
+                let (q, qd) = (narrow(&s.q), narrow(&s.qd));
+                let (mut o32, mut n32) = (vec![0.0f32; layout.len()], vec![0.0f32; info.nq]);
+                let r = (info.f32.evaluate)(&q, &qd, &mut o32).and((info.f32.nonlinear_effects)(&q, &qd, &mut n32));
+                for (o, x) in out.iter_mut().zip(&o32).chain(nle.iter_mut().zip(&n32)) {
                     *o = *x as f64;
                 }
                 r
             } else {
-                (info.f64.evaluate)(&s.q, &s.qd, &mut out)
+                (info.f64.evaluate)(&s.q, &s.qd, &mut out).and((info.f64.nonlinear_effects)(&s.q, &s.qd, &mut nle))
             };
             debug_assert!(ok.is_ok(), "states were checked against nq");
             Evaluation {
@@ -85,7 +87,7 @@ pub fn evaluate_generated(info: &ModelInfo, states: &[State], single: bool) -> V
                 Gw: rows(&out[layout.allocation()], info.nu),
                 pe: out[layout.position()].to_vec(),
                 Re: rows(&out[layout.rotation()], 3),
-                nle: out[layout.nonlinear_effects()].to_vec(),
+                nle,
             }
         })
         .collect()

@@ -54,16 +54,13 @@ fn every_quantity_matches_the_reference() {
                     }
                     Quantity::Position => pose.pos.0.to_vec(),
                     Quantity::Rotation => pose.rot.0.concat(),
-                    Quantity::NonlinearEffects => {
-                        reference.coriolis(&q, &qd).iter().zip(reference.gravity(&q)).map(|(c, g)| c + g).collect()
-                    }
+                    Quantity::NonlinearEffects => unreachable!("not in evaluate's layout"),
                 };
                 check(&format!("{} {}", model.name, kind.symbol()), &got, &want);
-                if kind == Quantity::NonlinearEffects {
-                    let fused: Vec<f64> = derivation.fused_nonlinear_effects.entries.iter().map(|id| values[id.0 as usize]).collect();
-                    check(&format!("{} nle (fused)", model.name), &fused, &want);
-                }
             }
+            let fused: Vec<f64> = derivation.fused_nonlinear_effects.entries.iter().map(|id| values[id.0 as usize]).collect();
+            let bias: Vec<f64> = reference.coriolis(&q, &qd).iter().zip(reference.gravity(&q)).map(|(c, g)| c + g).collect();
+            check(&format!("{} nle", model.name), &fused, &bias);
         }
     }
 }

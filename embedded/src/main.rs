@@ -122,7 +122,6 @@ fn print_quantities(out: &mut hio::HostStream, k: &Quantities<f32, NQ, NU>) {
     line.words(k.allocation.iter().flatten().copied());
     line.words(k.position);
     line.words(k.rotation.iter().flatten().copied());
-    line.words(k.nonlinear_effects);
     line.send(out);
 }
 

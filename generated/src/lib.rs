@@ -91,7 +91,6 @@ macro_rules! kernels {
                 copy_into(out, &mut at, r.allocation.as_flattened());
                 copy_into(out, &mut at, &r.position);
                 copy_into(out, &mut at, r.rotation.as_flattened());
-                copy_into(out, &mut at, &r.nonlinear_effects);
             }),
         }
     }};

@@ -41,8 +41,6 @@ pub struct Quantities<T, const NQ: usize, const NU: usize> {
     pub position: [T; 3],
     /// `R_e`, rows.
     pub rotation: [[T; 3]; 3],
-    /// `c + g`.
-    pub nonlinear_effects: [T; NQ],
 }
 
 /// The spec's numbers a controller needs, in SI units and the frames of docs/spec.md.

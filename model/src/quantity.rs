@@ -1,6 +1,8 @@
-//! The one list of the quantities a compiled model computes, in the order of `evaluate`'s
-//! flat layout: the derivations, the emitter, the registry's layout and the tests all take
-//! their names and shapes from here, so adding a kernel family touches this list.
+//! The one list of the quantities a compiled model computes: the derivations, the emitter,
+//! the registry's layout and the tests all take their names and shapes from here, so adding
+//! a kernel family touches this list. [`Quantity::ALL`] is `evaluate`'s flat layout, in
+//! order; `NonlinearEffects` (`c + g`) has a kernel of its own only (`evaluate` has `c` and
+//! `g`, and their sum there cost it 10 % of its time).
 
 /// A quantity of docs/spec.md ("The `eval` interface").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -13,13 +15,14 @@ pub enum Quantity {
     Allocation,
     Position,
     Rotation,
-    /// `c(q, qd) + g(q)`, the bias of eq. 8, in one pass.
+    /// `c(q, qd) + g(q)`, the bias of eq. 8, in one pass (a kernel of its own, not in
+    /// `evaluate`).
     NonlinearEffects,
 }
 
 impl Quantity {
-    /// Every quantity, in layout order.
-    pub const ALL: [Quantity; 9] = [
+    /// Every quantity of `evaluate`, in layout order.
+    pub const ALL: [Quantity; 8] = [
         Quantity::MassMatrix,
         Quantity::Coriolis,
         Quantity::Gravity,
@@ -28,7 +31,6 @@ impl Quantity {
         Quantity::Allocation,
         Quantity::Position,
         Quantity::Rotation,
-        Quantity::NonlinearEffects,
     ];
 
     /// The field of `Quantities` and the name in operation counts (`skyarm stats`).

@@ -13,9 +13,10 @@ pub struct Layout {
 }
 
 impl Layout {
-    /// Where `quantity` sits in the flat output: after every quantity before it in
-    /// [`Quantity::ALL`].
+    /// Where `quantity` (one of [`Quantity::ALL`]) sits in the flat output: after every
+    /// quantity before it there.
     pub const fn range(&self, quantity: Quantity) -> core::ops::Range<usize> {
+        assert!((quantity as usize) < Quantity::ALL.len(), "a quantity of evaluate's layout");
         let mut start = 0;
         let mut i = 0;
         while (Quantity::ALL[i] as usize) < quantity as usize {
@@ -47,9 +48,6 @@ impl Layout {
     }
     pub const fn rotation(&self) -> core::ops::Range<usize> {
         self.range(Quantity::Rotation)
-    }
-    pub const fn nonlinear_effects(&self) -> core::ops::Range<usize> {
-        self.range(Quantity::NonlinearEffects)
     }
     /// Length of the whole flat output.
     pub const fn len(&self) -> usize {

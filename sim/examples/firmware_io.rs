@@ -138,7 +138,6 @@ fn quantities<T: Copy + Into<f64>, const NQ: usize, const NU: usize>(k: &skyarm_
     v.extend(k.allocation.iter().flatten().map(|&x| x.into()));
     v.extend(k.position.iter().map(|&x| x.into()));
     v.extend(k.rotation.iter().flatten().map(|&x| x.into()));
-    v.extend(k.nonlinear_effects.iter().map(|&x| x.into()));
     v
 }
 
@@ -172,7 +171,7 @@ impl skyarm_model::Visitor for Compare<'_> {
             if got.len() != want.len() {
                 return Err(format!("kernel state {s}: {} values, expected {}", got.len(), want.len()));
             }
-            kernels = chunk_errors(&got, &want, &shape, &[f64::MIN_POSITIVE; 9]).into_iter().fold(kernels, f64::max);
+            kernels = chunk_errors(&got, &want, &shape, &[f64::MIN_POSITIVE; 8]).into_iter().fold(kernels, f64::max);
         }
         // Host f64 and host f32 on the same inputs.
         let mut c64 = Controller::<M, f64, NQ, NU>::default();

@@ -31,8 +31,6 @@ fn reference_values(reference: &mut Reference, q: &[f64], qd: &[f64]) -> Vec<f64
     out.extend(gw);
     out.extend(pose.pos.0);
     out.extend(pose.rot.0.concat());
-    let (c, g) = (reference.coriolis(q, qd), reference.gravity(q));
-    out.extend(c.iter().zip(&g).map(|(c, g)| c + g));
     out
 }
 
@@ -94,14 +92,14 @@ fn one_quantity_kernels_equal_the_all_in_one_kernel() {
             (k.mass_matrix)(&q, &qd, &mut separate[layout.mass_matrix()]).unwrap();
             (k.coriolis)(&q, &qd, &mut separate[layout.coriolis()]).unwrap();
             (k.gravity)(&q, &qd, &mut separate[layout.gravity()]).unwrap();
-            // c + g is a kernel of its own, by another formula than evaluate's sum (one
-            // recursion with gravity as a base acceleration, when that is shorter): equal to
-            // round-off (a few ulps of the largest entry, 1e-13), not bit for bit.
+            // c + g has a kernel of its own, by another formula than the sum of evaluate's c
+            // and g (one recursion with gravity as a base acceleration, when that is
+            // shorter): equal to round-off (a few ulps of the largest entry), not bit for bit.
             let mut fused = vec![0.0; info.nq];
             (k.nonlinear_effects)(&q, &qd, &mut fused).unwrap();
-            let e = relative_error(&fused, &all[layout.nonlinear_effects()]);
-            assert!(e <= 1e-13, "{}: fused c + g differs from evaluate's by {e:e}", info.name);
-            separate[layout.nonlinear_effects()].copy_from_slice(&all[layout.nonlinear_effects()]);
+            let sum: Vec<f64> = all[layout.coriolis()].iter().zip(&all[layout.gravity()]).map(|(c, g)| c + g).collect();
+            let e = relative_error(&fused, &sum);
+            assert!(e <= 1e-13, "{}: c + g in one pass differs from evaluate's c and g by {e:e}", info.name);
             (k.jacobian)(&q, &qd, &mut separate[layout.jacobian()]).unwrap();
             (k.jacobian_dot)(&q, &qd, &mut separate[layout.jacobian_dot()]).unwrap();
             (k.allocation)(&q, &qd, &mut separate[layout.allocation()]).unwrap();

@@ -37,9 +37,8 @@ pub struct Derivation {
     pub nq: usize,
     pub nu: usize,
     pub quantities: Vec<Quantity>,
-    /// `c + g` for the kernel of its own: one recursion with gravity as a base acceleration
-    /// when that emits fewer operations than the sum. (`evaluate`, which has `c` and `g`
-    /// anyway, keeps the sum: its `NonlinearEffects` entries.)
+    /// `c + g` for its kernel: one recursion with gravity as a base acceleration when that
+    /// emits fewer operations than the sum of `c` and `g`.
     pub fused_nonlinear_effects: Quantity,
 }
 
@@ -55,8 +54,8 @@ pub struct Quantity {
 
 impl Derivation {
     pub fn quantity(&self, kind: skyarm_model::Quantity) -> &Quantity {
-        // `derive` makes every kind of `Quantity::ALL`, in that order.
-        &self.quantities[kind as usize]
+        // `derive` makes every kind of `Quantity::ALL`, in that order, and c + g apart.
+        self.quantities.get(kind as usize).unwrap_or(&self.fused_nonlinear_effects)
     }
 }
 
@@ -78,8 +77,8 @@ pub fn derive(model: &Model) -> Derivation {
         // c + g: the sum of the two (sharing them in `evaluate`) or one recursion with gravity
         // as a base acceleration, whichever a kernel of its own emits in fewer operations.
         let summed: Vec<Sym> = coriolis.iter().zip(&gravity).map(|(c, g)| *c + *g).collect();
-        let fused = quantity(Kind::NonlinearEffects, fewest_operations(summed.clone(), newton_euler::nonlinear_effects(&kin, model)));
-        let (mut coriolis, mut gravity, mut nonlinear_effects) = (Some(coriolis), Some(gravity), Some(summed));
+        let fused = quantity(Kind::NonlinearEffects, fewest_operations(summed, newton_euler::nonlinear_effects(&kin, model)));
+        let (mut coriolis, mut gravity) = (Some(coriolis), Some(gravity));
         let quantities = Kind::ALL
             .map(|kind| {
                 let derived = match kind {
@@ -90,7 +89,7 @@ pub fn derive(model: &Model) -> Derivation {
                     }
                     Kind::Coriolis => coriolis.take().unwrap_or_default(),
                     Kind::Gravity => gravity.take().unwrap_or_default(),
-                    Kind::NonlinearEffects => nonlinear_effects.take().unwrap_or_default(),
+                    Kind::NonlinearEffects => unreachable!("c + g is not in evaluate's layout (Quantity::ALL)"),
                     Kind::Jacobian => entries[0].take().unwrap_or_default(),
                     Kind::JacobianDot => entries[1].take().unwrap_or_default(),
                     Kind::Allocation => allocation::allocation(&kin, model),
