@@ -51,6 +51,46 @@ pub struct Report {
     pub codegen_ms: f64,
     /// Operation counts by quantity, before and after optimisation (as `skyarm stats`).
     pub ops: serde_json::Map<String, serde_json::Value>,
+    /// Arithmetic operations per nanosecond each f64 kernel achieves: its additions,
+    /// multiplications, negations and divisions after optimisation (sine-cosine pairs not
+    /// counted) over its time.
+    pub ops_per_ns: Times,
+    /// The clock /proc/cpuinfo reports (GHz; a virtual machine reports the nominal clock, not
+    /// the turbo one it may run at), and `ops_per_ns` per cycle of that clock, against
+    /// `scalar_peak_ops_per_cycle`: the headroom of straight-line scalar code. Above the peak
+    /// means a faster real clock or vectorised code; without performance counters the two
+    /// cannot be told apart here.
+    pub cpu_ghz: Option<f64>,
+    pub ops_per_cycle: Option<Times>,
+    /// Two: the two floating-point ports of these Xeons each start one scalar add or
+    /// multiply a cycle.
+    pub scalar_peak_ops_per_cycle: f64,
+}
+
+/// The first `cpu MHz` of /proc/cpuinfo, in GHz.
+fn cpu_ghz() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/cpuinfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("cpu MHz"))?;
+    line.split(':').nth(1)?.trim().parse::<f64>().ok().map(|mhz| mhz / 1e3)
+}
+
+/// Arithmetic operations of each timed kernel per nanosecond over `ghz` (1 for per
+/// nanosecond, the clock for per cycle).
+fn ops_rate(stats: &super::codegen::Stats, times: &Times, ghz: f64) -> Times {
+    let arithmetic = |name: &str| {
+        stats.quantities.iter().find(|q| q.quantity == name).map_or(f64::NAN, |q| q.after.add + q.after.mul + q.after.neg + q.after.div)
+    };
+    let per_cycle = |name: &str, ns: f64| arithmetic(name) / (ns * ghz);
+    Times {
+        M: per_cycle("mass_matrix", times.M),
+        c: per_cycle("coriolis", times.c),
+        g: per_cycle("gravity", times.g),
+        nle: per_cycle("nonlinear_effects", times.nle),
+        J: per_cycle("jacobian", times.J),
+        Jdot: per_cycle("jacobian_dot", times.Jdot),
+        Gw: per_cycle("allocation", times.Gw),
+        all: per_cycle("all (evaluate)", times.all),
+    }
 }
 
 /// What the bench times, in the order of the report.
@@ -210,7 +250,12 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
         black_box(plant.step(1e-3));
     });
     let (stats, _) = super::codegen::stats(&model);
+    let ghz = cpu_ghz();
     Ok(Report {
+        cpu_ghz: ghz,
+        ops_per_ns: ops_rate(&stats, &g64, 1.0),
+        ops_per_cycle: ghz.map(|ghz| ops_rate(&stats, &g64, ghz)),
+        scalar_peak_ops_per_cycle: 2.0,
         model: info.name.to_string(),
         nq: info.nq,
         nu: info.nu,

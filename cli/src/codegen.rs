@@ -24,17 +24,12 @@ pub struct Stats {
 pub fn stats(model: &Model) -> (Stats, Generated) {
     let generated = generate(model, EmitOptions::default());
     let d = &generated.derivation;
-    // Each quantity as its own kernel computes it (c + g: the fused derivation).
-    let kernel = |q: &skyarm_codegen::derive::Quantity| {
-        if q.kind == skyarm_model::Quantity::NonlinearEffects { d.fused_nonlinear_effects.entries.clone() } else { q.entries.clone() }
-    };
+    // Each quantity as its own kernel computes it, c + g (a kernel outside evaluate) too.
     let mut quantities: Vec<QuantityStats> = d
         .quantities
         .iter()
-        .map(|q| {
-            let entries = kernel(q);
-            QuantityStats { quantity: q.name.to_string(), before: before(&d.graph, &entries), after: after(&d.graph, &entries) }
-        })
+        .chain([&d.fused_nonlinear_effects])
+        .map(|q| QuantityStats { quantity: q.name.to_string(), before: before(&d.graph, &q.entries), after: after(&d.graph, &q.entries) })
         .collect();
     let all: Vec<_> = d.quantities.iter().flat_map(|q| q.entries.iter().copied()).collect();
     quantities.push(QuantityStats { quantity: "all (evaluate)".into(), before: before(&d.graph, &all), after: after(&d.graph, &all) });
