@@ -107,16 +107,17 @@ pub fn damped_inverse<T: Real, const N: usize>(
         return None;
     }
     let g = gram(j);
-    let sigma_min = match cholesky::factor(&g) {
-        Some(l) => smallest_eigenvalue(&g, &l, guess).sqrt(),
+    let undamped = cholesky::factor(&g);
+    let sigma_min = match &undamped {
+        Some(l) => smallest_eigenvalue(&g, l, guess).sqrt(),
         None => T::ZERO, // rank-deficient to round-off
     };
-    let lambda = if sigma_min >= threshold {
-        T::ZERO
-    } else {
-        let ratio = sigma_min / threshold;
-        lambda_max * (T::ONE - ratio * ratio).sqrt()
-    };
+    if sigma_min >= threshold {
+        // No damping: `J J^T` itself, already factored.
+        return undamped.map(|factor| DampedInverse { factor, sigma_min, lambda: T::ZERO });
+    }
+    let ratio = sigma_min / threshold;
+    let lambda = lambda_max * (T::ONE - ratio * ratio).sqrt();
     let mut damped = g;
     for (k, row) in damped.iter_mut().enumerate() {
         row[k] += lambda * lambda;

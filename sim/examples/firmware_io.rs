@@ -211,10 +211,14 @@ fn compare(p: &Plantable, dir: &Path, log_path: &Path, extra: &[String]) -> Resu
     let bytes = std::fs::read(dir.join("inputs.bin")).map_err(|e| format!("{}: {e}", dir.display()))?;
     let inputs: Vec<f32> = bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
     let log = read_log(log_path)?;
-    let e = skyarm_generated::visit(p.info.name, Compare { inputs: &inputs, log: &log }).ok_or("model not compiled in")??;
+    let e = skyarm_generated::visit(p.info().name, Compare { inputs: &inputs, log: &log }).ok_or("model not compiled in")??;
     let mut json = format!(
         "{{\"model\": \"{}\", \"steps\": {}, \"kernels_max_rel_err\": {:.3e}, \"controller_max_rel_err\": {:.3e}, \"host_f32_max_rel_err\": {:.3e}",
-        p.info.name, e.steps, e.kernels, e.controller, e.host_f32
+        p.info().name,
+        e.steps,
+        e.kernels,
+        e.controller,
+        e.host_f32
     );
     for pair in extra {
         let (key, value) = pair.split_once('=').ok_or_else(|| format!("{pair:?} is not KEY=VALUE"))?;

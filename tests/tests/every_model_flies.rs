@@ -19,7 +19,7 @@ fn every_compiled_model_tracks_a_translation_with_the_defaults() {
     let (mut failures, mut flown) = (Vec::new(), 0);
     for info in MODELS {
         let model = skyarm_sim::compiled_model(info);
-        let plantable = Plantable { info, model };
+        let plantable = Plantable { compiled: skyarm_sim::registry::find(info.name).unwrap(), model };
         let joints = bent_arm(&plantable.model);
         let q0 = start_state(&plantable.model, 1.5, &joints);
         if hover_inputs(&plantable.model, &q0).is_none_or(|(_, clamped)| clamped != 0) {

@@ -6,26 +6,30 @@ use skyarm_spec::Model;
 use skyarm_controller::{Obstacle, Obstacles, Settings};
 
 use crate::flight::{Flight, Precision};
+use crate::registry::CompiledModel;
 use crate::trajectory::Trajectory;
 use crate::{Bounds, Run, Scenario, Simulation};
 
-/// A compiled model and its spec.
+/// A compiled model (its registry entry) and its spec.
 pub struct Plantable {
-    pub info: &'static ModelInfo,
+    pub compiled: &'static dyn CompiledModel,
     pub model: Model,
 }
 
 /// The compiled model `name` and the spec it was built from (compiled in).
 pub fn model(name: &str) -> Result<Plantable, String> {
-    let info = crate::registry::find(name)?.info();
-    Ok(Plantable { info, model: crate::compiled_model(info) })
+    let compiled = crate::registry::find(name)?;
+    Ok(Plantable { compiled, model: crate::compiled_model(compiled.info()) })
 }
 
 impl Plantable {
+    pub fn info(&self) -> &'static ModelInfo {
+        self.compiled.info()
+    }
+
     /// The model's controller with its default settings.
     pub fn controller(&self, precision: Precision) -> Box<dyn Flight> {
-        // `info` comes from the registry (see `model`).
-        crate::registry::find(self.info.name).map(|m| m.controller(precision)).unwrap_or_else(|e| panic!("{e}"))
+        self.compiled.controller(precision)
     }
 
     /// The end-effector pose at `q` from the compiled kernels.
