@@ -16,8 +16,8 @@ pub fn study(model: String, trials: usize, k: Vec<f64>, seed: u64, threads: usiz
     if trials == 0 {
         return Err("--trials must be at least 1".into());
     }
-    if let Some(bad) = k.iter().find(|x| !(x.is_finite() && **x >= 0.0)) {
-        return Err(format!("--k: uncertainty factors must be finite and >= 0, got {bad}"));
+    if let Some(bad) = k.iter().find(|x| !(x.is_finite() && **x >= 0.0 && **x <= 20.0)) {
+        return Err(format!("--k: uncertainty factors must be in [0, 20], got {bad}"));
     }
     if k.is_empty() {
         return Err("--k: give at least one uncertainty factor".into());

@@ -13,7 +13,24 @@ pub fn load(path: Option<&str>) -> Result<Scenario, String> {
     Ok(scenario)
 }
 
-/// Refuses settings no simulation can run with.
+/// One magnitude, its physical range (inclusive) and unit.
+struct Range {
+    name: &'static str,
+    value: f64,
+    lo: f64,
+    hi: f64,
+    unit: &'static str,
+}
+
+fn range(name: &'static str, value: f64, lo: f64, hi: f64, unit: &'static str) -> Range {
+    Range { name, value, lo, hi, unit }
+}
+
+/// Refuses settings no simulation can run with, and magnitudes outside the range a real
+/// platform, its sensors and its actuators have (docs/simulation.md lists them): relative
+/// errors up to a quarter (a parameter known worse than that is not "known"), `k` up to 20,
+/// delays and latencies up to 0.1 s, rotor lags up to 0.5 s, noises up to the sizes of the
+/// quantities they disturb.
 pub fn validate(s: &Scenario) -> Result<(), String> {
     let positive = [("sim_dt", s.sim_dt), ("control_period", s.control_period), ("rotor_time_constant", s.rotor_time_constant)];
     for (name, v) in positive {
@@ -21,32 +38,48 @@ pub fn validate(s: &Scenario) -> Result<(), String> {
             return Err(format!("{name} must be a positive number of seconds, got {v}"));
         }
     }
-    let non_negative = [
-        ("uncertainty_k", s.uncertainty_k),
-        ("delay", s.delay),
-        ("rotor_speed_step", s.rotor_speed_step),
-        ("torque_step", s.torque_step),
-        ("rotor_speed_noise", s.rotor_speed_noise),
-        ("torque_noise", s.torque_noise),
-        ("base_position_noise", s.base_position_noise),
-        ("base_attitude_noise", s.base_attitude_noise),
-        ("base_velocity_noise", s.base_velocity_noise),
-        ("base_rate_noise", s.base_rate_noise),
-        ("encoder_resolution", s.encoder_resolution),
-        ("joint_velocity_noise", s.joint_velocity_noise),
-        ("errors.mass", s.errors.mass),
-        ("errors.length", s.errors.length),
-        ("errors.inertia", s.errors.inertia),
-        ("errors.rotor_frame", s.errors.rotor_frame),
-        ("errors.rotor_placement", s.errors.rotor_placement),
+    let e = &s.errors;
+    let ranges = [
+        range("sim_dt", s.sim_dt, 1e-5, 0.01, "s"),
+        range("control_period", s.control_period, 1e-4, 0.1, "s"),
+        range("rotor_time_constant", s.rotor_time_constant, 1e-4, 0.5, "s"),
+        range("uncertainty_k", s.uncertainty_k, 0.0, 20.0, ""),
+        range("delay", s.delay, 0.0, 0.1, "s"),
+        range("motion_capture_latency", s.motion_capture_latency, 0.0, 0.1, "s"),
+        range(
+            "velocity_filter_cutoff",
+            s.velocity_filter_cutoff,
+            0.0,
+            0.5 / s.control_period,
+            "Hz (up to the control rate's Nyquist frequency)",
+        ),
+        range("rotor_speed_step", s.rotor_speed_step, 0.0, 100.0, "rad/s"),
+        range("torque_step", s.torque_step, 0.0, 1.0, "N m"),
+        range("rotor_speed_noise", s.rotor_speed_noise, 0.0, 100.0, "rad/s"),
+        range("torque_noise", s.torque_noise, 0.0, 1.0, "N m"),
+        range("base_position_noise", s.base_position_noise, 0.0, 0.1, "m"),
+        range("base_attitude_noise", s.base_attitude_noise, 0.0, 0.1, "rad"),
+        range("base_velocity_noise", s.base_velocity_noise, 0.0, 1.0, "m/s"),
+        range("base_rate_noise", s.base_rate_noise, 0.0, 1.0, "rad/s"),
+        range("encoder_resolution", s.encoder_resolution, 0.0, 0.1, "rad"),
+        range("joint_velocity_noise", s.joint_velocity_noise, 0.0, 1.0, "rad/s"),
+        range("errors.mass", e.mass, 0.0, 0.25, "(relative)"),
+        range("errors.length", e.length, 0.0, 0.25, "(relative)"),
+        range("errors.inertia", e.inertia, 0.0, 0.25, "(relative)"),
+        range("errors.rotor_frame", e.rotor_frame, 0.0, 0.25, "(relative)"),
+        range("errors.rotor_placement", e.rotor_placement, 0.0, 0.25, "(relative)"),
+        range("errors.rotor_time_constant", e.rotor_time_constant, 0.0, 0.25, "(relative)"),
+        range("errors.thrust_coefficient", e.thrust_coefficient, 0.0, 0.25, "(relative)"),
+        range("errors.drag_coefficient", e.drag_coefficient, 0.0, 0.25, "(relative)"),
+        range("errors.rotor_axis", e.rotor_axis, 0.0, 0.1, "rad"),
+        range("errors.center_of_mass", e.center_of_mass, 0.0, 0.25, "of the rotor arm length"),
+        range("errors.joint_offset", e.joint_offset, 0.0, 0.1, "rad or m"),
+        range("errors.truncation", e.truncation, 0.5, 5.0, "standard deviations"),
     ];
-    for (name, v) in non_negative {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(format!("{name} must be a finite number >= 0, got {v}"));
+    for r in ranges {
+        if !(r.value.is_finite() && r.value >= r.lo && r.value <= r.hi) {
+            return Err(format!("{} = {} is outside its physical range [{}, {}] {}", r.name, r.value, r.lo, r.hi, r.unit));
         }
-    }
-    if !(s.errors.truncation.is_finite() && s.errors.truncation > 0.0) {
-        return Err(format!("errors.truncation must be positive, got {}", s.errors.truncation));
     }
     if s.control_period < s.sim_dt {
         return Err(format!("control_period ({}) is shorter than sim_dt ({})", s.control_period, s.sim_dt));
@@ -54,8 +87,5 @@ pub fn validate(s: &Scenario) -> Result<(), String> {
     if let Some(w) = s.sensor_dropouts.iter().find(|w| !(w[0].is_finite() && w[1].is_finite() && w[0] <= w[1])) {
         return Err(format!("sensor_dropouts: window {w:?} must be [start, end] with start <= end"));
     }
-    if s.delay > 1.0 {
-        return Err(format!("delay of {} s is longer than any trajectory can tolerate", s.delay));
-    }
-    Ok(())
+    s.controller.validate()
 }

@@ -157,6 +157,9 @@ pub struct Report<T> {
     /// inexact (a saturated wrench; inputs moved to a bound through the null space of a
     /// redundant rotor set do not count, nor does the lead's clamping on a fast change).
     pub clamped: usize,
+    /// How many rotor-speed commands the rotor lead clamped to a bound this step (its lead on
+    /// a fast change asks for more than the rotor has: a saturation too).
+    pub lead_clamped: usize,
     /// `|p_d - p_e|`, m, from the nominal kinematics.
     pub position_error: T,
     /// Angle of `R_e^T R_d`, rad.
@@ -187,6 +190,7 @@ impl<T: Real, const NQ: usize, const NU: usize> Default for Output<T, NQ, NU> {
     fn default() -> Self {
         let report = Report {
             clamped: 0,
+            lead_clamped: 0,
             position_error: T::ZERO,
             orientation_error: T::ZERO,
             sigma_min: T::ZERO,
@@ -399,10 +403,12 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         let mut rotors = [T::ZERO; NU];
         let clamped =
             bounded_inputs(k.allocation.as_flattened(), &wrench, u_min, u_max, &mut rotors).map_err(|_| ControlFault::Allocation)?;
+        let mut lead_clamped = 0;
         if let Some(lead) = &c.lead {
             let speeds = rotors.map(|u| u.sqrt());
-            let commanded = self.rotor_lead.filter(lead, &speeds, c.speeds.0, c.speeds.1);
+            let (commanded, count) = self.rotor_lead.filter_counting(lead, &speeds, c.speeds.0, c.speeds.1);
             rotors = commanded.map(|w| w * w);
+            lead_clamped = count;
         }
         self.observer.applied(&compensated);
         *out = Output {
@@ -410,6 +416,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             tau,
             report: Report {
                 clamped,
+                lead_clamped,
                 position_error: position_error.sqrt(),
                 orientation_error,
                 sigma_min: inverse.sigma_min,

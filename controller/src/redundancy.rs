@@ -100,6 +100,9 @@ pub struct ObstacleAvoidance {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct JointLimits {
     pub gain: f64,
+    /// Each term divided by `gamma_i^2` (a spring of the same stiffness near the middle of
+    /// any range, see the module's text); `false` is the paper's eq. (20) as written.
+    pub normalized: bool,
 }
 
 /// The objectives in use (each optional) and the self-motion damping `K_N`.
@@ -129,7 +132,7 @@ impl Redundancy {
                 attitude_weight: 0.3,
                 obstacles: Obstacles::default(),
             }),
-            joint_limits: Some(JointLimits { gain: 1.0 }),
+            joint_limits: Some(JointLimits { gain: 1.0, normalized: true }),
             null_damping: 16.0,
         }
     }
@@ -236,7 +239,8 @@ impl Redundancy {
             for (out, limit) in prepared_limits.iter_mut().zip(limits) {
                 *out = limit.map(|[lo, hi]| {
                     let gamma = core::f64::consts::PI / (hi - lo);
-                    (T::from_f64(h3.gain / (2.0 * m * gamma * gamma)), T::from_f64(gamma), T::from_f64(0.5 * (lo + hi)))
+                    let shape = if h3.normalized { gamma * gamma } else { 1.0 };
+                    (T::from_f64(h3.gain / (2.0 * m * shape)), T::from_f64(gamma), T::from_f64(0.5 * (lo + hi)))
                 });
             }
         }
@@ -337,7 +341,8 @@ mod tests {
             for (k, l) in limits.iter().enumerate() {
                 let Some([lo, hi]) = *l else { continue };
                 let gamma = core::f64::consts::PI / (hi - lo);
-                h += h3.gain / (2.0 * m * gamma * gamma) * libm::tan(gamma * (q[k] - 0.5 * (lo + hi))).powi(2);
+                let shape = if h3.normalized { gamma * gamma } else { 1.0 };
+                h += h3.gain / (2.0 * m * shape) * libm::tan(gamma * (q[k] - 0.5 * (lo + hi))).powi(2);
             }
         }
         if let Some(h2) = &r.obstacles {
@@ -404,6 +409,10 @@ mod tests {
             let center = [q[0] + offset[0], q[1] + offset[1], q[2] + offset[2]];
             if let Some(h2) = r.obstacles.as_mut() {
                 h2.obstacles = Obstacles::from_slice(&[Obstacle { center, radius: 0.02 }]).unwrap();
+            }
+            // H3 in both shapes: the paper's and the normalized one.
+            if let Some(h3) = r.joint_limits.as_mut() {
+                h3.normalized = case % 2 == 0;
             }
             let mut grad = [0.0; NQ];
             r.gradient(&limits, &q, &mut grad);

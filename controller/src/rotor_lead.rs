@@ -65,15 +65,20 @@ impl<T: Real> LeadCoefficients<T> {
 impl<T: Real, const NU: usize> RotorLeadState<T, NU> {
     /// Rotor speeds to command for the `desired` speeds (rad/s), each clamped to `[low, high]`.
     pub fn filter(&mut self, c: &LeadCoefficients<T>, desired: &[T; NU], low: T, high: T) -> [T; NU] {
+        self.filter_counting(c, desired, low, high).0
+    }
+
+    /// [`RotorLeadState::filter`] and how many of the commands it clamped.
+    pub fn filter_counting(&mut self, c: &LeadCoefficients<T>, desired: &[T; NU], low: T, high: T) -> ([T; NU], usize) {
         let (z, p, gain) = (c.z, c.p, c.gain);
-        let out: [T; NU] = match &self.previous {
-            Some((last_desired, last_out)) => {
-                core::array::from_fn(|k| (p * last_out[k] + gain * (desired[k] - z * last_desired[k])).clamp(low, high))
-            }
-            None => desired.map(|d| d.clamp(low, high)),
+        let raw: [T; NU] = match &self.previous {
+            Some((last_desired, last_out)) => core::array::from_fn(|k| p * last_out[k] + gain * (desired[k] - z * last_desired[k])),
+            None => *desired,
         };
+        let out = raw.map(|w| w.clamp(low, high));
+        let clamped = raw.iter().zip(&out).filter(|(r, o)| r != o).count();
         self.previous = Some((*desired, out));
-        out
+        (out, clamped)
     }
 }
 

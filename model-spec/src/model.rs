@@ -42,6 +42,10 @@ pub struct Rotor {
     pub axis: Vec3<f64>,
     /// +1 or -1.
     pub spin: f64,
+    /// This rotor's thrust and drag constants relative to the spec's `k_f` and `k_d`: 1 in
+    /// every spec (they have one pair); a simulated plant draws its own per rotor.
+    pub thrust_factor: f64,
+    pub drag_factor: f64,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -92,8 +96,8 @@ impl Model {
     /// these into W (see `reference::allocation`).
     pub fn body_wrench_per_input(&self, i: usize) -> (Vec3<f64>, Vec3<f64>) {
         let r = &self.rotors[i];
-        let force = r.axis.scale(self.k_f);
-        let moment = r.position.cross(force) + r.axis.scale(r.spin * self.k_d);
+        let force = r.axis.scale(self.k_f * r.thrust_factor);
+        let moment = r.position.cross(force) + r.axis.scale(r.spin * self.k_d * r.drag_factor);
         (force, moment)
     }
 }

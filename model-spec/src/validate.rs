@@ -296,7 +296,13 @@ impl Checker<'_> {
                 let sign = if i % 2 == 1 { 1.0 } else { -1.0 }; // (-1)^(i+1)
                 let tilt_rot = Mat3::rotation(0, (sign * tilt).sin(), (sign * tilt).cos());
                 let axis = Mat3::rotation(2, beta.sin(), beta.cos()).mul_mat(tilt_rot).column(2);
-                Rotor { position: Vec3::new(radius * beta.cos(), radius * beta.sin(), height), axis, spin: -sign }
+                Rotor {
+                    position: Vec3::new(radius * beta.cos(), radius * beta.sin(), height),
+                    axis,
+                    spin: -sign,
+                    thrust_factor: 1.0,
+                    drag_factor: 1.0,
+                }
             })
             .collect()
     }
@@ -318,7 +324,7 @@ impl Checker<'_> {
                 self.error_at(r.value.axis.referenced, &format!("{field}.axis"), "thrust axis must not be zero".into());
                 continue;
             }
-            rotors.push(Rotor { position: Vec3(position), axis: Vec3(axis).scale(1.0 / norm), spin });
+            rotors.push(Rotor { position: Vec3(position), axis: Vec3(axis).scale(1.0 / norm), spin, thrust_factor: 1.0, drag_factor: 1.0 });
         }
         rotors
     }

@@ -22,6 +22,8 @@ pub struct Command {
     pub joints: Vec<f64>,
     /// Rotor inputs the allocation clamped with the wrench left inexact.
     pub clamped: usize,
+    /// Rotor-speed commands the rotor lead clamped to a bound.
+    pub lead_clamped: usize,
     pub position_error: f64,
     /// Angle of `R_e^T R_d`, rad.
     pub orientation_error: f64,
@@ -80,6 +82,7 @@ where
             rotors: widen(&out.rotors),
             joints: widen(out.joints()),
             clamped: r.clamped,
+            lead_clamped: r.lead_clamped,
             position_error: r.position_error.to_f64(),
             orientation_error: r.orientation_error.to_f64(),
             sigma_min: r.sigma_min.to_f64(),

@@ -2,14 +2,17 @@
 //! reference, the controller of `skyarm-controller` flying it through [`flight::Flight`], the
 //! paper's experiments I-III, the Monte Carlo study, the report and its figures.
 
+pub mod controller_config;
 pub mod experiments;
 pub mod flight;
 pub mod perturb;
 pub mod registry;
+pub mod sensors;
 mod simulation;
 pub mod timing;
 pub mod trajectory;
 
+pub use controller_config::ControllerConfig;
 pub use flight::{Command, Flight, Precision};
 pub use perturb::{Draw, ParameterErrors, perturb};
 pub use simulation::*;

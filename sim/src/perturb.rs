@@ -21,6 +21,24 @@
 //! the body's mass; it removes draws like a 2.3 kg platform with the inertia of a 4 mm ball,
 //! and keeps everything a real, however unusual, body could have. `physical: false` draws as
 //! the paper's text reads, zero and negative inertias included.
+//!
+//! Beyond Sec. 4.1, the errors a real platform has besides its masses and lengths, each off
+//! by default and on in `scenarios/full_uncertainty.yaml` (docs/simulation.md gives the
+//! reasons), drawn from a stream of their own so that turning them on leaves every other
+//! draw as it was:
+//! - `rotor_time_constant`: each rotor's first-order time constant, relative (the controller
+//!   keeps the nominal one); drawn again while below a tenth of nominal (no ESC responds in
+//!   2.5 ms when its type is rated at 25);
+//! - `thrust_coefficient`, `drag_coefficient`: each rotor's `k_f` and `k_d`, relative
+//!   (propellers of one batch differ by a few per cent);
+//! - `rotor_axis`: each rotor's thrust axis tilted by two angles about axes normal to it, rad
+//!   (motor mounts are not machined exactly);
+//! - `center_of_mass`: the base's centre of mass off its frame per axis, as a fraction of the
+//!   rotor arm length (battery and payload placement); the controller's model has it at the
+//!   frame's origin. The plant is written in centre-of-mass coordinates, every rotor and the
+//!   arm's mount moved by `-c`, and the simulator's sensors report the frame's origin
+//!   (`Draw::com_offset`);
+//! - `joint_offset`: each joint encoder's zero, rad (m for prismatic joints).
 
 use skyarm_spec::Model;
 use skyarm_spec::sample::Rng;
@@ -40,6 +58,16 @@ pub struct ParameterErrors {
     pub truncation: f64,
     /// Redraw inertias no body of the drawn mass can have (see the module's text).
     pub physical: bool,
+    /// Relative, per rotor: its time constant, `k_f`, `k_d`.
+    pub rotor_time_constant: f64,
+    pub thrust_coefficient: f64,
+    pub drag_coefficient: f64,
+    /// Per rotor, rad: the thrust axis tilted about two axes normal to it.
+    pub rotor_axis: f64,
+    /// Per axis, as a fraction of the rotor arm length: the base's centre of mass off its frame.
+    pub center_of_mass: f64,
+    /// Per joint, rad (m): the encoder's zero.
+    pub joint_offset: f64,
 }
 
 impl Default for ParameterErrors {
@@ -52,6 +80,12 @@ impl Default for ParameterErrors {
             rotor_placement: 0.0,
             truncation: 2.0,
             physical: true,
+            rotor_time_constant: 0.0,
+            thrust_coefficient: 0.0,
+            drag_coefficient: 0.0,
+            rotor_axis: 0.0,
+            center_of_mass: 0.0,
+            joint_offset: 0.0,
         }
     }
 }
@@ -63,6 +97,15 @@ pub struct Draw {
     /// Inertia draws no body of the drawn mass could have, over all bodies (drawn again
     /// unless `physical` is off).
     pub unrealizable_inertias: usize,
+    /// Absolute errors by name (rad or m): rotor axis tilts, the centre-of-mass offset, joint
+    /// zeros.
+    pub offsets: Vec<(String, f64)>,
+    /// Each rotor's time constant relative to the nominal one.
+    pub rotor_lag_factors: Vec<f64>,
+    /// The base's centre of mass in its frame R, m (the plant is written about it).
+    pub com_offset: [f64; 3],
+    /// Added to each joint's true value by its encoder.
+    pub joint_offsets: Vec<f64>,
 }
 
 impl Draw {
@@ -108,6 +151,13 @@ impl Drawer<'_> {
         let f = self.gaussian(sigma, rng);
         self.draw.factors.push((name, f));
         f
+    }
+
+    /// `k sigma n`, kept under `name` (an absolute error).
+    fn offset(&mut self, name: String, sigma: f64, rng: &mut Rng) -> f64 {
+        let x = self.k * sigma * rng.truncated_gaussian(self.errors.truncation);
+        self.draw.offsets.push((name, x));
+        x
     }
 
     /// An inertia factor, drawn again while the body of `mass` would be unrealizable (only
@@ -161,7 +211,62 @@ pub fn perturb(model: &Model, errors: &ParameterErrors, k: f64, rng: &mut Rng) -
             }
         }
     }
+    if realistic(errors) {
+        let mut extra = rng.fork(0x5eed);
+        let arm = model.rotors.iter().map(|r| r.position.norm()).fold(0.0, f64::max);
+        realistic_errors(&mut m, &mut d, arm, &mut extra);
+    }
     (m, d.draw)
+}
+
+fn realistic(e: &ParameterErrors) -> bool {
+    [e.rotor_time_constant, e.thrust_coefficient, e.drag_coefficient, e.rotor_axis, e.center_of_mass, e.joint_offset]
+        .iter()
+        .any(|&x| x > 0.0)
+}
+
+/// The errors beyond Sec. 4.1 (see the module's text), on the already perturbed `m`; `arm`
+/// is the nominal rotor arm length (the farthest rotor from the centre of mass).
+fn realistic_errors(m: &mut Model, d: &mut Drawer, arm: f64, rng: &mut Rng) {
+    let e = *d.errors;
+    for i in 0..m.rotors.len() {
+        let mut lag = d.gaussian(e.rotor_time_constant, rng);
+        for _ in 0..1000 {
+            if lag >= 0.1 {
+                break;
+            }
+            lag = d.gaussian(e.rotor_time_constant, rng);
+        }
+        let lag = lag.max(0.1);
+        d.draw.factors.push((format!("rotor_lag.rotor{}", i + 1), lag));
+        d.draw.rotor_lag_factors.push(lag);
+        let thrust = d.factor(format!("k_f.rotor{}", i + 1), e.thrust_coefficient, rng);
+        let drag = d.factor(format!("k_d.rotor{}", i + 1), e.drag_coefficient, rng);
+        let (a, b) =
+            (d.offset(format!("axis.rotor{}.a", i + 1), e.rotor_axis, rng), d.offset(format!("axis.rotor{}.b", i + 1), e.rotor_axis, rng));
+        let r = &mut m.rotors[i];
+        r.thrust_factor *= thrust;
+        r.drag_factor *= drag;
+        let (u, v) = normals(r.axis);
+        let tilted = r.axis + u.scale(a) + v.scale(b);
+        r.axis = tilted.scale(1.0 / tilted.norm());
+    }
+    let c: [f64; 3] = core::array::from_fn(|k| d.offset(format!("com.{k}"), e.center_of_mass * arm, rng));
+    let c = skyarm_spec::linalg::Vec3(c);
+    for r in m.rotors.iter_mut() {
+        r.position = r.position - c;
+    }
+    m.mount.pos = m.mount.pos - c;
+    d.draw.com_offset = c.0;
+    d.draw.joint_offsets = (0..m.joints.len()).map(|j| d.offset(format!("joint_zero.{}", j + 1), e.joint_offset, rng)).collect();
+}
+
+/// Two unit vectors normal to the unit vector `n` and to each other.
+fn normals(n: skyarm_spec::linalg::Vec3<f64>) -> (skyarm_spec::linalg::Vec3<f64>, skyarm_spec::linalg::Vec3<f64>) {
+    let helper = if n.0[0].abs() < 0.9 { skyarm_spec::linalg::Vec3([1.0, 0.0, 0.0]) } else { skyarm_spec::linalg::Vec3([0.0, 1.0, 0.0]) };
+    let u = n.cross(helper);
+    let u = u.scale(1.0 / u.norm());
+    (u, n.cross(u))
 }
 
 fn scale3(a: [[f64; 3]; 3], f: f64) -> skyarm_spec::linalg::Mat3<f64> {
@@ -192,6 +297,43 @@ mod tests {
         let (plant, _) = perturb(&model, &misplaced, 5.0, &mut Rng::new(3));
         let ratios: Vec<f64> = plant.rotors.iter().zip(&model.rotors).map(|(p, n)| p.position.0[0] / n.position.0[0]).collect();
         assert!(ratios.iter().any(|r| (r - ratios[0]).abs() > 1e-3), "rotors misplaced one by one: {ratios:?}");
+    }
+
+    /// The errors beyond Sec. 4.1 come from a stream of their own: turned on, they leave
+    /// every Sec. 4.1 factor as it was; each axis stays a unit vector within its truncated
+    /// tilt; the centre of mass moves every rotor and the mount by the same offset.
+    #[test]
+    fn realistic_errors_leave_the_paper_draws_alone() {
+        let model = shipped();
+        let full = ParameterErrors {
+            rotor_time_constant: 0.05,
+            thrust_coefficient: 0.02,
+            drag_coefficient: 0.02,
+            rotor_axis: 0.005,
+            center_of_mass: 0.02,
+            joint_offset: 0.002,
+            ..ParameterErrors::default()
+        };
+        let k = 5.0;
+        for seed in 0..20 {
+            let (plain, plain_draw) = perturb(&model, &ParameterErrors::default(), k, &mut Rng::new(seed));
+            let (plant, draw) = perturb(&model, &full, k, &mut Rng::new(seed));
+            assert_eq!(&draw.factors[..plain_draw.factors.len()], &plain_draw.factors[..], "seed {seed}");
+            assert_eq!(plant.base_mass, plain.base_mass);
+            let c = skyarm_spec::linalg::Vec3(draw.com_offset);
+            assert!(c.norm() > 0.0 && c.norm() <= 3f64.sqrt() * 2.0 * k * 0.02 * 0.39 + 1e-12, "seed {seed}: {c:?}");
+            for (p, q) in plant.rotors.iter().zip(&plain.rotors) {
+                assert!((p.axis.norm() - 1.0).abs() < 1e-15);
+                let angle = p.axis.cross(q.axis).norm().asin();
+                assert!(angle > 0.0 && angle <= 2f64.sqrt() * 2.0 * k * 0.005 + 1e-12, "seed {seed}: tilt {angle}");
+                let moved = (q.position - c) - p.position;
+                assert!(moved.norm() < 1e-15, "seed {seed}: rotor moved by -c");
+                assert!(p.thrust_factor != 1.0 && p.drag_factor != 1.0);
+            }
+            assert!((plant.mount.pos - (plain.mount.pos - c)).norm() < 1e-15);
+            assert_eq!(draw.joint_offsets.len(), model.joints.len());
+            assert!(draw.rotor_lag_factors.iter().all(|f| *f >= 0.1 && *f != 1.0));
+        }
     }
 
     #[test]

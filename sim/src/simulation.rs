@@ -2,7 +2,8 @@
 //! of the spec (the controller keeps the nominal model), integrated by fixed-step RK4 with
 //! every effect of the paper switchable and seeded: parameter errors, a communication delay,
 //! quantised rotor-speed and joint-torque commands, actuation noise, sensor noise (motion
-//! capture for the base, encoders for the joints) and first-order rotor dynamics.
+//! capture for the base, encoders for the joints, `sensors.rs`) and first-order rotor
+//! dynamics, and the errors beyond Sec. 4.1 that `perturb.rs` draws.
 //! A run that diverges or meets a fault stops cleanly and says what happened and when.
 
 use std::collections::VecDeque;
@@ -16,6 +17,7 @@ use skyarm_controller::ControlFault;
 use crate::flight::{Command, Flight};
 use crate::perturb::ParameterErrors;
 use crate::perturb::{Draw, perturb};
+use crate::sensors::{Sensors, frame_state, plant_state_at_rest};
 use crate::trajectory::Trajectory;
 
 /// Every effect and its magnitude. Defaults are those of a motion-capture lab with
@@ -57,6 +59,16 @@ pub struct Scenario {
     pub rotor_time_constant: f64,
     /// Fault injection: time windows `[start, end]` (s) in which every sensor reads NaN.
     pub sensor_dropouts: Vec<[f64; 2]>,
+    /// Rotor-speed noise on the speed the rotor reaches (what makes thrust), held over a
+    /// control period, rather than on the command before the rotor's lag filters it.
+    pub rotor_noise_on_reached_speed: bool,
+    /// Motion capture reports the base this late, s (the encoders are read at once).
+    pub motion_capture_latency: f64,
+    /// Velocities by filtered differentiation of the sampled positions, cutoff in Hz
+    /// (`sensors.rs`); 0: the true velocities plus noise, as Sec. 4.1 reads.
+    pub velocity_filter_cutoff: f64,
+    /// The controller's settings over its defaults (`controller_config.rs`).
+    pub controller: crate::ControllerConfig,
 }
 
 impl Default for Scenario {
@@ -85,6 +97,10 @@ impl Default for Scenario {
             rotor_dynamics: true,
             rotor_time_constant: 0.025,
             sensor_dropouts: Vec::new(),
+            rotor_noise_on_reached_speed: true,
+            motion_capture_latency: 0.0,
+            velocity_filter_cutoff: 0.0,
+            controller: crate::ControllerConfig::default(),
         }
     }
 }
@@ -190,9 +206,11 @@ pub struct Summary {
 struct Plant {
     reference: Reference,
     model: Model,
-    /// First-order rotor dynamics on, with this time constant.
+    /// First-order rotor dynamics on, with these time constants (one per rotor).
     rotor_dynamics: bool,
-    rotor_time_constant: f64,
+    rotor_time_constants: Vec<f64>,
+    /// Added to each rotor's speed where it makes thrust (noise on the speed reached).
+    rotor_noise: Vec<f64>,
     q: Vec<f64>,
     qd: Vec<f64>,
     rotor_speed: Vec<f64>,
@@ -215,7 +233,8 @@ impl PlantStep {
             reference: Reference::new(model),
             model: model.clone(),
             rotor_dynamics: true,
-            rotor_time_constant: 0.025,
+            rotor_time_constants: vec![0.025; nu],
+            rotor_noise: vec![0.0; nu],
             q: q0.to_vec(),
             qd: vec![0.0; nq],
             rotor_speed: vec![speed; nu],
@@ -255,10 +274,15 @@ impl Plant {
     ) -> Result<(), Stop> {
         let nu = self.model.nu();
         allocation(&self.model, [q[3], q[4], q[5]], &mut self.gw);
-        let (rotor_dynamics, tau_m) = (self.rotor_dynamics, self.rotor_time_constant);
+        let rotor_dynamics = self.rotor_dynamics;
         let speeds = if rotor_dynamics { w } else { &command.rotor_speed };
         for r in 0..6 {
-            self.tau[r] = (0..nu).map(|k| self.gw[r * nu + k] * speeds[k] * speeds[k]).sum();
+            self.tau[r] = (0..nu)
+                .map(|k| {
+                    let speed = (speeds[k] + self.rotor_noise[k]).max(0.0);
+                    self.gw[r * nu + k] * speed * speed
+                })
+                .sum();
         }
         self.tau[6..].copy_from_slice(&command.joints);
         // A stage of a step that has already blown up (an earlier stage's rates overflowed)
@@ -267,7 +291,7 @@ impl Plant {
             if q.iter().chain(qd).any(|x| !x.is_finite()) { Stop::NonFiniteState } else { Stop::InertiaNotPositiveDefinite }
         })?;
         for k in 0..nu {
-            out_wd[k] = if rotor_dynamics { (command.rotor_speed[k] - w[k]) / tau_m } else { 0.0 };
+            out_wd[k] = if rotor_dynamics { (command.rotor_speed[k] - w[k]) / self.rotor_time_constants[k] } else { 0.0 };
         }
         Ok(())
     }
@@ -351,7 +375,7 @@ impl Simulation<'_> {
         let nominal = self.model.clone();
         let (nq, nu) = (nominal.nq(), nominal.nu());
         let root = Rng::new(s.seed);
-        let (mut param_rng, mut sensor_rng, mut actuation_rng) = (root.fork(1), root.fork(2), root.fork(3));
+        let (mut param_rng, sensor_rng, mut actuation_rng) = (root.fork(1), root.fork(2), root.fork(3));
         let (plant_model, draw) = if let Some(plant) = &self.plant {
             (plant.clone(), Draw::default())
         } else if s.parameter_errors {
@@ -359,12 +383,16 @@ impl Simulation<'_> {
         } else {
             (nominal.clone(), Draw::default())
         };
+        let com = draw.com_offset;
+        let lags = (0..nu).map(|k| s.rotor_time_constant * draw.rotor_lag_factors.get(k).copied().unwrap_or(1.0)).collect();
+        let mut sensors = Sensors::new(sensor_rng, draw.joint_offsets.clone());
         let mut plant = Plant {
             reference: Reference::new(&plant_model),
             model: plant_model,
             rotor_dynamics: s.rotor_dynamics,
-            rotor_time_constant: s.rotor_time_constant,
-            q: q0.to_vec(),
+            rotor_time_constants: lags,
+            rotor_noise: vec![0.0; nu],
+            q: plant_state_at_rest(q0, com),
             qd: vec![0.0; nq],
             rotor_speed: vec![0.0; nu],
             gw: vec![0.0; 6 * nu],
@@ -399,8 +427,10 @@ impl Simulation<'_> {
         let mut control_steps = 0usize;
         for step in 0..=total_steps {
             let t = step as f64 * s.sim_dt;
+            let (frame_q, frame_qd) = frame_state(&plant.q, &plant.qd, com);
+            sensors.record(t, frame_q.clone(), frame_qd, s.motion_capture_latency);
             if step % steps_per_control == 0 {
-                let (mut qm, mut qdm) = self.measure(&plant, &s, &mut sensor_rng);
+                let (mut qm, mut qdm) = sensors.measure(t, &s);
                 if s.sensor_dropouts.iter().any(|w| t >= w[0] && t <= w[1]) {
                     qm.fill(f64::NAN);
                     qdm.fill(f64::NAN);
@@ -414,9 +444,16 @@ impl Simulation<'_> {
                             .map(|u| {
                                 let w = u.sqrt();
                                 let w = if s.quantization { quantize(w, s.rotor_speed_step) } else { w };
-                                if s.actuation_noise { (w + s.rotor_speed_noise * actuation_rng.gaussian()).max(0.0) } else { w }
+                                if s.actuation_noise && !s.rotor_noise_on_reached_speed {
+                                    (w + s.rotor_speed_noise * actuation_rng.gaussian()).max(0.0)
+                                } else {
+                                    w
+                                }
                             })
                             .collect();
+                        if s.actuation_noise && s.rotor_noise_on_reached_speed {
+                            plant.rotor_noise.iter_mut().for_each(|n| *n = s.rotor_speed_noise * actuation_rng.gaussian());
+                        }
                         let joints: Vec<f64> = cmd
                             .joints
                             .iter()
@@ -445,7 +482,7 @@ impl Simulation<'_> {
                 // nominal model and noisy sensors), and the bounds.
                 let pose = plant.reference.end_effector(&plant.q);
                 let truth = true_errors(&pose, &desired);
-                let true_clearance = skyarm_controller::redundancy::clearance(&plant.q, self.cylinder.0, self.cylinder.1, &self.obstacles);
+                let true_clearance = skyarm_controller::redundancy::clearance(&frame_q, self.cylinder.0, self.cylinder.1, &self.obstacles);
                 if let Some(cmd) = last_command.as_mut() {
                     (cmd.position_error, cmd.orientation_error) = truth;
                     cmd.clearance = true_clearance;
@@ -455,17 +492,17 @@ impl Simulation<'_> {
                     sum_sq += cmd.position_error * cmd.position_error;
                     summary.max_position_error = summary.max_position_error.max(cmd.position_error);
                     summary.max_orientation_error = summary.max_orientation_error.max(cmd.orientation_error);
-                    summary.rotor_clamps += cmd.clamped;
+                    summary.rotor_clamps += cmd.clamped + cmd.lead_clamped;
                     summary.min_clearance = summary.min_clearance.min(cmd.clearance);
                     summary.damped_steps += usize::from(cmd.damping > 0.0);
-                    if cmd.clamped > 0 {
+                    if cmd.clamped + cmd.lead_clamped > 0 {
                         let since = *saturated_since.get_or_insert(t);
                         summary.longest_saturation = summary.longest_saturation.max(t - since);
                     } else {
                         saturated_since = None;
                     }
                     if self.record_every > 0 && control_steps % self.record_every == 1 % self.record_every.max(1) {
-                        samples.push(self.sample(t, &plant, pose.pos.0, &desired, cmd));
+                        samples.push(self.sample(t, &plant, &frame_q, pose.pos.0, &desired, cmd));
                     }
                     if let Some(stop) = self.bound_violation(&summary, &plant, cmd) {
                         summary.stop = Some((t, stop));
@@ -525,31 +562,18 @@ impl Simulation<'_> {
         None
     }
 
-    /// The sensors: motion capture on the base, encoders on the joints.
-    fn measure(&self, plant: &Plant, s: &Scenario, rng: &mut Rng) -> (Vec<f64>, Vec<f64>) {
-        let mut q = plant.q.clone();
-        let mut qd = plant.qd.clone();
-        if s.sensor_noise {
-            for k in 0..q.len() {
-                let (pos, vel) = match k {
-                    0..3 => (s.base_position_noise, s.base_velocity_noise),
-                    3..6 => (s.base_attitude_noise, s.base_rate_noise),
-                    _ => (0.0, s.joint_velocity_noise),
-                };
-                q[k] += pos * rng.gaussian();
-                qd[k] += vel * rng.gaussian();
-                if k >= 6 {
-                    q[k] = quantize(q[k], s.encoder_resolution);
-                }
-            }
-        }
-        (q, qd)
-    }
-
-    fn sample(&self, t: f64, plant: &Plant, end_effector: [f64; 3], desired: &skyarm_controller::Desired, cmd: &Command) -> Sample {
+    fn sample(
+        &self,
+        t: f64,
+        plant: &Plant,
+        q: &[f64],
+        end_effector: [f64; 3],
+        desired: &skyarm_controller::Desired,
+        cmd: &Command,
+    ) -> Sample {
         Sample {
             t,
-            q: plant.q.clone(),
+            q: q.to_vec(),
             end_effector,
             desired: desired.position,
             desired_rotation: desired.rotation,
