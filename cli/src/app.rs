@@ -66,8 +66,10 @@ enum Command {
         /// Uncertainty factors, comma separated.
         #[arg(long, value_delimiter = ',', default_value = "0,1,2,3,5,10,15")]
         k: Vec<f64>,
-        #[arg(long, default_value_t = 2018)]
-        seed: u64,
+        /// Study seeds, comma separated; the summary pools them and gives the spread of the
+        /// unstable count (evaluation seeds are 1001, 1002, ...; docs/simulation.md).
+        #[arg(long, value_delimiter = ',', default_value = "1001")]
+        seed: Vec<u64>,
         /// Worker threads (0: one per core).
         #[arg(long, default_value_t = 0)]
         threads: usize,

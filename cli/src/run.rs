@@ -12,7 +12,10 @@ pub fn progress() -> bool {
     std::io::stderr().is_terminal()
 }
 
-pub fn study(model: String, trials: usize, k: Vec<f64>, seed: u64, threads: usize, scenario: Scenario) -> Result<Study, String> {
+pub fn study(model: String, trials: usize, k: Vec<f64>, seeds: Vec<u64>, threads: usize, scenario: Scenario) -> Result<Study, String> {
+    if seeds.is_empty() {
+        return Err("--seed: give at least one seed".into());
+    }
     if trials == 0 {
         return Err("--trials must be at least 1".into());
     }
@@ -22,14 +25,18 @@ pub fn study(model: String, trials: usize, k: Vec<f64>, seed: u64, threads: usiz
     if k.is_empty() {
         return Err("--k: give at least one uncertainty factor".into());
     }
-    Ok(Study { model, trials, conditions: k, seed, threads, scenario, bounds: Default::default() })
+    Ok(Study { model, trials, conditions: k, seeds, threads, scenario, bounds: Default::default() })
 }
 
 pub fn render_study(s: &Summary) -> String {
     let time = if s.seconds > 0.0 { format!(" in {:.1} s", s.seconds) } else { String::new() };
-    let mut out = format!("{}: {} trials per condition{time}\n", s.model, s.trials_per_condition);
+    let seeds = s.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", ");
+    let mut out = format!("{}: {} trials per condition and seed (seeds {seeds}){time}\n", s.model, s.trials_per_condition);
     for c in &s.conditions {
         out += &format!("  k = {:>5}: {:>3} unstable of {:>3}", c.k, c.unstable, c.trials);
+        if s.seeds.len() > 1 {
+            out += &format!(" ({}-{} per seed)", c.unstable_min, c.unstable_max);
+        }
         out += &if c.trials > c.unstable {
             let q = &c.rms_position_error_m;
             format!(", RMS error median {:.4} m (q1 {:.4}, q3 {:.4}), max {:.4} m\n", q.median, q.q1, q.q3, c.max_position_error_m.max)
@@ -70,7 +77,7 @@ pub fn run_all(out: &Path, trials: usize, threads: usize) -> Result<(), String> 
     eprintln!("experiment I done ({:.1} s)", start.elapsed().as_secs_f64());
     let two = paper::experiment2(&out.join("experiment2"), &scenario)?;
     eprintln!("experiment II done ({:.1} s)", start.elapsed().as_secs_f64());
-    let default = study("tilthex_arm4".into(), trials, Study::default().conditions, Study::default().seed, threads, scenario.clone())?;
+    let default = study("tilthex_arm4".into(), trials, Study::default().conditions, Study::default().seeds, threads, scenario.clone())?;
     let a = run_study(&default, &out.join("montecarlo"), progress())?;
     eprint!("{}", render_study(&a));
     let mut misplaced = scenario.clone();

@@ -7,7 +7,7 @@ use skyarm_sim::experiments::montecarlo::{Study, run_study};
 use skyarm_sim::experiments::shard::{Shard, merge, run_shard};
 
 fn study(seed: u64) -> Study {
-    Study { trials: 3, conditions: vec![1.0, 5.0], seed, threads: 2, ..Study::default() }
+    Study { trials: 3, conditions: vec![1.0, 5.0], seeds: vec![seed, seed + 1], threads: 2, ..Study::default() }
 }
 
 fn read(dir: &Path, file: &str) -> Vec<u8> {
@@ -24,7 +24,7 @@ fn three_shards_merge_into_the_unsharded_study() {
         .map(|index| {
             let dir = root.join(format!("shard{index}"));
             let flown = run_shard(&study(7), Shard { index, count: 3 }, &dir, false).unwrap();
-            assert_eq!(flown, 2, "6 trials over 3 shards");
+            assert_eq!(flown, 4, "12 trials (two seeds) over 3 shards");
             dir
         })
         .collect();
@@ -37,7 +37,7 @@ fn three_shards_merge_into_the_unsharded_study() {
     assert!(!summary.contains("seconds"), "summary.json holds no wall-clock time");
 
     let missing = merge(&shards[..2], &root.join("missing")).unwrap_err();
-    assert!(missing.contains("2 trials missing") && missing.contains("shard 3/3"), "{missing}");
+    assert!(missing.contains("4 trials missing") && missing.contains("shard 3/3"), "{missing}");
     let twice = [shards[0].clone(), shards[1].clone(), shards[2].clone(), shards[0].clone()];
     let duplicated = merge(&twice, &root.join("twice")).unwrap_err();
     assert!(duplicated.contains("appears twice"), "{duplicated}");

@@ -5,6 +5,7 @@ pub mod montecarlo;
 pub mod paper;
 pub mod plot;
 pub mod report;
+pub mod seeds;
 pub mod setup;
 pub mod shard;
 pub mod stats;

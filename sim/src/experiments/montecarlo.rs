@@ -27,7 +27,9 @@ pub struct Study {
     pub model: String,
     pub trials: usize,
     pub conditions: Vec<f64>,
-    pub seed: u64,
+    /// Study seeds: each flies `trials` per condition; the summary pools them and gives the
+    /// spread of the unstable count across them.
+    pub seeds: Vec<u64>,
     pub threads: usize,
     /// Every trial starts from this scenario (its seed and k are set per trial).
     pub scenario: Scenario,
@@ -40,7 +42,7 @@ impl Default for Study {
             model: "tilthex_arm4".into(),
             trials: 100,
             conditions: vec![0.0, 1.0, 2.0, 3.0, 5.0, 10.0, 15.0],
-            seed: 2018,
+            seeds: super::seeds::evaluation(1),
             threads: 0,
             scenario: Scenario::default(),
             bounds: Bounds::default(),
@@ -53,6 +55,8 @@ impl Default for Study {
 pub struct Trial {
     pub k: f64,
     pub index: usize,
+    /// The study seed it belongs to, and its own (from that, `k` and `index`).
+    pub study_seed: u64,
     pub seed: u64,
     pub stable: bool,
     pub reason: String,
@@ -60,7 +64,11 @@ pub struct Trial {
     pub rms_position_error: f64,
     pub max_position_error: f64,
     pub max_tilt: f64,
+    /// Rotor clamps over the run (the allocation's and the rotor lead's), summed over steps.
+    pub rotor_clamps: usize,
     pub factors: Vec<(String, f64)>,
+    /// Absolute errors drawn (rad or m), see `sim::perturb`.
+    pub offsets: Vec<(String, f64)>,
     /// Inertia draws no body of the drawn mass could have (see `sim::perturb`).
     pub unrealizable_inertias: usize,
 }
@@ -71,6 +79,9 @@ pub struct Condition {
     pub k: f64,
     pub trials: usize,
     pub unstable: usize,
+    /// The fewest and most unstable trials of one study seed.
+    pub unstable_min: usize,
+    pub unstable_max: usize,
     /// How many trials each instability criterion ended.
     pub reasons: Vec<(String, usize)>,
     /// Trials that drew an inertia no body of its mass could have (drawn again unless the
@@ -89,7 +100,8 @@ pub struct Condition {
 pub struct Summary {
     pub model: String,
     pub trajectory: String,
-    pub seed: u64,
+    pub seeds: Vec<u64>,
+    /// Per seed.
     pub trials_per_condition: usize,
     /// Unrealizable inertia draws are drawn again (`errors.physical`).
     pub physical_inertia: bool,
@@ -109,8 +121,8 @@ fn trial_seed(seed: u64, k: f64, index: usize) -> u64 {
 
 /// The seed and run options of trial `index` at uncertainty `k`: the study and a replay of
 /// one of its trials fly the same plant.
-fn trial_options(study: &Study, k: f64, index: usize) -> (u64, RunOptions) {
-    let seed = trial_seed(study.seed, k, index);
+fn trial_options(study: &Study, study_seed: u64, k: f64, index: usize) -> (u64, RunOptions) {
+    let seed = trial_seed(study_seed, k, index);
     let scenario = Scenario { seed, uncertainty_k: k, ..study.scenario.clone() };
     (seed, RunOptions { bounds: study.bounds, ..RunOptions::new(scenario) })
 }
@@ -122,7 +134,7 @@ fn course(plantable: &Plantable) -> (Vec<f64>, Trajectory) {
     (q0, eight(position, rotation))
 }
 
-/// Flies trial `index` of every condition again with every control step recorded, and
+/// Flies trial `index` of every condition (of the first seed) again with every control step recorded, and
 /// writes its time series to `dir/replay_k{k}_trial{index}.csv` (the experiments' columns).
 /// Returns, per condition, the file and the run's summary.
 pub fn replay(study: &Study, index: usize, dir: &Path) -> Result<Vec<(std::path::PathBuf, crate::Summary, Draw)>, String> {
@@ -131,7 +143,7 @@ pub fn replay(study: &Study, index: usize, dir: &Path) -> Result<Vec<(std::path:
     let (q0, trajectory) = course(&plantable);
     let mut out = Vec::new();
     for &k in &study.conditions {
-        let (_, options) = trial_options(study, k, index);
+        let (_, options) = trial_options(study, study.seeds[0], k, index);
         let r = run(&plantable, &q0, trajectory.clone(), RunOptions { record_every: 1, ..options });
         let path = dir.join(format!("replay_k{k}_trial{index}.csv"));
         super::paper::write_csv(&path, &r, plantable.model.nq())?;
@@ -156,13 +168,19 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
     Ok(summary)
 }
 
-/// The trials of the study (in the order of its conditions, then index), or of one shard.
+/// The trials of the study (in the order of its seeds, then conditions, then index), or of
+/// one shard.
 pub(crate) fn fly_trials(study: &Study, shard: Option<super::shard::Shard>, progress: bool) -> Result<Vec<Trial>, String> {
     let plantable = model(&study.model)?;
     let (q0, trajectory) = course(&plantable);
-    let jobs: Vec<(usize, usize)> = (0..study.conditions.len())
-        .flat_map(|c| (0..study.trials).map(move |i| (c, i)))
-        .filter(|&(c, i)| shard.is_none_or(|s| s.owns(study.trials, c, i)))
+    let (conditions, trials) = (study.conditions.len(), study.trials);
+    let jobs: Vec<(u64, usize, usize)> = study
+        .seeds
+        .iter()
+        .flat_map(|&seed| (0..conditions).flat_map(move |c| (0..trials).map(move |i| (seed, c, i))))
+        .enumerate()
+        .filter(|(position, _)| shard.is_none_or(|s| s.owns(*position)))
+        .map(|(_, job)| job)
         .collect();
     let done = AtomicUsize::new(0);
     let bar = progress.then(|| {
@@ -176,9 +194,9 @@ pub(crate) fn fly_trials(study: &Study, shard: Option<super::shard::Shard>, prog
     let pool = rayon::ThreadPoolBuilder::new().num_threads(study.threads).build().map_err(|e| e.to_string())?;
     let trials: Vec<Trial> = pool.install(|| {
         jobs.par_iter()
-            .map(|&(c, i)| {
+            .map(|&(study_seed, c, i)| {
                 let k = study.conditions[c];
-                let (seed, options) = trial_options(study, k, i);
+                let (seed, options) = trial_options(study, study_seed, k, i);
                 let r = run(&plantable, &q0, trajectory.clone(), options);
                 done.fetch_add(1, Ordering::Relaxed);
                 if let Some(bar) = &bar {
@@ -188,6 +206,7 @@ pub(crate) fn fly_trials(study: &Study, shard: Option<super::shard::Shard>, prog
                 Trial {
                     k,
                     index: i,
+                    study_seed,
                     seed,
                     stable: s.stop.is_none(),
                     reason: s.stop.as_ref().map_or("stable".into(), |(_, why)| why.label().into()),
@@ -195,7 +214,9 @@ pub(crate) fn fly_trials(study: &Study, shard: Option<super::shard::Shard>, prog
                     rms_position_error: s.rms_position_error,
                     max_position_error: s.max_position_error,
                     max_tilt: s.max_tilt,
+                    rotor_clamps: s.rotor_clamps,
                     factors: r.draw.factors,
+                    offsets: r.draw.offsets,
                     unrealizable_inertias: r.draw.unrealizable_inertias,
                 }
             })
@@ -222,11 +243,15 @@ pub(crate) fn summarize(study: &Study, trials: &[Trial]) -> Summary {
                     None => reasons.push((t.reason.clone(), 1)),
                 }
             }
+            let unstable_of = |seed: u64| of_k.iter().filter(|t| t.study_seed == seed && !t.stable).count();
+            let per_seed: Vec<usize> = study.seeds.iter().map(|&seed| unstable_of(seed)).collect();
             let smallest_inertia = |t: &Trial| crate::perturb::lightest_inertia(&t.factors).map_or(f64::INFINITY, |(_, f)| f);
             Condition {
                 k,
                 trials: of_k.len(),
                 unstable: of_k.len() - stable.len(),
+                unstable_min: per_seed.iter().copied().min().unwrap_or(0),
+                unstable_max: per_seed.iter().copied().max().unwrap_or(0),
                 reasons,
                 trials_with_unrealizable_inertia: of_k.iter().filter(|t| t.unrealizable_inertias > 0).count(),
                 rms_position_error_m: quartiles(&stable.iter().map(|t| t.rms_position_error).collect::<Vec<_>>()),
@@ -241,7 +266,7 @@ pub(crate) fn summarize(study: &Study, trials: &[Trial]) -> Summary {
     Summary {
         model: study.model.clone(),
         trajectory: "figure eight, 1.2 m x 0.4 m, 16 s".into(),
-        seed: study.seed,
+        seeds: study.seeds.clone(),
         trials_per_condition: study.trials,
         physical_inertia: study.scenario.errors.physical,
         bounds: study.bounds,
@@ -265,17 +290,20 @@ pub(crate) fn write_results(dir: &Path, summary: &Summary, trials: &[Trial]) -> 
 
 pub(crate) fn write_trials(path: &Path, trials: &[Trial]) -> Result<(), String> {
     let names: Vec<String> = trials.first().map(|t| t.factors.iter().map(|(n, _)| n.clone()).collect()).unwrap_or_default();
-    let mut out =
-        String::from("k,trial,seed,stable,reason,stop_time_s,rms_position_error_m,max_position_error_m,max_tilt_rad,unrealizable_inertias");
-    for n in &names {
+    let offsets: Vec<String> = trials.first().map(|t| t.offsets.iter().map(|(n, _)| n.clone()).collect()).unwrap_or_default();
+    let mut out = String::from(
+        "k,study_seed,trial,seed,stable,reason,stop_time_s,rms_position_error_m,max_position_error_m,max_tilt_rad,rotor_clamps,unrealizable_inertias",
+    );
+    for n in names.iter().chain(&offsets) {
         let _ = write!(out, ",{n}");
     }
     out.push('\n');
     for t in trials {
         let _ = write!(
             out,
-            "{},{},{},{},{},{},{:.6e},{:.6e},{:.6e},{}",
+            "{},{},{},{},{},{},{},{:.6e},{:.6e},{:.6e},{},{}",
             t.k,
+            t.study_seed,
             t.index,
             t.seed,
             t.stable,
@@ -284,11 +312,16 @@ pub(crate) fn write_trials(path: &Path, trials: &[Trial]) -> Result<(), String> 
             t.rms_position_error,
             t.max_position_error,
             t.max_tilt,
+            t.rotor_clamps,
             t.unrealizable_inertias
         );
         for n in &names {
             let f = t.factors.iter().find(|(m, _)| m == n).map_or(1.0, |(_, f)| *f);
             let _ = write!(out, ",{f:.6}");
+        }
+        for n in &offsets {
+            let x = t.offsets.iter().find(|(m, _)| m == n).map_or(0.0, |(_, x)| *x);
+            let _ = write!(out, ",{x:.6e}");
         }
         out.push('\n');
     }

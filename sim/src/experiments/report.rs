@@ -130,7 +130,7 @@ pub fn write(
         let _ = writeln!(
             r,
             "{} trials per condition on {}, {}; seed {}; {:.0} s. Paper (Fig. 7): no unstable trial up to k = 10, some at k = 15; the error grows with k.\n",
-            s.trials_per_condition, s.model, s.trajectory, s.seed, s.seconds
+            s.trials_per_condition, s.model, s.trajectory, s.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", "), s.seconds
         );
         let sampler = if s.physical_inertia {
             "Inertia factors that no body of the drawn mass could have (below a ball of osmium, the densest element; see docs/simulation.md) are drawn again; the last column counts the trials where that happened."
@@ -206,6 +206,8 @@ mod tests {
             k,
             trials: 10,
             unstable,
+            unstable_min: unstable,
+            unstable_max: unstable,
             reasons: vec![],
             trials_with_unrealizable_inertia: 0,
             rms_position_error_m: quartiles(&[median_error]),
@@ -222,7 +224,7 @@ mod tests {
         let summary = Summary {
             model: "m".into(),
             trajectory: "t".into(),
-            seed: 1,
+            seeds: vec![1],
             trials_per_condition: 10,
             physical_inertia: true,
             bounds: Default::default(),

@@ -36,10 +36,10 @@ impl Shard {
         Ok(Shard { index, count })
     }
 
-    /// Whether trial `index` of condition `condition` (of `trials` per condition) is this
-    /// shard's.
-    pub fn owns(&self, trials: usize, condition: usize, index: usize) -> bool {
-        (condition * trials + index) % self.count == self.index - 1
+    /// Whether the job at `position` of the study's list (seeds, then conditions, then trial
+    /// index) is this shard's.
+    pub fn owns(&self, position: usize) -> bool {
+        position % self.count == self.index - 1
     }
 }
 
@@ -52,7 +52,7 @@ pub struct Configuration {
     pub skyarm_version: String,
     pub trials: usize,
     pub conditions: Vec<f64>,
-    pub seed: u64,
+    pub seeds: Vec<u64>,
     pub scenario: Scenario,
     pub bounds: Bounds,
 }
@@ -74,7 +74,7 @@ impl Configuration {
             skyarm_version: env!("CARGO_PKG_VERSION").into(),
             trials: study.trials,
             conditions: study.conditions.clone(),
-            seed: study.seed,
+            seeds: study.seeds.clone(),
             scenario: study.scenario.clone(),
             bounds: study.bounds,
         })
@@ -90,7 +90,7 @@ impl Configuration {
             model: self.model.clone(),
             trials: self.trials,
             conditions: self.conditions.clone(),
-            seed: self.seed,
+            seeds: self.seeds.clone(),
             threads: 0,
             scenario: self.scenario.clone(),
             bounds: self.bounds,
@@ -134,13 +134,14 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, String> {
     if reference.configuration.hash()? != reference.hash {
         return Err(format!("{}: config.json's hash does not match its configuration (edited by hand?)", first.display()));
     }
-    let mut by_trial: BTreeMap<(usize, usize), (Trial, PathBuf)> = BTreeMap::new();
+    let mut by_trial: BTreeMap<(usize, usize, usize), (Trial, PathBuf)> = BTreeMap::new();
     let conditions = &reference.configuration.conditions;
+    let seeds = &reference.configuration.seeds;
     for dir in dirs {
         let (config, trials) = read(dir)?;
         if config.hash != reference.hash {
             return Err(format!(
-                "{}: a shard of another study (configuration {} against {} of {}): model, spec, scenario, k list, trials, seed or version differ",
+                "{}: a shard of another study (configuration {} against {} of {}): model, spec, scenario, k list, trials, seeds or version differ",
                 dir.display(),
                 config.hash,
                 reference.hash,
@@ -152,26 +153,33 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, String> {
                 .iter()
                 .position(|&k| k == t.k)
                 .ok_or_else(|| format!("{}: trial {} has k = {}, not in the study's list", dir.display(), t.index, t.k))?;
-            if let Some((_, other)) = by_trial.get(&(condition, t.index)) {
+            let seed = seeds
+                .iter()
+                .position(|&s| s == t.study_seed)
+                .ok_or_else(|| format!("{}: trial {} has seed {}, not in the study's list", dir.display(), t.index, t.study_seed))?;
+            if let Some((_, other)) = by_trial.get(&(seed, condition, t.index)) {
                 return Err(format!(
-                    "trial {} of k = {} appears twice: in {} and in {} (a shard given twice?)",
+                    "trial {} of k = {}, seed {} appears twice: in {} and in {} (a shard given twice?)",
                     t.index,
                     t.k,
+                    t.study_seed,
                     other.display(),
                     dir.display()
                 ));
             }
-            by_trial.insert((condition, t.index), (t, dir.clone()));
+            by_trial.insert((seed, condition, t.index), (t, dir.clone()));
         }
     }
     let configuration = &reference.configuration;
     let count = reference.shard.count;
-    let missing: Vec<String> = (0..conditions.len())
-        .flat_map(|c| (0..configuration.trials).map(move |i| (c, i)))
-        .filter(|key| !by_trial.contains_key(key))
-        .map(|(c, i)| {
-            let owner = (c * configuration.trials + i) % count + 1;
-            format!("k = {} trial {i} (shard {owner}/{count})", conditions[c])
+    let trials_per = configuration.trials;
+    let missing: Vec<String> = (0..seeds.len())
+        .flat_map(|s| (0..conditions.len()).flat_map(move |c| (0..trials_per).map(move |i| (s, c, i))))
+        .enumerate()
+        .filter(|(_, key)| !by_trial.contains_key(key))
+        .map(|(position, (s, c, i))| {
+            let owner = position % count + 1;
+            format!("seed {} k = {} trial {i} (shard {owner}/{count})", seeds[s], conditions[c])
         })
         .collect();
     if !missing.is_empty() {
@@ -193,13 +201,9 @@ mod tests {
     #[test]
     fn every_trial_has_exactly_one_shard() {
         for count in 1..6 {
-            for trials in 1..8 {
-                for c in 0..3 {
-                    for i in 0..trials {
-                        let owners = (1..=count).filter(|&index| Shard { index, count }.owns(trials, c, i)).count();
-                        assert_eq!(owners, 1, "{count} shards, trial {i} of condition {c}");
-                    }
-                }
+            for position in 0..40 {
+                let owners = (1..=count).filter(|&index| Shard { index, count }.owns(position)).count();
+                assert_eq!(owners, 1, "{count} shards, job {position}");
             }
         }
     }
