@@ -51,6 +51,9 @@ enum Command {
     Experiment {
         #[arg(value_parser = clap::value_parser!(u8).range(1..=2))]
         number: u8,
+        /// The compiled model to fly (the paper's is tilthex_arm2).
+        #[arg(long, default_value = "tilthex_arm2")]
+        model: String,
         /// A scenario file (YAML) overriding the simulation defaults.
         #[arg(long)]
         scenario: Option<String>,
@@ -110,6 +113,26 @@ enum Command {
         trials: usize,
         #[arg(long, default_value_t = 0)]
         threads: usize,
+        /// The extended studies too: five evaluation seeds, every realistic error, the
+        /// paper's controller, the ablations (tens of minutes on 2 cores).
+        #[arg(long)]
+        full: bool,
+    },
+    /// Ablations: the default study at k = 10 and the full-uncertainty study at k = 5 with
+    /// each addition to the paper removed in turn and with the paper's controller; results in
+    /// OUT/ablations/summary.json.
+    Ablate {
+        #[arg(long, default_value = "tilthex_arm4")]
+        model: String,
+        #[arg(long, default_value_t = 100)]
+        trials: usize,
+        /// Study seeds, comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "1001")]
+        seed: Vec<u64>,
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        #[arg(long, default_value = "results")]
+        out: String,
     },
     /// Time generated (f64, f32) against numeric dynamics, the controller and simulator steps.
     Bench {
@@ -184,13 +207,13 @@ fn run(args: Args) -> Result<(), String> {
             }
             Ok(())
         }
-        Command::Experiment { number, scenario, out } => {
+        Command::Experiment { number, model, scenario, out } => {
             let scenario = cli::scenario::load(scenario.as_deref())?;
             let dir = std::path::Path::new(&out).join(format!("experiment{number}"));
             let outcome = if number == 1 {
-                skyarm_sim::experiments::paper::experiment1(&dir, &scenario)?
+                skyarm_sim::experiments::paper::experiment1(&dir, &scenario, &model)?
             } else {
-                skyarm_sim::experiments::paper::experiment2(&dir, &scenario)?
+                skyarm_sim::experiments::paper::experiment2(&dir, &scenario, &model)?
             };
             println!("experiment {}: {}", outcome.name, serde_json::to_string_pretty(&outcome.with).map_err(|e| e.to_string())?);
             println!(
@@ -251,7 +274,18 @@ fn run(args: Args) -> Result<(), String> {
             print!("{}", cli::run::render_study(&summary));
             Ok(())
         }
-        Command::Run { out, trials, threads } => cli::run::run_all(std::path::Path::new(&out), trials, threads),
+        Command::Run { out, trials, threads, full } => cli::run::run_all(std::path::Path::new(&out), trials, threads, full),
+        Command::Ablate { model, trials, seed, threads, out } => {
+            if trials == 0 || seed.is_empty() {
+                return Err("--trials must be at least 1 and --seed must name a seed".into());
+            }
+            let start = std::time::Instant::now();
+            let dir = std::path::Path::new(&out).join("ablations");
+            let a = skyarm_sim::experiments::ablate::run(&model, trials, &seed, threads, &dir, cli::run::progress())?;
+            print!("{}", skyarm_sim::experiments::ablate::table(&a));
+            println!("ablations: {} in {:.1} s", dir.join("summary.json").display(), start.elapsed().as_secs_f64());
+            Ok(())
+        }
         Command::Bench { model, json, states, rounds } => {
             if states == 0 || rounds == 0 {
                 return Err("--states and --rounds must be at least 1".into());

@@ -70,12 +70,12 @@ pub fn replay(study: &Study, index: usize, dir: &Path) -> Result<(), String> {
 /// Experiments I, II, the default study, the study with rotors misplaced one by one, and the
 /// default's k = 10 and 15 with inertias drawn as the paper's text reads (below k = 10 the
 /// truncation keeps every inertia factor above 0.5 and nothing is redrawn).
-pub fn run_all(out: &Path, trials: usize, threads: usize) -> Result<(), String> {
+pub fn run_all(out: &Path, trials: usize, threads: usize, _full: bool) -> Result<(), String> {
     let start = std::time::Instant::now();
     let scenario = Scenario::default();
-    let one = paper::experiment1(&out.join("experiment1"), &scenario)?;
+    let one = paper::experiment1(&out.join("experiment1"), &scenario, "tilthex_arm2")?;
     eprintln!("experiment I done ({:.1} s)", start.elapsed().as_secs_f64());
-    let two = paper::experiment2(&out.join("experiment2"), &scenario)?;
+    let two = paper::experiment2(&out.join("experiment2"), &scenario, "tilthex_arm2")?;
     eprintln!("experiment II done ({:.1} s)", start.elapsed().as_secs_f64());
     let default = study("tilthex_arm4".into(), trials, Study::default().conditions, Study::default().seeds, threads, scenario.clone())?;
     let a = run_study(&default, &out.join("montecarlo"), progress())?;

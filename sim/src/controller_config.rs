@@ -137,6 +137,21 @@ fn toggle<T>(part: &mut Option<T>, enabled: Option<bool>, default: impl FnOnce()
 }
 
 impl ControllerConfig {
+    /// The paper's controller as written (`scenarios/paper_controller.yaml` says why each
+    /// setting; a test holds the file to this).
+    pub fn paper() -> ControllerConfig {
+        ControllerConfig {
+            gains: GainsConfig { position: Some(100.0), velocity: Some(20.0), orientation: Some(225.0), angular_velocity: Some(30.0) },
+            null_damping: Some(0.0),
+            observer: ObserverConfig { enabled: Some(false), ..Default::default() },
+            rotor_lead: RotorLeadConfig { enabled: Some(false), ..Default::default() },
+            obstacle_avoidance: AvoidanceConfig { closest_distance: Some(0.001), attitude_weight: Some(1.0), ..Default::default() },
+            joint_limits: JointLimitsConfig { normalized: Some(false), ..Default::default() },
+            inverse: InverseConfig { lambda_max: Some(0.0), ..Default::default() },
+            ..Default::default()
+        }
+    }
+
     /// Refuses magnitudes no controller on a flying platform would be set to. The ranges:
     /// stiffnesses `K_P2`, `K_w2` up to 1e4 1/s^2 and dampings up to 200 1/s (a 100 rad/s
     /// loop, far past what a 500 Hz loop with rotor lag holds); `K_N` up to 200 1/s; an
@@ -246,6 +261,14 @@ mod tests {
         assert_eq!(s.damping.lambda_max, 0.0);
         assert_eq!(s.gains.position, 100.0);
         assert_eq!(s.gains.velocity, defaults.gains.velocity);
+    }
+
+    #[test]
+    fn the_shipped_paper_controller_is_the_paper_preset() {
+        let text = include_str!("../../scenarios/paper_controller.yaml");
+        let scenario: crate::Scenario = serde_saphyr::from_str(text).unwrap();
+        assert_eq!(scenario.controller, ControllerConfig::paper());
+        assert_eq!(crate::Scenario { controller: ControllerConfig::default(), ..scenario }, crate::Scenario::default());
     }
 
     #[test]

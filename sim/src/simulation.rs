@@ -106,6 +106,22 @@ impl Default for Scenario {
 }
 
 impl Scenario {
+    /// Every realistic error at once (`scenarios/full_uncertainty.yaml` says why each; a test
+    /// holds the file to this).
+    pub fn full_uncertainty() -> Scenario {
+        let errors = ParameterErrors {
+            rotor_placement: 0.02,
+            rotor_time_constant: 0.05,
+            thrust_coefficient: 0.02,
+            drag_coefficient: 0.02,
+            rotor_axis: 0.005,
+            center_of_mass: 0.02,
+            joint_offset: 0.002,
+            ..ParameterErrors::default()
+        };
+        Scenario { errors, motion_capture_latency: 0.005, velocity_filter_cutoff: 20.0, rotor_noise_on_reached_speed: true, ..Scenario::default() }
+    }
+
     /// Every effect off: the plant is the nominal model, perfectly sensed and actuated.
     pub fn ideal() -> Scenario {
         Scenario {
@@ -586,5 +602,15 @@ impl Simulation<'_> {
             },
             clearance: cmd.clearance,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_shipped_full_uncertainty_is_the_preset() {
+        let text = include_str!("../../scenarios/full_uncertainty.yaml");
+        let scenario: super::Scenario = serde_saphyr::from_str(text).unwrap();
+        assert_eq!(scenario, super::Scenario::full_uncertainty());
     }
 }

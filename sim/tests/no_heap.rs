@@ -64,7 +64,7 @@ where
 #[test]
 fn no_control_step_of_experiment_one_allocates() {
     skyarm_sim::install_compiled_models!(skyarm_generated);
-    let (p, q0, trajectory) = experiment1_course().unwrap();
+    let (p, q0, trajectory) = experiment1_course("tilthex_arm2").unwrap();
     let options = experiment1_options(&Scenario::default());
     let (inner, cylinder) = configured(&p, &options);
     let settings = *inner.settings();

@@ -1,12 +1,15 @@
-//! Experiments I and II of Sec. 5.1 on tilthex_arm2, each run twice: with the redundancy
-//! objective under test and without it, to show what it buys.
+//! Experiments I and II of Sec. 5.1 (on tilthex_arm2 in the report; any compiled model with
+//! `skyarm experiment N --model NAME`), each run twice: with the redundancy objective under
+//! test and without it, to show what it buys.
 //!
 //! I: the end-effector holds its position while turning 360 deg about its own y axis (2 s
 //! hold, then a 10 s turn on the smooth profile of `trajectory.rs`; the run ends with the
 //! turn). II: the end-effector translates 2 m along x_W at constant orientation (1 s hold,
-//! 10 s translation) while a ball 0.3 m across hangs 1.6 m ahead with its underside 3 cm
-//! below the top of the platform's virtual cylinder (`experiment2_obstacle`): without H2 the
-//! platform runs into it.
+//! 10 s translation) while a ball 0.5 m across lies in the platform's way
+//! (`experiment2_course`): the platform's nominal path runs through it, and without H2 the
+//! platform hits it. Neither trajectory depends on the arm's reach (the platform carries the
+//! end-effector); the start is `setup::bent_arm` and the obstacle is placed on the model's
+//! own nominal path.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -226,9 +229,9 @@ struct Report<'a> {
 }
 
 /// Experiment I's model, start and trajectory: a full turn of the end-effector in place.
-pub fn experiment1_course() -> Result<(Plantable, Vec<f64>, Trajectory), String> {
-    let p = model("tilthex_arm2")?;
-    let q0 = start_state(&p.model, 1.5, &[0.0, 0.3]);
+pub fn experiment1_course(name: &str) -> Result<(Plantable, Vec<f64>, Trajectory), String> {
+    let p = model(name)?;
+    let q0 = start_state(&p.model, 1.5, &super::setup::bent_arm(&p.model));
     let (position, rotation) = p.end_effector(&q0);
     Ok((p, q0, Trajectory::TurnInPlace { position, rotation, angle: std::f64::consts::TAU, start: 2.0, duration: 10.0 }))
 }
@@ -239,9 +242,9 @@ pub fn experiment1_options(scenario: &Scenario) -> RunOptions {
 }
 
 /// Experiment I into `dir`.
-pub fn experiment1(dir: &Path, scenario: &Scenario) -> Result<Outcome, String> {
+pub fn experiment1(dir: &Path, scenario: &Scenario, name: &str) -> Result<Outcome, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let (p, q0, trajectory) = experiment1_course()?;
+    let (p, q0, trajectory) = experiment1_course(name)?;
     let (_, rotation) = p.end_effector(&q0);
     let with = run(&p, &q0, trajectory.clone(), experiment1_options(scenario));
     let single = run(&p, &q0, trajectory.clone(), RunOptions { precision: Precision::F32, ..experiment1_options(scenario) });
@@ -302,23 +305,50 @@ pub fn experiment1(dir: &Path, scenario: &Scenario) -> Result<Outcome, String> {
     Ok(outcome)
 }
 
-/// The obstacle of experiment II, relative to the start of the platform: a ball 0.3 m across
-/// ahead of the platform whose underside hangs 3 cm below the top of the platform's virtual
-/// cylinder, so that flying on at the same height hits it. A ball this size lets `grad H2`
-/// point downwards early in the approach; a small one near the rim's height pushes mostly
-/// backwards, against the end-effector's path, until the last centimetres.
-pub fn experiment2_obstacle(base: [f64; 3]) -> Obstacle {
-    Obstacle { center: [base[0] + 1.6, base[1], base[2] + 0.17], radius: 0.15 }
+/// Radius of experiment II's ball, m, and how far inside it the platform's nominal path runs.
+pub const OBSTACLE_RADIUS: f64 = 0.25;
+const OBSTACLE_DEPTH: f64 = 0.01;
+
+/// Experiment II's model, start, trajectory and obstacle: a 2 m translation along x_W at
+/// constant orientation, and a ball 0.5 m across that lies in the platform's way. Its place
+/// comes from the nominal flight without H2 (the ideal plant, no errors or noise): where the
+/// base has covered 1.6 m, the ball's centre sits `OBSTACLE_RADIUS - 1 cm` above the base,
+/// so the nominal path runs 1 cm inside the ball and the platform's virtual cylinder would
+/// hit it by its half height plus 1 cm (6 cm on the Tilt-Hex) unless it dodges.
+pub fn experiment2_course(name: &str, scenario: &Scenario) -> Result<(Plantable, Vec<f64>, Trajectory, Obstacle), String> {
+    let p = model(name)?;
+    let q0 = start_state(&p.model, 1.5, &super::setup::bent_arm(&p.model));
+    let (position, rotation) = p.end_effector(&q0);
+    let trajectory = Trajectory::Translate { position, rotation, offset: [2.0, 0.0, 0.0], start: 1.0, duration: 10.0 };
+    let ideal = Scenario { controller: scenario.controller.clone(), ..Scenario::ideal() };
+    let nominal = run(
+        &p,
+        &q0,
+        trajectory.clone(),
+        RunOptions { configure: Some(dodging_controller), record_every: 1, ..options(&ideal, true, vec![], false) },
+    );
+    let at = nominal
+        .samples
+        .iter()
+        .find(|s| s.q[0] >= q0[0] + 1.6)
+        .ok_or_else(|| format!("{name}: the nominal flight of experiment II never covers 1.6 m ({:?})", nominal.summary.stop))?;
+    let obstacle = Obstacle { center: [at.q[0], at.q[1], at.q[2] + OBSTACLE_RADIUS - OBSTACLE_DEPTH], radius: OBSTACLE_RADIUS };
+    Ok((p, q0, trajectory, obstacle))
+}
+
+/// How close the platform's path in `run` comes to the obstacle's centre, m (below the
+/// radius: the path goes through the ball).
+pub fn path_distance(run: &Run, obstacle: &Obstacle) -> f64 {
+    run.samples
+        .iter()
+        .map(|s| (0..3).map(|k| (s.q[k] - obstacle.center[k]).powi(2)).sum::<f64>().sqrt())
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Experiment II into `dir`.
-pub fn experiment2(dir: &Path, scenario: &Scenario) -> Result<Outcome, String> {
+pub fn experiment2(dir: &Path, scenario: &Scenario, name: &str) -> Result<Outcome, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let p = model("tilthex_arm2")?;
-    let q0 = start_state(&p.model, 1.5, &[0.0, 0.3]);
-    let (position, rotation) = p.end_effector(&q0);
-    let trajectory = Trajectory::Translate { position, rotation, offset: [2.0, 0.0, 0.0], start: 1.0, duration: 10.0 };
-    let obstacle = experiment2_obstacle([q0[0], q0[1], q0[2]]);
+    let (p, q0, trajectory, obstacle) = experiment2_course(name, scenario)?;
     let with = run(
         &p,
         &q0,

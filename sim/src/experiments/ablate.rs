@@ -1,0 +1,149 @@
+//! Ablations as runs (`skyarm ablate`): two studies, the default errors at k = 10 and every
+//! realistic error (`Scenario::full_uncertainty`) at k = 5, flown with the shipped controller,
+//! with each of its additions to the paper removed in turn, with the paper's controller as
+//! written, and with the paper's controller given only the self-motion damping. Each variant
+//! is a change of the scenario (controller settings are part of it), so any row can be flown
+//! again with `skyarm montecarlo --scenario`. Writes `summary.json`
+//! (`{"studies": [{"study", "variant", "trials", "unstable", "median_rms_m"}]}`) and each
+//! variant's usual study outputs in `DIR/STUDY_VARIANT/`.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use super::montecarlo::{Study, run_study};
+use crate::controller_config::{ControllerConfig, ObserverConfig, RotorLeadConfig};
+use crate::{ParameterErrors, Scenario};
+
+/// One variant: its name, what it changes, and the change.
+pub struct Variant {
+    pub name: &'static str,
+    pub what: &'static str,
+    pub apply: fn(&mut Scenario),
+}
+
+/// The variants, the shipped controller first. "Whatever is added later" goes here.
+pub const VARIANTS: [Variant; 8] = [
+    Variant { name: "shipped", what: "the controller as shipped", apply: |_| {} },
+    Variant {
+        name: "no_observer",
+        what: "without the disturbance observer (eq. 8 alone)",
+        apply: |s| s.controller.observer = ObserverConfig { enabled: Some(false), ..Default::default() },
+    },
+    Variant {
+        name: "no_rotor_lead",
+        what: "without the rotor lead (speeds commanded as allocated)",
+        apply: |s| s.controller.rotor_lead = RotorLeadConfig { enabled: Some(false), ..Default::default() },
+    },
+    Variant { name: "no_null_damping", what: "without self-motion damping (K_N = 0, eq. 17)", apply: |s| s.controller.null_damping = Some(0.0) },
+    Variant {
+        name: "stiff_gains",
+        what: "with the gains before softening (10 and 15 rad/s)",
+        apply: |s| s.controller.gains = ControllerConfig::paper().gains,
+    },
+    Variant {
+        name: "no_inertia_redraw",
+        what: "plants with unrealizable inertias kept as drawn",
+        apply: |s| s.errors = ParameterErrors { physical: false, ..s.errors },
+    },
+    Variant { name: "paper", what: "the paper's controller as written", apply: |s| s.controller = ControllerConfig::paper() },
+    Variant {
+        name: "paper_with_null_damping",
+        what: "the paper's controller with K_N = 16",
+        apply: |s| s.controller = ControllerConfig { null_damping: Some(16.0), ..ControllerConfig::paper() },
+    },
+];
+
+/// The studies ablated: name, scenario, k.
+pub fn studies() -> [(&'static str, Scenario, f64); 2] {
+    [("default_k10", Scenario::default(), 10.0), ("full_uncertainty_k5", Scenario::full_uncertainty(), 5.0)]
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Row {
+    pub study: String,
+    pub variant: String,
+    pub what: String,
+    pub trials: usize,
+    pub unstable: usize,
+    /// Over the stable trials (`null` when none).
+    pub median_rms_m: Option<f64>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Ablations {
+    pub model: String,
+    pub seeds: Vec<u64>,
+    pub studies: Vec<Row>,
+}
+
+/// Flies every study with every variant into `dir`.
+pub fn run(model: &str, trials: usize, seeds: &[u64], threads: usize, dir: &Path, progress: bool) -> Result<Ablations, String> {
+    let mut rows = Vec::new();
+    for (study_name, scenario, k) in studies() {
+        for variant in &VARIANTS {
+            let mut scenario = scenario.clone();
+            (variant.apply)(&mut scenario);
+            let study = Study {
+                model: model.into(),
+                trials,
+                conditions: vec![k],
+                seeds: seeds.to_vec(),
+                threads,
+                scenario,
+                bounds: Default::default(),
+            };
+            let summary = run_study(&study, &dir.join(format!("{study_name}_{}", variant.name)), progress)?;
+            let c = &summary.conditions[0];
+            rows.push(Row {
+                study: study_name.into(),
+                variant: variant.name.into(),
+                what: variant.what.into(),
+                trials: c.trials,
+                unstable: c.unstable,
+                median_rms_m: (c.trials > c.unstable).then_some(c.rms_position_error_m.median),
+            });
+            if progress {
+                eprintln!("{study_name} {}: {} of {} unstable", variant.name, c.unstable, c.trials);
+            }
+        }
+    }
+    let ablations = Ablations { model: model.into(), seeds: seeds.to_vec(), studies: rows };
+    let text = serde_json::to_string_pretty(&ablations).map_err(|e| e.to_string())?;
+    std::fs::write(dir.join("summary.json"), text + "\n").map_err(|e| format!("{}: {e}", dir.display()))?;
+    Ok(ablations)
+}
+
+/// The table of the report.
+pub fn table(a: &Ablations) -> String {
+    let mut out = String::from("| study | variant | unstable | median RMS error [m] |\n|---|---|---|---|\n");
+    for r in &a.studies {
+        let rms = r.median_rms_m.map_or("-".to_string(), |m| format!("{m:.4}"));
+        out += &format!("| {} | {} ({}) | {} / {} | {rms} |\n", r.study, r.variant, r.what, r.unstable, r.trials);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    /// Every variant changes the scenario it is applied to (a variant equal to the shipped
+    /// controller would be a row that measures nothing), and no two variants agree.
+    #[test]
+    fn every_variant_changes_something() {
+        for (name, scenario, _) in super::studies() {
+            let changed: Vec<crate::Scenario> = super::VARIANTS
+                .iter()
+                .map(|v| {
+                    let mut s = scenario.clone();
+                    (v.apply)(&mut s);
+                    s
+                })
+                .collect();
+            for (i, a) in changed.iter().enumerate() {
+                for b in &changed[i + 1..] {
+                    assert_ne!(a, b, "{name}: two variants fly the same scenario");
+                }
+            }
+        }
+    }
+}
