@@ -67,40 +67,74 @@ pub fn replay(study: &Study, index: usize, dir: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// Experiments I, II, the default study, the study with rotors misplaced one by one, and the
-/// default's k = 10 and 15 with inertias drawn as the paper's text reads (below k = 10 the
-/// truncation keeps every inertia factor above 0.5 and nothing is redrawn).
-pub fn run_all(out: &Path, trials: usize, threads: usize, _full: bool) -> Result<(), String> {
+/// The main job. `skyarm run`: experiments I and II (figures on the first evaluation seed,
+/// the spread over five), and on the first evaluation seed the default study, rotors
+/// misplaced one by one, the default's k = 10 and 15 with inertias drawn as the paper's text
+/// reads (below k = 10 the truncation keeps every inertia factor above 0.5 and nothing is
+/// redrawn), every realistic error, and the paper's controller. `--full`: the default, the
+/// full-uncertainty and the paper-controller studies over five evaluation seeds, and the
+/// ablations.
+pub fn run_all(out: &Path, trials: usize, threads: usize, full: bool) -> Result<(), String> {
+    use skyarm_sim::experiments::{ablate, seeds};
     let start = std::time::Instant::now();
-    let scenario = Scenario::default();
+    let command = if full { "skyarm run --full" } else { "skyarm run" };
+    let first = seeds::evaluation(1);
+    let scenario = Scenario { seed: first[0], ..Scenario::default() };
     let one = paper::experiment1(&out.join("experiment1"), &scenario, "tilthex_arm2")?;
     eprintln!("experiment I done ({:.1} s)", start.elapsed().as_secs_f64());
     let two = paper::experiment2(&out.join("experiment2"), &scenario, "tilthex_arm2")?;
     eprintln!("experiment II done ({:.1} s)", start.elapsed().as_secs_f64());
-    let default = study("tilthex_arm4".into(), trials, Study::default().conditions, Study::default().seeds, threads, scenario.clone())?;
-    let a = run_study(&default, &out.join("montecarlo"), progress())?;
-    eprint!("{}", render_study(&a));
+    let spread = paper::across_seeds(&seeds::evaluation(5), &scenario, "tilthex_arm2")?;
+    eprintln!("experiments I and II over five seeds done ({:.1} s)", start.elapsed().as_secs_f64());
+    let many = if full { seeds::evaluation(5) } else { first.clone() };
+    let conditions = Study::default().conditions;
+    let make = |scenario: Scenario, seeds: &[u64], conditions: &[f64]| {
+        study("tilthex_arm4".into(), trials, conditions.to_vec(), seeds.to_vec(), threads, scenario)
+    };
     let mut misplaced = scenario.clone();
     misplaced.errors.rotor_placement = 0.02;
-    let b = run_study(&Study { scenario: misplaced, ..default.clone() }, &out.join("montecarlo_rotors_misplaced"), progress())?;
-    eprint!("rotors misplaced: {}", render_study(&b));
     let mut literal = scenario.clone();
     literal.errors.physical = false;
-    let literal = Study { scenario: literal, conditions: vec![10.0, 15.0], ..default };
-    let c = run_study(&literal, &out.join("montecarlo_literal_inertia"), progress())?;
-    eprint!("inertias as drawn: {}", render_study(&c));
+    let paper_controller = Scenario { controller: skyarm_sim::ControllerConfig::paper(), ..scenario.clone() };
+    let plan: Vec<(&str, &str, Study, &str)> = vec![
+        ("default: every Sec. 4.1 error", "montecarlo", make(scenario.clone(), &many, &conditions)?, command),
+        (
+            "every realistic error (scenarios/full_uncertainty.yaml)",
+            "montecarlo_full_uncertainty",
+            make(Scenario::full_uncertainty(), &many, &conditions)?,
+            command,
+        ),
+        (
+            "the paper's controller as written (scenarios/paper_controller.yaml), default errors",
+            "montecarlo_paper_controller",
+            make(paper_controller, &many, &conditions)?,
+            command,
+        ),
+        (
+            "rotors misplaced one by one (2 % of each coordinate)",
+            "montecarlo_rotors_misplaced",
+            make(misplaced, &first, &conditions)?,
+            command,
+        ),
+        (
+            "the default's k = 10 and 15 with unrealizable inertias kept",
+            "montecarlo_literal_inertia",
+            make(literal, &first, &[10.0, 15.0])?,
+            command,
+        ),
+    ];
+    let mut studies = Vec::new();
+    for (title, dir, study, command) in plan {
+        let summary = run_study(&study, &out.join(dir), progress())?;
+        eprint!("{title}: {}", render_study(&summary));
+        studies.push(report::Part { title: title.into(), dir: dir.into(), command: command.into(), summary });
+    }
+    let ablations =
+        if full { Some(ablate::run("tilthex_arm4", trials, &first, threads, &out.join("ablations"), progress())?) } else { None };
     let seconds = start.elapsed().as_secs_f64();
-    report::write(
-        &out.join("report.md"),
-        &one,
-        &two,
-        &[
-            ("default: every Sec. 4.1 error".into(), "montecarlo".into(), a),
-            ("rotors misplaced one by one (2 % of each coordinate)".into(), "montecarlo_rotors_misplaced".into(), b),
-            ("the default's k = 10 and 15 with unrealizable inertias kept".into(), "montecarlo_literal_inertia".into(), c),
-        ],
-        seconds,
-    )?;
+    let contents =
+        report::Contents { one: &one, two: &two, seeds: &spread, studies: &studies, ablations: ablations.as_ref(), command, seconds };
+    report::write(&out.join("report.md"), &contents)?;
     println!("report: {} (run time {seconds:.1} s)", out.join("report.md").display());
     Ok(())
 }

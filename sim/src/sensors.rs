@@ -173,6 +173,31 @@ mod tests {
         assert!((last.0[6] - (v[6] * t + 0.01)).abs() < 1e-12, "the joint now, with its zero offset");
     }
 
+    /// The documented noise of differentiated velocities: white position noise `sigma` through
+    /// the difference and the filter has standard deviation `sigma alpha sqrt(2 / (2 - alpha)) / h`
+    /// (0.12 rad/s for 1 mrad at 20 Hz and 500 Hz). Over 200,000 samples the estimate of a
+    /// standard deviation is within ~0.5 % (its relative error is ~1/sqrt(2 N) per
+    /// independent sample, and the filter correlates ~5 samples): 3 % is far outside chance.
+    #[test]
+    fn differentiated_noise_has_the_documented_size() {
+        let s = Scenario { velocity_filter_cutoff: 20.0, control_period: 0.002, base_attitude_noise: 1e-3, ..Scenario::default() };
+        let mut sensors = Sensors::new(Rng::new(9), vec![]);
+        let n = 200_000;
+        let mut sum_sq = 0.0;
+        for step in 0..n {
+            sensors.record(step as f64 * 0.002, vec![0.0; 6], vec![0.0; 6], 0.0);
+            let (_, qd) = sensors.measure(step as f64 * 0.002, &s);
+            if step >= 1000 {
+                sum_sq += qd[3] * qd[3];
+            }
+        }
+        let measured = (sum_sq / (n - 1000) as f64).sqrt();
+        let alpha = 1.0 - (-std::f64::consts::TAU * 20.0 * 0.002f64).exp();
+        let formula = 1e-3 * alpha * (2.0 / (2.0 - alpha)).sqrt() / 0.002;
+        assert!((measured / formula - 1.0).abs() < 0.03, "measured {measured} against {formula}");
+        assert!((formula - 0.118).abs() < 0.001, "the documented 0.12 rad/s: {formula}");
+    }
+
     /// The frame's origin of a plant whose centre of mass is off the frame: at rest the two
     /// conversions are inverse; turning about z at rate w, the origin moves at `-w x R c`.
     #[test]

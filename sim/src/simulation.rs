@@ -119,7 +119,13 @@ impl Scenario {
             joint_offset: 0.002,
             ..ParameterErrors::default()
         };
-        Scenario { errors, motion_capture_latency: 0.005, velocity_filter_cutoff: 20.0, rotor_noise_on_reached_speed: true, ..Scenario::default() }
+        Scenario {
+            errors,
+            motion_capture_latency: 0.005,
+            velocity_filter_cutoff: 20.0,
+            rotor_noise_on_reached_speed: true,
+            ..Scenario::default()
+        }
     }
 
     /// Every effect off: the plant is the nominal model, perfectly sensed and actuated.

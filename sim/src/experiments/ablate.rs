@@ -35,7 +35,11 @@ pub const VARIANTS: [Variant; 8] = [
         what: "without the rotor lead (speeds commanded as allocated)",
         apply: |s| s.controller.rotor_lead = RotorLeadConfig { enabled: Some(false), ..Default::default() },
     },
-    Variant { name: "no_null_damping", what: "without self-motion damping (K_N = 0, eq. 17)", apply: |s| s.controller.null_damping = Some(0.0) },
+    Variant {
+        name: "no_null_damping",
+        what: "without self-motion damping (K_N = 0, eq. 17)",
+        apply: |s| s.controller.null_damping = Some(0.0),
+    },
     Variant {
         name: "stiff_gains",
         what: "with the gains before softening (10 and 15 rad/s)",

@@ -76,6 +76,8 @@ pub struct Outcome {
     /// The first run again with the control law in single precision on the f32 kernels (what
     /// a Cortex-M4F runs), where the experiment flies it.
     pub single_precision: Option<Metrics>,
+    /// Experiment II's ball and how close the nominal path comes to its centre (m).
+    pub obstacle: Option<(Obstacle, f64)>,
 }
 
 fn euler(r: &[[f64; 3]; 3]) -> [f64; 3] {
@@ -315,7 +317,16 @@ const OBSTACLE_DEPTH: f64 = 0.01;
 /// base has covered 1.6 m, the ball's centre sits `OBSTACLE_RADIUS - 1 cm` above the base,
 /// so the nominal path runs 1 cm inside the ball and the platform's virtual cylinder would
 /// hit it by its half height plus 1 cm (6 cm on the Tilt-Hex) unless it dodges.
-pub fn experiment2_course(name: &str, scenario: &Scenario) -> Result<(Plantable, Vec<f64>, Trajectory, Obstacle), String> {
+pub struct Course2 {
+    pub plantable: Plantable,
+    pub q0: Vec<f64>,
+    pub trajectory: Trajectory,
+    pub obstacle: Obstacle,
+    /// How close the nominal path comes to the ball's centre, m ([`path_distance`]).
+    pub nominal_distance: f64,
+}
+
+pub fn experiment2_course(name: &str, scenario: &Scenario) -> Result<Course2, String> {
     let p = model(name)?;
     let q0 = start_state(&p.model, 1.5, &super::setup::bent_arm(&p.model));
     let (position, rotation) = p.end_effector(&q0);
@@ -333,22 +344,20 @@ pub fn experiment2_course(name: &str, scenario: &Scenario) -> Result<(Plantable,
         .find(|s| s.q[0] >= q0[0] + 1.6)
         .ok_or_else(|| format!("{name}: the nominal flight of experiment II never covers 1.6 m ({:?})", nominal.summary.stop))?;
     let obstacle = Obstacle { center: [at.q[0], at.q[1], at.q[2] + OBSTACLE_RADIUS - OBSTACLE_DEPTH], radius: OBSTACLE_RADIUS };
-    Ok((p, q0, trajectory, obstacle))
+    let nominal_distance = path_distance(&nominal, &obstacle);
+    Ok(Course2 { plantable: p, q0, trajectory, obstacle, nominal_distance })
 }
 
 /// How close the platform's path in `run` comes to the obstacle's centre, m (below the
 /// radius: the path goes through the ball).
 pub fn path_distance(run: &Run, obstacle: &Obstacle) -> f64 {
-    run.samples
-        .iter()
-        .map(|s| (0..3).map(|k| (s.q[k] - obstacle.center[k]).powi(2)).sum::<f64>().sqrt())
-        .fold(f64::INFINITY, f64::min)
+    run.samples.iter().map(|s| (0..3).map(|k| (s.q[k] - obstacle.center[k]).powi(2)).sum::<f64>().sqrt()).fold(f64::INFINITY, f64::min)
 }
 
 /// Experiment II into `dir`.
 pub fn experiment2(dir: &Path, scenario: &Scenario, name: &str) -> Result<Outcome, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let (p, q0, trajectory, obstacle) = experiment2_course(name, scenario)?;
+    let Course2 { plantable: p, q0, trajectory, obstacle, nominal_distance } = experiment2_course(name, scenario)?;
     let with = run(
         &p,
         &q0,
@@ -413,7 +422,14 @@ pub fn experiment2(dir: &Path, scenario: &Scenario, name: &str) -> Result<Outcom
         series: vec![clearance(&with, "with H2"), clearance(&without, "without H2")],
     }];
     plot::panels(&dir.join("clearance_with_and_without_h2.png"), "Experiment II: what H2 buys", &compare, 1)?;
-    finish(dir, &p, scenario, [&with, &without], ("II", "H2", "H2 (obstacle avoidance)"), true)
+    let mut outcome = finish(dir, &p, scenario, [&with, &without], ("II", "H2", "H2 (obstacle avoidance)"), true)?;
+    save(
+        dir,
+        "obstacle.json",
+        &serde_json::json!({"center": obstacle.center, "radius": obstacle.radius, "nominal_path_distance_m": nominal_distance}),
+    )?;
+    outcome.obstacle = Some((obstacle, nominal_distance));
+    Ok(outcome)
 }
 
 /// Time series and `metrics.json` of an experiment's two runs (with and without the
@@ -435,7 +451,46 @@ fn finish(
         without: Metrics::of(without, scenario, p, obstacles),
         objective,
         single_precision: None,
+        obstacle: None,
     };
     save(dir, "metrics.json", &Report { with: &outcome.with, without: &outcome.without, objective: description })?;
     Ok(outcome)
+}
+
+/// Experiments I and II on one scenario seed: the runs with the objective, and II without.
+#[derive(Clone, Debug, Serialize)]
+pub struct SeedOutcome {
+    pub seed: u64,
+    pub one: Metrics,
+    pub two: Metrics,
+    pub two_without: Metrics,
+}
+
+/// Experiments I and II (no figures) on each of `seeds`, in parallel.
+pub fn across_seeds(seeds: &[u64], scenario: &Scenario, name: &str) -> Result<Vec<SeedOutcome>, String> {
+    use rayon::prelude::*;
+    seeds
+        .par_iter()
+        .map(|&seed| {
+            let scenario = Scenario { seed, ..scenario.clone() };
+            let (p, q0, trajectory) = experiment1_course(name)?;
+            let one = run(&p, &q0, trajectory, RunOptions { record_every: 0, ..experiment1_options(&scenario) });
+            let Course2 { plantable: p2, q0, trajectory, obstacle, .. } = experiment2_course(name, &scenario)?;
+            let fly = |avoid: bool| {
+                run(
+                    &p2,
+                    &q0,
+                    trajectory.clone(),
+                    RunOptions { configure: Some(dodging_controller), record_every: 0, ..options(&scenario, true, vec![obstacle], avoid) },
+                )
+            };
+            let (two, two_without) = (fly(true), fly(false));
+            Ok(SeedOutcome {
+                seed,
+                one: Metrics::of(&one, &scenario, &p, false),
+                two: Metrics::of(&two, &scenario, &p2, true),
+                two_without: Metrics::of(&two_without, &scenario, &p2, true),
+            })
+        })
+        .collect()
 }

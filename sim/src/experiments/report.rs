@@ -2,27 +2,45 @@
 
 use std::fmt::Write as _;
 
+use super::ablate::Ablations;
 use super::montecarlo::Summary;
-use super::paper::Outcome;
+use super::paper::{Outcome, SeedOutcome};
 
 fn deg(rad: f64) -> f64 {
     rad.to_degrees()
 }
 
+/// A Monte Carlo study of the report: its title, directory (relative to the report), the
+/// command that wrote it and its summary.
+pub struct Part {
+    pub title: String,
+    pub dir: String,
+    pub command: String,
+    pub summary: Summary,
+}
+
+/// Everything the report shows.
+pub struct Contents<'a> {
+    pub one: &'a Outcome,
+    pub two: &'a Outcome,
+    /// Experiments I and II on several scenario seeds.
+    pub seeds: &'a [SeedOutcome],
+    pub studies: &'a [Part],
+    pub ablations: Option<&'a Ablations>,
+    /// The command that wrote the report (`skyarm run` or `skyarm run --full`).
+    pub command: &'a str,
+    pub seconds: f64,
+}
+
 /// The report of experiments I, II and III.
-pub fn write(
-    path: &std::path::Path,
-    one: &Outcome,
-    two: &Outcome,
-    three: &[(String, String, Summary)],
-    seconds: f64,
-) -> Result<(), String> {
+pub fn write(path: &std::path::Path, c: &Contents) -> Result<(), String> {
+    let (one, two, seconds) = (c.one, c.two, c.seconds);
     let mut r = String::new();
     let _ = writeln!(r, "# skyarm: the paper's experiments\n");
     let _ = writeln!(
         r,
-        "Ryll et al., IFAC SYROCO 2018, Sec. 5, reproduced by `skyarm run` in {seconds:.0} s (simulation and figures). Every Sec. 4.1 effect is on at k = {} (seed {}): parameter errors, {} ms delay, quantised commands, actuation and sensor noise, first-order rotor dynamics. All errors are measured on the plant (the perturbed model), not on the controller's belief.\n",
-        one.with.uncertainty_k, one.with.seed, 4
+        "Ryll et al., IFAC SYROCO 2018, Sec. 5, reproduced by `{}` in {seconds:.0} s (simulation and figures). Every Sec. 4.1 effect is on at k = {} (scenario seed {}, an evaluation seed: docs/simulation.md names the seeds tuning used): parameter errors, {} ms delay, quantised commands, actuation and sensor noise, first-order rotor dynamics. All errors are measured on the plant (the perturbed model), not on the controller's belief.\n",
+        c.command, one.with.uncertainty_k, one.with.seed, 4
     );
     let _ = writeln!(r, "## Experiment I: full turn of the end-effector in place (tilthex_arm2)\n");
     let _ = writeln!(r, "| | paper | skyarm with H1 | skyarm without H1 |\n|---|---|---|---|");
@@ -81,6 +99,16 @@ pub fn write(
         "![Fig. 4](experiment1/fig4.png)\n\n![Fig. 3](experiment1/fig3.png)\n\n![tilt](experiment1/tilt_with_and_without_h1.png)\n"
     );
     let _ = writeln!(r, "## Experiment II: translation past an obstacle (tilthex_arm2)\n");
+    if let Some((o, distance)) = &two.obstacle {
+        let _ = writeln!(
+            r,
+            "The obstacle lies in the platform's way: a ball {:.2} m across centred at ({:.3}, {:.3}, {:.3}) m, placed from the nominal flight without H2 (ideal plant) so that the platform's nominal path passes {distance:.3} m from its centre, inside its radius. The controller of this experiment has no disturbance observer and `K_N = 8` (sim/src/experiments/paper.rs, `dodging_controller`); everything else is the default.\n",
+            2.0 * o.radius,
+            o.center[0],
+            o.center[1],
+            o.center[2]
+        );
+    }
     let _ = writeln!(r, "| | paper | skyarm with H2 | skyarm without H2 |\n|---|---|---|---|");
     row(
         &mut r,
@@ -125,12 +153,16 @@ pub fn write(
         r,
         "\n![Fig. 6](experiment2/fig6.png)\n\n![Fig. 5](experiment2/fig5.png)\n\n![clearance](experiment2/clearance_with_and_without_h2.png)\n"
     );
-    for (title, dir, s) in three {
+    if !c.seeds.is_empty() {
+        seeds_table(&mut r, c.seeds);
+    }
+    for Part { title, dir, command, summary: s } in c.studies {
         let _ = writeln!(r, "## Experiment III: Monte Carlo ({title})\n");
+        let seeds = s.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", ");
         let _ = writeln!(
             r,
-            "{} trials per condition on {}, {}; seed {}; {:.0} s. Paper (Fig. 7): no unstable trial up to k = 10, some at k = 15; the error grows with k.\n",
-            s.trials_per_condition, s.model, s.trajectory, s.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", "), s.seconds
+            "Written by `{command}`. {} trials per condition and seed on {}, {}; seeds {seeds}; {:.0} s. Paper (Fig. 7): no unstable trial up to k = 10, some at k = 15; the error grows with k.\n",
+            s.trials_per_condition, s.model, s.trajectory, s.seconds
         );
         let sampler = if s.physical_inertia {
             "Inertia factors that no body of the drawn mass could have (below a ball of osmium, the densest element; see docs/simulation.md) are drawn again; the last column counts the trials where that happened."
@@ -140,7 +172,7 @@ pub fn write(
         let _ = writeln!(r, "{sampler}\n");
         let _ = writeln!(
             r,
-            "| k | unstable | why | RMS error median [m] | quartiles | max of max error [m] | unrealizable inertia drawn |\n|---|---|---|---|---|---|---|"
+            "| k | unstable | per seed | why | RMS error median [m] | quartiles | max of max error [m] | unrealizable inertia drawn |\n|---|---|---|---|---|---|---|---|"
         );
         for c in &s.conditions {
             let why: Vec<String> = c.reasons.iter().map(|(n, k)| format!("{n}: {k}")).collect();
@@ -152,10 +184,12 @@ pub fn write(
             };
             let _ = writeln!(
                 r,
-                "| {} | {} / {} | {} | {errors} | {} |",
+                "| {} | {} / {} | {} .. {} | {} | {errors} | {} |",
                 c.k,
                 c.unstable,
                 c.trials,
+                c.unstable_min,
+                c.unstable_max,
                 why.join(", "),
                 c.trials_with_unrealizable_inertia
             );
@@ -163,7 +197,51 @@ pub fn write(
         let _ = writeln!(r, "\n{}", compare_with_fig7(s));
         let _ = writeln!(r, "\n![Fig. 7]({dir}/fig7.png)\n");
     }
+    if let Some(a) = c.ablations {
+        let seeds = a.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", ");
+        let _ = writeln!(
+            r,
+            "## Ablations\n\nWritten by `skyarm ablate` (also part of `skyarm run --full`), on {} with seeds {seeds}: each addition to the paper removed in turn, the paper's controller as written (scenarios/paper_controller.yaml), and the paper's with the self-motion damping alone. `results/ablations/summary.json` has the numbers.\n",
+            a.model
+        );
+        let _ = writeln!(r, "{}", super::ablate::table(a));
+    }
     std::fs::write(path, r).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Experiments I and II on several scenario seeds: one row each, then the median and the worst.
+fn seeds_table(r: &mut String, seeds: &[SeedOutcome]) {
+    let _ = writeln!(
+        r,
+        "## Experiments I and II over {} scenario seeds\n\nThe runs above on each seed (parameter errors at k = 1 and every noise drawn again). Experiment II's contact depth without H2 is the negative clearance.\n",
+        seeds.len()
+    );
+    let _ = writeln!(
+        r,
+        "| seed | I: max position error [m] | I: max tilt [deg] | II: min clearance with H2 [m] | II: max pitch [deg] | II: min clearance without H2 [m] | stops |\n|---|---|---|---|---|---|---|"
+    );
+    let rows: Vec<[f64; 5]> = seeds
+        .iter()
+        .map(|s| {
+            [
+                s.one.max_position_error_m,
+                deg(s.one.max_platform_tilt_rad),
+                s.two.min_clearance_m.unwrap_or(f64::NAN),
+                deg(s.two.max_platform_pitch_rad),
+                s.two_without.min_clearance_m.unwrap_or(f64::NAN),
+            ]
+        })
+        .collect();
+    for (s, v) in seeds.iter().zip(&rows) {
+        let stops: Vec<String> = [&s.one, &s.two].iter().filter_map(|m| m.stop.clone()).collect();
+        let _ = writeln!(r, "| {} | {:.4} | {:.2} | {:.4} | {:.2} | {:.4} | {} |", s.seed, v[0], v[1], v[2], v[3], v[4], stops.join("; "));
+    }
+    let column = |k: usize| -> Vec<f64> { rows.iter().map(|v| v[k]).collect() };
+    let median = |k: usize| super::stats::quartiles(&column(k)).median;
+    let max = |k: usize| column(k).into_iter().fold(f64::NEG_INFINITY, f64::max);
+    let min = |k: usize| column(k).into_iter().fold(f64::INFINITY, f64::min);
+    let _ = writeln!(r, "| median | {:.4} | {:.2} | {:.4} | {:.2} | {:.4} | |", median(0), median(1), median(2), median(3), median(4));
+    let _ = writeln!(r, "| worst | {:.4} | {:.2} | {:.4} | {:.2} | {:.4} | |\n", max(0), max(1), min(2), max(3), min(4));
 }
 
 /// How a study compares with Fig. 7, in words computed from its numbers.
