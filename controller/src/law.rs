@@ -19,6 +19,7 @@ use skyarm_model::{Kernels, Parameters, Real, Robot};
 
 use crate::allocation::bounded_inputs;
 use crate::damped_inverse::{Damping, damped_inverse};
+use crate::estimator::{Estimator, EstimatorCoefficients, EstimatorState};
 use crate::geometry::{Mat3, tr_mul, vee_of_skew_part};
 use crate::observer::{Observer, ObserverCoefficients, ObserverState};
 use crate::redundancy::{Prepared, Redundancy};
@@ -56,6 +57,10 @@ pub struct Settings {
     pub damping: Damping,
     /// `None`: the inner loop is the paper's eq. (8) alone.
     pub observer: Option<Observer>,
+    /// `Some`: velocities (and the base's present position) from the state estimator on the
+    /// measured positions, whose disturbance estimate replaces the observer's
+    /// (`estimator.rs`); the measured velocities are then not used.
+    pub estimator: Option<Estimator>,
     /// `None`: rotor speeds are commanded as allocated (the paper's controller ignores the
     /// rotors' lag).
     pub rotor_lead: Option<RotorLead>,
@@ -75,6 +80,7 @@ impl Settings {
             redundancy: Redundancy::for_model(parameters),
             damping: Damping::default(),
             observer: Some(Observer::default()),
+            estimator: None,
             rotor_lead: Some(RotorLead::default()),
             period: 0.002,
             singularity_warning: 0.1,
@@ -248,6 +254,7 @@ struct Coefficients<T, const NQ: usize> {
     objectives: Prepared<T, NQ>,
     damping: (T, T),
     observer: Option<ObserverCoefficients<T>>,
+    estimator: Option<EstimatorCoefficients<T>>,
     lead: Option<LeadCoefficients<T>>,
     /// The model's viscous damping per coordinate.
     viscous: [T; NQ],
@@ -267,6 +274,7 @@ impl<T: Real, const NQ: usize> Coefficients<T, NQ> {
             objectives: s.redundancy.prepare(&model.limits),
             damping: s.damping.coefficients(),
             observer: s.observer.map(|o| ObserverCoefficients::new(&o, s.period)),
+            estimator: s.estimator.map(|e| EstimatorCoefficients::new(&e, s.period)),
             lead: s.rotor_lead.map(|l| LeadCoefficients::new(&l, s.period)),
             viscous: model.damping.map(T::from_f64),
             inputs: (u_min, u_max),
@@ -283,6 +291,7 @@ pub struct Controller<M, T, const NQ: usize, const NU: usize> {
     settings: Settings,
     coefficients: Coefficients<T, NQ>,
     observer: ObserverState<T, NQ>,
+    estimator: EstimatorState<T, NQ>,
     rotor_lead: RotorLeadState<T, NU>,
     /// The damped inverse's inverse-iteration vector, carried between steps.
     inverse_guess: [T; 6],
@@ -310,6 +319,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             settings,
             coefficients: Coefficients::new(&settings, &M::PARAMETERS),
             observer: ObserverState::default(),
+            estimator: EstimatorState::default(),
             rotor_lead: RotorLeadState::default(),
             inverse_guess: [T::ZERO; 6],
             model: PhantomData,
@@ -331,9 +341,10 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         self.coefficients = Coefficients::new(&settings, &M::PARAMETERS);
     }
 
-    /// The observer's current estimate of the unmodelled generalized acceleration.
+    /// The current estimate of the unmodelled generalized acceleration (the estimator's
+    /// when on, else the observer's).
     pub fn disturbance(&self) -> &[T; NQ] {
-        self.observer.disturbance()
+        if self.coefficients.estimator.is_some() { self.estimator.disturbance() } else { self.observer.disturbance() }
     }
 
     /// The end-effector pose at `q` from the kernels (for initialising trajectories).
@@ -354,7 +365,16 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         if cos_pitch < c.singularity_limit {
             return Err(ControlFault::EulerSingularity { pitch: q[4].to_f64(), cos: cos_pitch.to_f64() });
         }
-        if let Some(observer) = &c.observer {
+        let estimated: Option<([T; NQ], [T; NQ])> = c.estimator.as_ref().map(|e| {
+            self.estimator.observe(e, q);
+            let p = self.estimator.position();
+            (core::array::from_fn(|i| if i < 6 { p[i] } else { q[i] }), *self.estimator.velocity())
+        });
+        let (q, qd) = match &estimated {
+            Some((q, qd)) => (q, qd),
+            None => (q, qd),
+        };
+        if let (Some(observer), None) = (&c.observer, &c.estimator) {
             self.observer.observe(observer, qd);
         }
         let k = M::evaluate(q, qd);
@@ -391,9 +411,10 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
 
         // Eq. (8): [u; tau_arm] = K^-1 (M u_q + c + d + g), K = blockdiag(G_w, I), with the
         // observer's estimate taken out of what is asked of the plant.
-        let compensated: [T; NQ] = match c.observer {
-            Some(_) => core::array::from_fn(|i| uq[i] - self.observer.disturbance()[i]),
-            None => uq,
+        let compensated: [T; NQ] = match (&c.estimator, &c.observer) {
+            (Some(_), _) => core::array::from_fn(|i| uq[i] - self.estimator.disturbance()[i]),
+            (None, Some(_)) => core::array::from_fn(|i| uq[i] - self.observer.disturbance()[i]),
+            (None, None) => uq,
         };
         let tau: [T; NQ] =
             core::array::from_fn(|i| row_dot(&k.mass_matrix[i], &compensated) + k.coriolis[i] + c.viscous[i] * qd[i] + k.gravity[i]);
@@ -411,6 +432,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             lead_clamped = count;
         }
         self.observer.applied(&compensated);
+        self.estimator.applied(&compensated);
         *out = Output {
             rotors,
             tau,

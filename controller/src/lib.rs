@@ -24,6 +24,7 @@
 pub mod allocation;
 mod cholesky;
 pub mod damped_inverse;
+pub mod estimator;
 pub mod geometry;
 mod law;
 pub mod observer;
@@ -31,6 +32,7 @@ pub mod redundancy;
 pub mod rotor_lead;
 
 pub use damped_inverse::Damping;
+pub use estimator::Estimator;
 pub use law::{ControlFault, Controller, Desired, Gains, Output, Report, Settings};
 pub use observer::Observer;
 pub use redundancy::{JointLimits, LevelPlatform, Obstacle, ObstacleAvoidance, Obstacles, Redundancy};

@@ -8,6 +8,7 @@
 //!   gains: {position: 36, velocity: 12, orientation: 81, angular_velocity: 18}
 //!   null_damping: 16            # K_N, 1/s
 //!   observer: {enabled: false}  # eq. (8) alone
+//!   estimator: {enabled: true, base_bandwidth: 25, joint_bandwidth: 25, base_latency: 0.004}
 //!   rotor_lead: {enabled: true, time_constant: 0.025, target: 0.008}
 //!   level: {gain: 60, max_tilt: 0.6}
 //!   obstacle_avoidance: {gain: 6, activation_distance: 1, closest_distance: 0.03, attitude_weight: 0.3}
@@ -17,6 +18,7 @@
 
 use serde::{Deserialize, Serialize};
 use skyarm_controller::Settings;
+use skyarm_controller::estimator::Estimator;
 use skyarm_controller::observer::Observer;
 use skyarm_controller::redundancy::{JointLimits, LevelPlatform};
 use skyarm_controller::rotor_lead::RotorLead;
@@ -28,6 +30,7 @@ pub struct ControllerConfig {
     /// `K_N` of `z = -grad H - K_N qd`, 1/s (0: the paper's eq. 17).
     pub null_damping: Option<f64>,
     pub observer: ObserverConfig,
+    pub estimator: EstimatorConfig,
     pub rotor_lead: RotorLeadConfig,
     pub level: LevelConfig,
     pub obstacle_avoidance: AvoidanceConfig,
@@ -53,6 +56,20 @@ pub struct ObserverConfig {
     pub bandwidth: Option<f64>,
     /// Bound on the estimate, m/s^2 or rad/s^2.
     pub limit: Option<f64>,
+}
+
+/// The state estimator on the measured positions (`skyarm_controller::estimator`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EstimatorConfig {
+    pub enabled: Option<bool>,
+    /// rad/s
+    pub base_bandwidth: Option<f64>,
+    pub joint_bandwidth: Option<f64>,
+    /// m/s^2 or rad/s^2
+    pub limit: Option<f64>,
+    /// s: how late the base's positions arrive.
+    pub base_latency: Option<f64>,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -167,6 +184,11 @@ impl ControllerConfig {
         check("null_damping", self.null_damping, 0.0, 200.0, false, "1/s")?;
         check("observer.bandwidth", self.observer.bandwidth, 0.0, 200.0, true, "rad/s")?;
         check("observer.limit", self.observer.limit, 0.0, 1e3, true, "m/s^2 or rad/s^2")?;
+        let e = &self.estimator;
+        check("estimator.base_bandwidth", e.base_bandwidth, 0.0, 80.0, true, "rad/s")?;
+        check("estimator.joint_bandwidth", e.joint_bandwidth, 0.0, 80.0, true, "rad/s")?;
+        check("estimator.limit", e.limit, 0.0, 1e3, true, "m/s^2 or rad/s^2")?;
+        check("estimator.base_latency", e.base_latency, 0.0, 0.03, false, "s")?;
         let lead = &self.rotor_lead;
         check("rotor_lead.time_constant", lead.time_constant, 0.0, 0.5, true, "s")?;
         check("rotor_lead.target", lead.target, 0.0, 0.5, true, "s")?;
@@ -201,6 +223,13 @@ impl ControllerConfig {
         if let Some(o) = settings.observer.as_mut() {
             set(&mut o.bandwidth, self.observer.bandwidth);
             set(&mut o.limit, self.observer.limit);
+        }
+        toggle(&mut settings.estimator, self.estimator.enabled, Estimator::default);
+        if let Some(e) = settings.estimator.as_mut() {
+            set(&mut e.base_bandwidth, self.estimator.base_bandwidth);
+            set(&mut e.joint_bandwidth, self.estimator.joint_bandwidth);
+            set(&mut e.limit, self.estimator.limit);
+            set(&mut e.base_latency, self.estimator.base_latency);
         }
         toggle(&mut settings.rotor_lead, self.rotor_lead.enabled, RotorLead::default);
         if let Some(l) = settings.rotor_lead.as_mut() {

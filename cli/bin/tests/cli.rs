@@ -73,6 +73,50 @@ fn bad_scenarios_and_arguments_are_refused() {
     refuses(&["montecarlo", "--trials", "0"], "--trials");
     refuses(&["montecarlo", "--k", "1,nan"], "--k");
     refuses(&["montecarlo", "--trials", "5", "--replay", "5"], "--replay 5");
+    // Magnitudes outside their physical range, in the simulation and in the controller.
+    for (body, field) in [
+        ("errors: {rotor_placement: 1.0e9}\n", "errors.rotor_placement"),
+        ("motion_capture_latency: 2.0\n", "motion_capture_latency"),
+        ("velocity_filter_cutoff: 1000.0\n", "velocity_filter_cutoff"),
+        ("controller: {gains: {position: -3.0}}\n", "controller.gains.position"),
+        ("controller: {observer: {bandwidth: 1.0e6}}\n", "controller.observer.bandwidth"),
+    ] {
+        let path = scratch("range.yaml", body.as_bytes());
+        refuses(&["montecarlo", "--trials", "1", "--scenario", path.to_str().unwrap()], field);
+    }
+    let typo = scratch("typo.yaml", b"controller: {rotor_lead: {time_constnat: 0.02}}\n");
+    refuses(&["montecarlo", "--trials", "1", "--scenario", typo.to_str().unwrap()], "unknown field");
+    refuses(&["montecarlo", "--k", "25"], "--k");
+}
+
+/// The shipped scenarios load and fly (one trial each), the ablations write their summary
+/// with every documented key, and the experiments fly another model.
+#[test]
+fn shipped_scenarios_ablations_and_experiments_on_any_model_run() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let out = std::env::temp_dir().join(format!("skyarm-cli-runs-{}", std::process::id()));
+    let out = out.to_str().unwrap();
+    for scenario in ["full_uncertainty.yaml", "paper_controller.yaml", "rotors_misplaced.yaml"] {
+        let path = format!("{root}/scenarios/{scenario}");
+        let (code, stdout, err) = skyarm(&["montecarlo", "--trials", "1", "--k", "1", "--scenario", &path, "--out", out]);
+        assert_eq!(code, 0, "{scenario}: {err}");
+        assert!(stdout.contains("unstable of   1"), "{scenario}: {stdout}");
+    }
+    let (code, _, err) = skyarm(&["ablate", "--trials", "1", "--out", out]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(format!("{out}/ablations/summary.json")).unwrap();
+    let summary: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let rows = summary["studies"].as_array().unwrap();
+    assert_eq!(rows.len(), 16, "two studies of eight variants");
+    for key in ["study", "variant", "trials", "unstable", "median_rms_m"] {
+        assert!(rows.iter().all(|r| r.get(key).is_some()), "key {key}");
+    }
+    for number in ["1", "2"] {
+        let (code, stdout, err) = skyarm(&["experiment", number, "--model", "tilthex_arm4", "--out", out]);
+        assert_eq!(code, 0, "experiment {number}: {err}");
+        assert!(stdout.contains("max_position_error_m"), "{stdout}");
+    }
+    let _ = std::fs::remove_dir_all(out);
 }
 
 #[test]
