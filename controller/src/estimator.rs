@@ -51,6 +51,9 @@ pub struct EstimatorCoefficients<T> {
     period: T,
     limit: T,
     delay: usize,
+    /// `pi` and `2 pi` in the law's precision (for the Euler angles' wrap).
+    pi: T,
+    tau: T,
 }
 
 fn gains<T: Real>(omega: f64) -> (T, T, T) {
@@ -66,14 +69,16 @@ impl<T: Real> EstimatorCoefficients<T> {
             period: T::from_f64(period),
             limit: T::from_f64(settings.limit),
             delay: delay.min(MAX_LATENCY_STEPS - 1),
+            pi: T::from_f64(core::f64::consts::PI),
+            tau: T::from_f64(core::f64::consts::TAU),
         }
     }
 }
 
 /// `x - y`, for the Euler angles across their wrap.
-fn difference<T: Real>(k: usize, x: T, y: T) -> T {
+fn difference<T: Real>(c: &EstimatorCoefficients<T>, k: usize, x: T, y: T) -> T {
     let d = x - y;
-    let (pi, tau) = (T::from_f64(core::f64::consts::PI), T::from_f64(core::f64::consts::TAU));
+    let (pi, tau) = (c.pi, c.tau);
     match (3..6).contains(&k) {
         true if d > pi => d - tau,
         true if d < -pi => d + tau,
@@ -131,7 +136,7 @@ impl<T: Real, const NQ: usize> EstimatorState<T, NQ> {
         for k in 0..NQ {
             let (l1, l2, l3) = if k < 6 { c.base } else { c.joints };
             let reference = if k < 6 { self.past[then][k] } else { self.position[k] };
-            let e = difference(k, q[k], reference);
+            let e = difference(c, k, q[k], reference);
             let (p, v, w) = (self.position[k], self.velocity[k], self.disturbance[k]);
             self.position[k] = p + h * (v + l1 * e);
             self.velocity[k] = v + h * (applied[k] + w + l2 * e);

@@ -225,8 +225,9 @@ pub enum ControlFault {
     Jacobian,
     /// The allocation matrix is singular at this attitude.
     Allocation,
-    /// The pitch is at the roll-pitch-yaw singularity (eq. 16).
-    EulerSingularity { pitch: f64, cos: f64 },
+    /// The pitch is at the roll-pitch-yaw singularity (eq. 16). Single precision: an f32 law
+    /// on a single-precision FPU widens nothing, not even on this path.
+    EulerSingularity { pitch: f32, cos: f32 },
 }
 
 impl core::fmt::Display for ControlFault {
@@ -363,7 +364,8 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         let c = &self.coefficients;
         let cos_pitch = q[4].cos().abs();
         if cos_pitch < c.singularity_limit {
-            return Err(ControlFault::EulerSingularity { pitch: q[4].to_f64(), cos: cos_pitch.to_f64() });
+            // `to_f64() as f32` folds to nothing when T is f32.
+            return Err(ControlFault::EulerSingularity { pitch: q[4].to_f64() as f32, cos: cos_pitch.to_f64() as f32 });
         }
         let estimated: Option<([T; NQ], [T; NQ])> = c.estimator.as_ref().map(|e| {
             self.estimator.observe(e, q);

@@ -63,7 +63,8 @@ fn approaching_the_euler_singularity_is_flagged_then_refused() {
     assert!(steep.near_singularity, "86 deg must be flagged");
     assert!(steep.rotors.iter().chain(&steep.joints).all(|x| x.is_finite()), "finite commands near the singularity");
     match at(89.99) {
-        Err(ControlFault::EulerSingularity { pitch, cos }) => assert!((pitch - 89.99f64.to_radians()).abs() < 1e-12 && cos < 1e-3),
+        // Reported in single precision: 1e-6 rad is its rounding of 1.57 rad.
+        Err(ControlFault::EulerSingularity { pitch, cos }) => assert!((pitch as f64 - 89.99f64.to_radians()).abs() < 1e-6 && cos < 1e-3),
         other => panic!("expected a refusal at the singularity, got {other:?}"),
     }
 }
