@@ -1,7 +1,8 @@
 //! Ablations as runs (`skyarm ablate`): two studies, the default errors at k = 10 and every
 //! realistic error (`Scenario::full_uncertainty`) at k = 5, flown with the shipped controller,
-//! with each of its additions to the paper removed in turn, with the paper's controller as
-//! written, and with the paper's controller given only the self-motion damping. Each variant
+//! with each of its additions to the paper removed in turn, with the state estimator added,
+//! with the paper's controller as written, and with the paper's controller given only the
+//! self-motion damping. Each variant
 //! is a change of the scenario (controller settings are part of it), so any row can be flown
 //! again with `skyarm montecarlo --scenario`. Writes `summary.json`
 //! (`{"studies": [{"study", "variant", "trials", "unstable", "median_rms_m"}]}`) and each
@@ -12,7 +13,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::montecarlo::{Study, run_study};
-use crate::controller_config::{ControllerConfig, ObserverConfig, RotorLeadConfig};
+use crate::controller_config::{ControllerConfig, EstimatorConfig, ObserverConfig, RotorLeadConfig};
 use crate::{ParameterErrors, Scenario};
 
 /// One variant: its name, what it changes, and the change.
@@ -23,7 +24,7 @@ pub struct Variant {
 }
 
 /// The variants, the shipped controller first. "Whatever is added later" goes here.
-pub const VARIANTS: [Variant; 8] = [
+pub const VARIANTS: [Variant; 9] = [
     Variant { name: "shipped", what: "the controller as shipped", apply: |_| {} },
     Variant {
         name: "no_observer",
@@ -49,6 +50,14 @@ pub const VARIANTS: [Variant; 8] = [
         name: "no_inertia_redraw",
         what: "plants with unrealizable inertias kept as drawn",
         apply: |s| s.errors = ParameterErrors { physical: false, ..s.errors },
+    },
+    Variant {
+        name: "with_estimator",
+        what: "with the state estimator on the measured positions, told the motion capture's latency",
+        apply: |s| {
+            s.controller.estimator =
+                EstimatorConfig { enabled: Some(true), base_latency: Some(s.motion_capture_latency), ..Default::default() }
+        },
     },
     Variant { name: "paper", what: "the paper's controller as written", apply: |s| s.controller = ControllerConfig::paper() },
     Variant {
