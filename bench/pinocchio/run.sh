@@ -9,9 +9,12 @@
 # `cargo run --example pinocchio_model`, checks that Pinocchio's M, nle, g and J equal
 # `skyarm eval --spec` to 1e-12 on 50 random states (or refuses to time), builds the harness
 # (g++ -O3 -march=native; the first build and the generated libraries take minutes and are
-# cached), and times 1,000 states. The last stdout line is one JSON object:
-# pinocchio_numeric, pinocchio_codegen, skyarm_f64 (ns per call) and ratios
-# (Pinocchio generated / skyarm; numeric sum / skyarm evaluate).
+# cached), and times 1,000 states: 21 interleaved rounds per process (median), five
+# processes (median of each figure). The last stdout line is one JSON object:
+# pinocchio_numeric, pinocchio_codegen, skyarm_f64 (ns per call) and ratios (Pinocchio
+# generated / skyarm; Pinocchio numeric M + nle + g + J + Jdot / skyarm evaluate), and each
+# process's ratios. skyarm's kernels are built with -C target-cpu=native, as Pinocchio's code
+# is compiled with -march=native.
 set -euo pipefail
 spec=$(realpath "${1:?usage: run.sh SPEC.yaml}")
 here=$(cd "$(dirname "$0")" && pwd)
@@ -35,24 +38,35 @@ if [ ! -f "$root/model-spec/models/$name.yaml" ] || ! cmp -s "$spec" "$root/mode
   rm -rf "$models" && mkdir -p "$models" && cp "$spec" "$models/"
   export SKYARM_MODELS="$models"
 fi
-(cd "$root" && cargo build -q --release -p skyarm -p skyarm-capi && cargo run -q --release -p skyarm-tests --example pinocchio_model -- "$spec") > "$work/$name.model.txt"
+(cd "$root" && cargo build -q --release -p skyarm && cargo run -q --release -p skyarm-tests --example pinocchio_model -- "$spec") > "$work/$name.model.txt"
 nq=$(awk '$1 == "model" { print $3 }' "$work/$name.model.txt")
-lib=$(ls -t "$root"/target/release/libskyarm_capi.a | head -1)
+# skyarm's kernels for this machine, as Pinocchio's code is (-march=native), in a target
+# directory of their own so that the workspace's portable build stays as it is.
+(cd "$root" && RUSTFLAGS="-C target-cpu=native" CARGO_TARGET_DIR="$work/cargo" cargo build -q --release -p skyarm-capi)
+lib="$work/cargo/release/libskyarm_capi.a"
 
-echo "#define SKYARM_FN(x) skyarm_${name}_##x" > "$work/skyarm_model.h"
+header="#define SKYARM_FN(x) skyarm_${name}_##x"
+[ "$(cat "$work/skyarm_model.h" 2> /dev/null)" = "$header" ] || echo "$header" > "$work/skyarm_model.h"
 exe="$work/harness_$name"
-if [ ! -x "$exe" ] || [ "$here/harness.cpp" -nt "$exe" ] || [ "$lib" -nt "$exe" ]; then
+obj="$work/harness_$name.o"
+if [ ! -f "$obj" ] || [ "$here/harness.cpp" -nt "$obj" ] || [ "$work/skyarm_model.h" -nt "$obj" ]; then
   echo "building the harness (Pinocchio's headers compile slowly: minutes)" >&2
-  g++ -O3 -march=native -std=c++17 -DNDEBUG -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12 -DBOOST_FUSION_INVOKE_FUNCTION_OBJECT_MAX_ARITY=12 \
-    -I"$work" -I"$prefix/include" -I"$prefix/include/eigen3" "$here/harness.cpp" -o "$exe" \
-    -L"$prefix/lib" -Wl,-rpath,"$prefix/lib" -lpinocchio_default -ldl "$lib" -lpthread -lm
+  g++ -c -O3 -march=native -std=c++17 -DNDEBUG -w -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS \
+    -DBOOST_FUSION_INVOKE_MAX_ARITY=12 -DBOOST_FUSION_INVOKE_FUNCTION_OBJECT_MAX_ARITY=12 \
+    -I"$work" -I"$prefix/include" -I"$prefix/include/eigen3" "$here/harness.cpp" -o "$obj"
 fi
+g++ "$obj" -o "$exe" -L"$prefix/lib" -Wl,-rpath,"$prefix/lib" -lpinocchio_default -ldl "$lib" -lpthread -lm
 
 cd "$work"
+# Generated libraries are cached by model name: a changed model drops them.
+if ! cmp -s "$name.model.txt" "$name.model.cached" 2> /dev/null; then
+  rm -f cg_*_"$name".so
+  cp "$name.model.txt" "$name.model.cached"
+fi
 "$venv/bin/python" "$here/states.py" "$nq" 50 check_states
 "$exe" "$work/$name.model.txt" values check_states.txt > pinocchio_values.json
 "$root/target/release/skyarm" eval --spec "$spec" --states check_states.json > skyarm_values.json
 "$venv/bin/python" "$here/check_values.py" pinocchio_values.json skyarm_values.json
 "$venv/bin/python" "$here/states.py" "$nq" 1000 time_states
 echo "timing (generated libraries are compiled on the first run: minutes)" >&2
-"$exe" "$work/$name.model.txt" time time_states.txt 21
+for run in 1 2 3 4 5; do "$exe" "$work/$name.model.txt" time time_states.txt 21; done | tee timing_runs.jsonl | "$venv/bin/python" "$here/aggregate.py"

@@ -113,6 +113,19 @@ unsafe fn read<T: Copy, const N: usize>(p: *const T) -> Option<[T; N]> {
     Some(unsafe { core::ptr::read_unaligned(p as *const [T; N]) })
 }
 
+/// `p` as the kernel output `U` (an array of `T`s) for a kernel's `_into` to fill in place:
+/// `None` for a null or misaligned pointer (then the value is copied through [`write`]).
+///
+/// # Safety
+/// `p` is null or points to `size_of::<U>()` bytes the caller may write.
+unsafe fn place<'a, T, U>(p: *mut T) -> Option<&'a mut U> {
+    if p.is_null() || !(p as usize).is_multiple_of(core::mem::align_of::<U>()) {
+        return None;
+    }
+    // SAFETY: non-null, aligned for `U`, and (caller) room for a `U` of plain floats.
+    Some(unsafe { &mut *(p as *mut U) })
+}
+
 /// Writes `values` through a C pointer (nothing for a null pointer).
 ///
 /// # Safety

@@ -371,6 +371,14 @@ fn return_type(q: &Quantity) -> TokenStream {
     }
 }
 
+/// Zeros of [`return_type`]'s type (the wrapper's initial value before `_into` fills it).
+fn zero_value(q: &Quantity) -> TokenStream {
+    let ty = return_type(q);
+    // `[Real; r]` -> `[0.0; r]`, `[[Real; c]; r]` -> `[[0.0; c]; r]`.
+    let text = ty.to_string().replace("Real", "0.0");
+    text.parse().expect("a zero array parses")
+}
+
 fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions) -> TokenStream {
     let roots: Vec<Id> = kernel.outputs.iter().flat_map(|q| q.entries.iter().copied()).collect();
     let lets: Vec<Id> = reachable(graph, &roots)
@@ -431,6 +439,35 @@ fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions) -> TokenStr
         }
         _ => quote!(Quantities),
     };
+    let zero = match kernel.outputs.as_slice() {
+        [one] => zero_value(one),
+        [position, rotation] => {
+            let (p, r) = (zero_value(position), zero_value(rotation));
+            quote!((#p, #r))
+        }
+        outputs => {
+            let fields = outputs.iter().map(|q| format_ident!("{}", q.name));
+            let values = outputs.iter().map(|q| zero_value(q));
+            quote!(Quantities { #(#fields: #values),* })
+        }
+    };
+    let into_name = format_ident!("{}_into", kernel.name);
+    let into_doc = format!(" [`{}`] written into `out` (no copy through the stack: what the slice and C interfaces call).", kernel.name);
+    let call_args = match (kernel.inputs, qd_unused) {
+        (Inputs::Position, _) => quote!(q),
+        (Inputs::State, false) => quote!(q, qd),
+        (Inputs::State, true) => quote!(q, _qd),
+        (Inputs::Attitude, _) => quote!(eta),
+    };
+    let wrapper = quote! {
+        #[doc = #doc]
+        #[inline]
+        pub fn #name(#params) -> #ret_ty {
+            let mut out = #zero;
+            #into_name(#call_args, &mut out);
+            out
+        }
+    };
     let last = parts.len() - 1;
     let result = |part: usize| -> TokenStream {
         let values: Vec<TokenStream> = kernel.outputs.iter().map(|q| output_value(q, &renderer, part)).collect();
@@ -490,12 +527,13 @@ fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions) -> TokenStr
         let lines = body_of(0, &lets);
         let value = result(0);
         return quote! {
-            #[doc = #doc]
+            #[doc = #into_doc]
             #[allow(clippy::all, unused_variables)]
-            pub fn #name(#params) -> #ret_ty {
+            pub fn #into_name(#params, out: &mut #ret_ty) {
                 #(#lines)*
-                #value
+                *out = #value;
             }
+            #wrapper
         };
     }
     let mut part_fns = Vec::new();
@@ -529,13 +567,14 @@ fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions) -> TokenStr
     let value = result(last + 1);
     quote! {
         #(#part_fns)*
-        #[doc = #doc]
+        #[doc = #into_doc]
         #[allow(clippy::all, unused_variables)]
-        pub fn #name(#params) -> #ret_ty {
+        pub fn #into_name(#params, out: &mut #ret_ty) {
             let mut scratch = [0.0; #slots_lit];
             #(#calls)*
-            #value
+            *out = #value;
         }
+        #wrapper
     }
 }
 

@@ -28,6 +28,24 @@ fn copy_into<T: Copy>(out: &mut [T], at: &mut usize, values: &[T]) {
     *at += values.len();
 }
 
+/// `out` (of `R * C` values, checked by the caller) as the `R x C` array a kernel's `_into`
+/// writes: the kernel fills the caller's memory directly.
+fn rows<T, const R: usize, const C: usize>(out: &mut [T]) -> Option<&mut [[T; C]; R]> {
+    out.as_chunks_mut::<C>().0.try_into().ok()
+}
+
+/// `out` (of `Layout::len()` values, checked by the caller) as the `repr(C)` [`Quantities`]
+/// whose memory is that flat layout.
+fn quantities<T: skyarm_model::Real, const NQ: usize, const NU: usize>(out: &mut [T]) -> Option<&mut skyarm_model::Quantities<T, NQ, NU>> {
+    if core::mem::size_of_val(out) != core::mem::size_of::<skyarm_model::Quantities<T, NQ, NU>>() {
+        return None;
+    }
+    // SAFETY: `Quantities` is `repr(C)` with only fields of `T` (arrays of `T`), so it has
+    // `T`'s alignment and no padding; `out` is that many `T`s, aligned for `T`, borrowed
+    // mutably for the lifetime of the result, and every bit pattern of the floats is valid.
+    Some(unsafe { &mut *(out.as_mut_ptr() as *mut skyarm_model::Quantities<T, NQ, NU>) })
+}
+
 /// Wraps one generated function as a [`FlatKernel`]: checks lengths, calls, copies out.
 macro_rules! kernel {
     ($model:ident, $p:ident, $real:ty, $len:expr, |$q:ident, $qd:ident, $out:ident, $at:ident| $body:block) => {
@@ -43,6 +61,8 @@ macro_rules! kernel {
                 return Err(LengthMismatch);
             }
             let $out = out;
+            // Only the kernels written piece by piece (end_effector) advance it.
+            #[allow(unused_mut, unused_variables)]
             let mut $at = 0;
             $body
             Ok(())
@@ -56,25 +76,25 @@ macro_rules! kernels {
         use $model::{NQ, NU};
         SliceKernels::<$real> {
             mass_matrix: kernel!($model, $p, $real, NQ * NQ, |q, qd, out, at| {
-                copy_into(out, &mut at, mass_matrix(q).as_flattened());
+                mass_matrix_into(q, rows::<$real, NQ, NQ>(out).ok_or(LengthMismatch)?);
             }),
             coriolis: kernel!($model, $p, $real, NQ, |q, qd, out, at| {
-                copy_into(out, &mut at, &coriolis(q, qd));
+                coriolis_into(q, qd, <&mut [$real; NQ]>::try_from(out).map_err(|_| LengthMismatch)?);
             }),
             gravity: kernel!($model, $p, $real, NQ, |q, qd, out, at| {
-                copy_into(out, &mut at, &gravity(q));
+                gravity_into(q, <&mut [$real; NQ]>::try_from(out).map_err(|_| LengthMismatch)?);
             }),
             nonlinear_effects: kernel!($model, $p, $real, NQ, |q, qd, out, at| {
-                copy_into(out, &mut at, &nonlinear_effects(q, qd));
+                nonlinear_effects_into(q, qd, <&mut [$real; NQ]>::try_from(out).map_err(|_| LengthMismatch)?);
             }),
             jacobian: kernel!($model, $p, $real, 6 * NQ, |q, qd, out, at| {
-                copy_into(out, &mut at, jacobian(q).as_flattened());
+                jacobian_into(q, rows::<$real, 6, NQ>(out).ok_or(LengthMismatch)?);
             }),
             jacobian_dot: kernel!($model, $p, $real, 6 * NQ, |q, qd, out, at| {
-                copy_into(out, &mut at, jacobian_dot(q, qd).as_flattened());
+                jacobian_dot_into(q, qd, rows::<$real, 6, NQ>(out).ok_or(LengthMismatch)?);
             }),
             allocation: kernel!($model, $p, $real, 6 * NU, |q, qd, out, at| {
-                copy_into(out, &mut at, allocation(&[q[3], q[4], q[5]]).as_flattened());
+                allocation_into(&[q[3], q[4], q[5]], rows::<$real, 6, NU>(out).ok_or(LengthMismatch)?);
             }),
             end_effector: kernel!($model, $p, $real, 12, |q, qd, out, at| {
                 let (position, rotation) = end_effector(q);
@@ -82,15 +102,7 @@ macro_rules! kernels {
                 copy_into(out, &mut at, rotation.as_flattened());
             }),
             evaluate: kernel!($model, $p, $real, (Layout { nq: NQ, nu: NU }).len(), |q, qd, out, at| {
-                let r = evaluate(q, qd);
-                copy_into(out, &mut at, r.mass_matrix.as_flattened());
-                copy_into(out, &mut at, &r.coriolis);
-                copy_into(out, &mut at, &r.gravity);
-                copy_into(out, &mut at, r.jacobian.as_flattened());
-                copy_into(out, &mut at, r.jacobian_dot.as_flattened());
-                copy_into(out, &mut at, r.allocation.as_flattened());
-                copy_into(out, &mut at, &r.position);
-                copy_into(out, &mut at, r.rotation.as_flattened());
+                evaluate_into(q, qd, quantities::<$real, NQ, NU>(out).ok_or(LengthMismatch)?);
             }),
         }
     }};

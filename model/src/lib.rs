@@ -23,8 +23,11 @@ pub mod nalgebra_kernels;
 pub use quantity::Quantity;
 pub use real::Real;
 
-/// Everything `evaluate` computes at one state (docs/spec.md, "Quantities").
+/// Everything `evaluate` computes at one state (docs/spec.md, "Quantities"). `repr(C)`, all
+/// fields of `T` in the order of [`registry::Layout`]: its memory is that flat layout, so the
+/// slice and C interfaces have `evaluate_into` write straight into the caller's buffer.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 pub struct Quantities<T, const NQ: usize, const NU: usize> {
     /// `M(q)`, `nq x nq`.
     pub mass_matrix: [[T; NQ]; NQ],
@@ -98,6 +101,35 @@ pub trait Kernels<T, const NQ: usize, const NU: usize> {
     fn end_effector(q: &[T; NQ]) -> ([T; 3], [[T; 3]; 3]);
     /// Every quantity at once, sharing trigonometry and common subexpressions.
     fn evaluate(q: &[T; NQ], qd: &[T; NQ]) -> Quantities<T, NQ, NU>;
+
+    // The same written into the caller's memory: a result returned by value and then copied
+    // into memory the caller did not just allocate costs a copy of the whole output, whose
+    // loads wait on the kernel's stores (measured through the C interface: the Jacobian of
+    // tilthex_arm4 96 -> 74 ns). Generated models implement them directly.
+    fn mass_matrix_into(q: &[T; NQ], out: &mut [[T; NQ]; NQ]) {
+        *out = Self::mass_matrix(q);
+    }
+    fn coriolis_into(q: &[T; NQ], qd: &[T; NQ], out: &mut [T; NQ]) {
+        *out = Self::coriolis(q, qd);
+    }
+    fn gravity_into(q: &[T; NQ], out: &mut [T; NQ]) {
+        *out = Self::gravity(q);
+    }
+    fn nonlinear_effects_into(q: &[T; NQ], qd: &[T; NQ], out: &mut [T; NQ]) {
+        *out = Self::nonlinear_effects(q, qd);
+    }
+    fn jacobian_into(q: &[T; NQ], out: &mut [[T; NQ]; 6]) {
+        *out = Self::jacobian(q);
+    }
+    fn jacobian_dot_into(q: &[T; NQ], qd: &[T; NQ], out: &mut [[T; NQ]; 6]) {
+        *out = Self::jacobian_dot(q, qd);
+    }
+    fn allocation_into(eta: &[T; 3], out: &mut [[T; NU]; 6]) {
+        *out = Self::allocation(eta);
+    }
+    fn evaluate_into(q: &[T; NQ], qd: &[T; NQ], out: &mut Quantities<T, NQ, NU>) {
+        *out = Self::evaluate(q, qd);
+    }
 }
 
 /// A compiled model: `NQ = 6 + joints` coordinates, `NU` rotors, kernels in both precisions.
@@ -179,6 +211,50 @@ macro_rules! compiled_model {
                 qd: &[::core::primitive::$p; NQ],
             ) -> $crate::Quantities<::core::primitive::$p, NQ, NU> {
                 $p::evaluate(q, qd)
+            }
+            #[inline]
+            fn mass_matrix_into(q: &[::core::primitive::$p; NQ], out: &mut [[::core::primitive::$p; NQ]; NQ]) {
+                $p::mass_matrix_into(q, out)
+            }
+            #[inline]
+            fn coriolis_into(q: &[::core::primitive::$p; NQ], qd: &[::core::primitive::$p; NQ], out: &mut [::core::primitive::$p; NQ]) {
+                $p::coriolis_into(q, qd, out)
+            }
+            #[inline]
+            fn gravity_into(q: &[::core::primitive::$p; NQ], out: &mut [::core::primitive::$p; NQ]) {
+                $p::gravity_into(q, out)
+            }
+            #[inline]
+            fn nonlinear_effects_into(
+                q: &[::core::primitive::$p; NQ],
+                qd: &[::core::primitive::$p; NQ],
+                out: &mut [::core::primitive::$p; NQ],
+            ) {
+                $p::nonlinear_effects_into(q, qd, out)
+            }
+            #[inline]
+            fn jacobian_into(q: &[::core::primitive::$p; NQ], out: &mut [[::core::primitive::$p; NQ]; 6]) {
+                $p::jacobian_into(q, out)
+            }
+            #[inline]
+            fn jacobian_dot_into(
+                q: &[::core::primitive::$p; NQ],
+                qd: &[::core::primitive::$p; NQ],
+                out: &mut [[::core::primitive::$p; NQ]; 6],
+            ) {
+                $p::jacobian_dot_into(q, qd, out)
+            }
+            #[inline]
+            fn allocation_into(eta: &[::core::primitive::$p; 3], out: &mut [[::core::primitive::$p; NU]; 6]) {
+                $p::allocation_into(eta, out)
+            }
+            #[inline]
+            fn evaluate_into(
+                q: &[::core::primitive::$p; NQ],
+                qd: &[::core::primitive::$p; NQ],
+                out: &mut $crate::Quantities<::core::primitive::$p, NQ, NU>,
+            ) {
+                $p::evaluate_into(q, qd, out)
             }
         }
     };

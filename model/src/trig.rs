@@ -4,9 +4,15 @@
 //! f64: within an ulp or so, without branches when every `|x| < 1e6` (`libm` otherwise, and
 //! for NaN). Cody-Waite reduction by `pi/2` in three parts of 33 bits (fdlibm's pio2_1,
 //! pio2_2, pio2_2t; exact products for `|k| < 2^20`), then fdlibm's minimax polynomials on
-//! `[-pi/4, pi/4]` (k_sin.c, k_cos.c) and the quadrant by bit masks. Adding `1.5 * 2^52`
-//! rounds `x 2/pi` to the integer `k` and leaves `k mod 4` in the low bits. `libm`'s branch
-//! on the quadrant mispredicts on joint angles. f32: `libm::sincosf`.
+//! `[-pi/4, pi/4]` (k_sin.c, k_cos.c) and the quadrant in floating point alone, so that the
+//! lanes vectorise: adding `1.5 * 2^52` rounds `x 2/pi` to the integer `k`, the same trick on
+//! `k / 4` gives `q = k - 4 round(k / 4)` in {-2, ..., 2}, and with `a = cos(q pi/2) = 1 - |q|`,
+//! `b = sin(q pi/2) = q (2 - |q|)` (exact: small integers)
+//! `sin x = a sin r + b cos r`, `cos x = a cos r - b sin r`, one of `a`, `b` zero and the
+//! other +-1, so the selection is exact (up to the sign of a zero). The earlier selection by
+//! bit masks moved every lane between float and integer registers and did not vectorise
+//! (measured: `skyarm bench`). `libm`'s branch on the quadrant mispredicts on joint angles.
+//! f32: `libm::sincosf`.
 //!
 //! One copy for every model (generic over N, so each kernel's call is monomorphised and
 //! inlined where it is used).
@@ -64,9 +70,7 @@ pub fn sin_cos_all<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
         return (sines, cosines);
     }
     for i in 0..N {
-        let shifted = x[i] * core::f64::consts::FRAC_2_PI + ROUND;
-        let quadrant = shifted.to_bits();
-        let k = shifted - ROUND;
+        let k = (x[i] * core::f64::consts::FRAC_2_PI + ROUND) - ROUND;
         let r = ((x[i] - k * P1) - k * P2) - k * P3;
         let z = r * r;
         let w = z * z;
@@ -75,12 +79,10 @@ pub fn sin_cos_all<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
         let cos_tail = z * (C[0] + z * (C[1] + z * C[2])) + w * w * (C[3] + z * (C[4] + z * C[5]));
         let (half_z, one_minus) = (0.5 * z, 1.0 - 0.5 * z);
         let cos = one_minus + (((1.0 - one_minus) - half_z) + z * cos_tail);
-        // Odd quadrants swap sine and cosine; 2 and 3 negate the sine, 1 and 2 the cosine.
-        let swap = 0u64.wrapping_sub(quadrant & 1);
-        let (s, c) = (sin.to_bits(), cos.to_bits());
-        let (s, c) = ((s & !swap) | (c & swap), (c & !swap) | (s & swap));
-        sines[i] = f64::from_bits(s ^ ((quadrant & 2) << 62));
-        cosines[i] = f64::from_bits(c ^ ((quadrant.wrapping_add(1) & 2) << 62));
+        let q = k - 4.0 * ((0.25 * k + ROUND) - ROUND);
+        let (a, b) = (1.0 - q.abs(), q * (2.0 - q.abs()));
+        sines[i] = a * sin + b * cos;
+        cosines[i] = a * cos - b * sin;
     }
     (sines, cosines)
 }

@@ -1,0 +1,24 @@
+"""The harness's timing runs (one JSON line each, read from stdin) as one: the median of each
+figure over the runs (the machines are shared: one process can land on a slow core or a
+noisy neighbour), the ratios recomputed from those medians. Prints one JSON line."""
+import json
+import statistics
+import sys
+
+runs = [json.loads(line) for line in sys.stdin if line.startswith("{")]
+if not runs:
+    sys.exit("no timing runs")
+out = {k: runs[0][k] for k in ["model", "nq", "states", "rounds"]}
+out["processes"] = len(runs)
+for group in ["pinocchio_numeric", "pinocchio_codegen", "skyarm_f64"]:
+    out[group] = {k: round(statistics.median(r[group][k] for r in runs), 1) for k in runs[0][group]}
+n, c, s = out["pinocchio_numeric"], out["pinocchio_codegen"], out["skyarm_f64"]
+out["ratios"] = {
+    "M": round(c["M"] / s["M"], 2),
+    "nle": round(c["nle"] / s["nle"], 2),
+    "J": round(c["J"] / s["J"], 2),
+    "evaluate_vs_codegen_M_nle_J": round(c["M_nle_J"] / s["evaluate"], 2),
+    "evaluate_vs_numeric_all": round(n["all_separate"] / s["evaluate"], 2),
+}
+out["ratios_per_process"] = [r["ratios"] for r in runs]
+print(json.dumps(out))
