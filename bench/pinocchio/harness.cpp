@@ -31,16 +31,17 @@
 #include <string>
 #include <vector>
 
-#include "skyarm_model.h"  // SKYARM_FN(name): the model's C entry points (run.sh writes it)
-
+// The model's C entry points under fixed names (run.sh links a shim per model, so that this
+// file, slow to compile, is built once for every model).
 extern "C" {
-void SKYARM_FN(mass_matrix)(const double *q, double *out);
-void SKYARM_FN(nonlinear_effects)(const double *q, const double *qd, double *out);
-void SKYARM_FN(gravity)(const double *q, double *out);
-void SKYARM_FN(jacobian)(const double *q, double *out);
-void SKYARM_FN(jacobian_dot)(const double *q, const double *qd, double *out);
-void SKYARM_FN(evaluate)(const double *q, const double *qd, double *out);
+void bench_mass_matrix(const double *q, double *out);
+void bench_nonlinear_effects(const double *q, const double *qd, double *out);
+void bench_gravity(const double *q, double *out);
+void bench_jacobian(const double *q, double *out);
+void bench_jacobian_dot(const double *q, const double *qd, double *out);
+void bench_evaluate(const double *q, const double *qd, double *out);
 }
+#define SKYARM_FN(x) bench_##x
 
 using Model = pinocchio::Model;
 using Data = pinocchio::Data;

@@ -45,17 +45,28 @@ nq=$(awk '$1 == "model" { print $3 }' "$work/$name.model.txt")
 (cd "$root" && RUSTFLAGS="-C target-cpu=native" CARGO_TARGET_DIR="$work/cargo" cargo build -q --release -p skyarm-capi)
 lib="$work/cargo/release/libskyarm_capi.a"
 
-header="#define SKYARM_FN(x) skyarm_${name}_##x"
-[ "$(cat "$work/skyarm_model.h" 2> /dev/null)" = "$header" ] || echo "$header" > "$work/skyarm_model.h"
+# The model's entry points under the harness's fixed names.
+shim="$work/shim_$name.c"
+{
+  for f in mass_matrix gravity jacobian; do
+    echo "void skyarm_${name}_$f(const double *q, double *out);"
+    echo "void bench_$f(const double *q, double *out) { skyarm_${name}_$f(q, out); }"
+  done
+  for f in nonlinear_effects jacobian_dot evaluate; do
+    echo "void skyarm_${name}_$f(const double *q, const double *qd, double *out);"
+    echo "void bench_$f(const double *q, const double *qd, double *out) { skyarm_${name}_$f(q, qd, out); }"
+  done
+} > "$shim"
 exe="$work/harness_$name"
-obj="$work/harness_$name.o"
-if [ ! -f "$obj" ] || [ "$here/harness.cpp" -nt "$obj" ] || [ "$work/skyarm_model.h" -nt "$obj" ]; then
+obj="$work/harness.o"
+if [ ! -f "$obj" ] || [ "$here/harness.cpp" -nt "$obj" ]; then
   echo "building the harness (Pinocchio's headers compile slowly: minutes)" >&2
   g++ -c -O3 -march=native -std=c++17 -DNDEBUG -w -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS \
     -DBOOST_FUSION_INVOKE_MAX_ARITY=12 -DBOOST_FUSION_INVOKE_FUNCTION_OBJECT_MAX_ARITY=12 \
     -I"$work" -I"$prefix/include" -I"$prefix/include/eigen3" "$here/harness.cpp" -o "$obj"
 fi
-g++ "$obj" -o "$exe" -L"$prefix/lib" -Wl,-rpath,"$prefix/lib" -lpinocchio_default -ldl "$lib" -lpthread -lm
+gcc -c -O2 "$shim" -o "${shim%.c}.o"
+g++ "$obj" "${shim%.c}.o" -o "$exe" -L"$prefix/lib" -Wl,-rpath,"$prefix/lib" -lpinocchio_default -ldl "$lib" -lpthread -lm
 
 cd "$work"
 # Generated libraries are cached by model name: a changed model drops them.

@@ -104,8 +104,8 @@ pub trait Kernels<T, const NQ: usize, const NU: usize> {
 
     // The same written into the caller's memory: a result returned by value and then copied
     // into memory the caller did not just allocate costs a copy of the whole output, whose
-    // loads wait on the kernel's stores (measured through the C interface: the Jacobian of
-    // tilthex_arm4 96 -> 74 ns). Generated models implement them directly.
+    // loads wait on the kernel's stores (README, "Benchmarks"). Generated models implement
+    // them directly.
     fn mass_matrix_into(q: &[T; NQ], out: &mut [[T; NQ]; NQ]) {
         *out = Self::mass_matrix(q);
     }

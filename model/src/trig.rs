@@ -10,8 +10,7 @@
 //! `b = sin(q pi/2) = q (2 - |q|)` (exact: small integers)
 //! `sin x = a sin r + b cos r`, `cos x = a cos r - b sin r`, one of `a`, `b` zero and the
 //! other +-1, so the selection is exact (up to the sign of a zero). The earlier selection by
-//! bit masks moved every lane between float and integer registers and did not vectorise
-//! (measured: `skyarm bench`). `libm`'s branch on the quadrant mispredicts on joint angles.
+//! bit masks moved every lane between float and integer registers and did not vectorise. `libm`'s branch on the quadrant mispredicts on joint angles.
 //! f32: `libm::sincosf`.
 //!
 //! One copy for every model (generic over N, so each kernel's call is monomorphised and
