@@ -15,7 +15,7 @@
 
 use core::marker::PhantomData;
 
-use skyarm_model::{Kernels, Parameters, Real, Robot};
+use skyarm_model::{Kernels, Parameters, Quantities, Real, Robot};
 
 use crate::allocation::bounded_inputs;
 use crate::damped_inverse::{Damping, damped_inverse};
@@ -296,7 +296,23 @@ pub struct Controller<M, T, const NQ: usize, const NU: usize> {
     rotor_lead: RotorLeadState<T, NU>,
     /// The damped inverse's inverse-iteration vector, carried between steps.
     inverse_guess: [T; 6],
+    /// The kernels' outputs of the step, written in place (no copy of them through the
+    /// stack: a firmware's stack is small).
+    kernels: Quantities<T, NQ, NU>,
     model: PhantomData<M>,
+}
+
+fn zero_quantities<T: Real, const NQ: usize, const NU: usize>() -> Quantities<T, NQ, NU> {
+    Quantities {
+        mass_matrix: [[T::ZERO; NQ]; NQ],
+        coriolis: [T::ZERO; NQ],
+        gravity: [T::ZERO; NQ],
+        jacobian: [[T::ZERO; NQ]; 6],
+        jacobian_dot: [[T::ZERO; NQ]; 6],
+        allocation: [[T::ZERO; NU]; 6],
+        position: [T::ZERO; 3],
+        rotation: [[T::ZERO; 3]; 3],
+    }
 }
 
 fn row_dot<T: Real, const N: usize>(row: &[T; N], x: &[T; N]) -> T {
@@ -323,6 +339,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             estimator: EstimatorState::default(),
             rotor_lead: RotorLeadState::default(),
             inverse_guess: [T::ZERO; 6],
+            kernels: zero_quantities(),
             model: PhantomData,
         }
     }
@@ -379,7 +396,8 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         if let (Some(observer), None) = (&c.observer, &c.estimator) {
             self.observer.observe(observer, qd);
         }
-        let k = M::evaluate(q, qd);
+        M::evaluate_into(q, qd, &mut self.kernels);
+        let k = &self.kernels;
         let (jac, re) = (&k.jacobian, &k.rotation);
         let ve: [T; 6] = core::array::from_fn(|r| row_dot(&jac[r], qd));
 
