@@ -21,7 +21,11 @@ here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 work="$root/target/pinocchio"
 mkdir -p "$work"
-command -v g++ > /dev/null || { echo "run.sh needs g++ (apt-get install g++)" >&2; exit 1; }
+# A fresh machine has the Rust toolchain only: the compilers and Python come from Debian.
+if ! command -v g++ > /dev/null || ! command -v python3 > /dev/null || ! python3 -c "import ensurepip, venv" 2> /dev/null; then
+  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq gcc g++ python3 python3-venv) > /dev/null \
+    || { echo "error: run.sh needs gcc, g++, python3 and python3-venv (apt-get failed)" >&2; exit 1; }
+fi
 venv="$work/venv"
 if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c "import pinocchio" 2> /dev/null; then
   python3 -m venv "$venv"
