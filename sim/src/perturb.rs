@@ -305,15 +305,9 @@ mod tests {
     #[test]
     fn realistic_errors_leave_the_paper_draws_alone() {
         let model = shipped();
-        let full = ParameterErrors {
-            rotor_time_constant: 0.05,
-            thrust_coefficient: 0.02,
-            drag_coefficient: 0.02,
-            rotor_axis: 0.005,
-            center_of_mass: 0.02,
-            joint_offset: 0.002,
-            ..ParameterErrors::default()
-        };
+        // The full-uncertainty errors without the rotors misplaced one by one (a Sec. 4.1
+        // length error of its own), so that each rotor differs from the plain draw by -c alone.
+        let full = ParameterErrors { rotor_placement: 0.0, ..crate::Scenario::full_uncertainty().errors };
         let k = 5.0;
         for seed in 0..20 {
             let (plain, plain_draw) = perturb(&model, &ParameterErrors::default(), k, &mut Rng::new(seed));
