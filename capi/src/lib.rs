@@ -126,14 +126,16 @@ unsafe fn place<'a, T, U>(p: *mut T) -> Option<&'a mut U> {
     Some(unsafe { &mut *(p as *mut U) })
 }
 
-/// Writes `values` through a C pointer (nothing for a null pointer).
+/// Writes `values` through a C pointer (nothing for a null pointer), byte by byte so that
+/// a misaligned pointer is served too.
 ///
 /// # Safety
 /// `p` is null or points to `values.len()` writable values.
 unsafe fn write<T: Copy>(p: *mut T, values: &[T]) {
     if !p.is_null() {
-        // SAFETY: as the header documents, `p` has room for `values.len()` values.
-        unsafe { core::ptr::copy_nonoverlapping(values.as_ptr(), p, values.len()) };
+        // SAFETY: as the header documents, `p` has room for `values.len()` values; bytes have
+        // no alignment.
+        unsafe { core::ptr::copy_nonoverlapping(values.as_ptr() as *const u8, p as *mut u8, core::mem::size_of_val(values)) };
     }
 }
 

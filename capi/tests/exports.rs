@@ -49,6 +49,65 @@ fn kernels_write_what_the_rust_kernels_return() {
     }
 }
 
+/// Every f64 kernel, `evaluate` over its whole flat layout (the `repr(C)` `Quantities` it
+/// fills in place must be that layout), into an aligned buffer and into one a byte off
+/// (served by a copy): bit for bit the Rust kernels' values either way.
+#[test]
+fn every_kernel_fills_aligned_and_misaligned_buffers() {
+    type K = dyn Fn(&[f64; NQ], &[f64; NQ], *mut f64);
+    let rust_flat = |q: &[f64; NQ], qd: &[f64; NQ]| -> Vec<f64> {
+        let k = <Model as Kernels<f64, NQ, NU>>::evaluate(q, qd);
+        let parts: [&[f64]; 8] = [
+            k.mass_matrix.as_flattened(),
+            &k.coriolis,
+            &k.gravity,
+            k.jacobian.as_flattened(),
+            k.jacobian_dot.as_flattened(),
+            k.allocation.as_flattened(),
+            &k.position,
+            k.rotation.as_flattened(),
+        ];
+        parts.concat()
+    };
+    let kernels: Vec<(&str, Box<K>, Box<dyn Fn(&[f64; NQ], &[f64; NQ]) -> Vec<f64>>)> = vec![
+        (
+            "M",
+            Box::new(|q, _, o| unsafe { c64::mass_matrix(q.as_ptr(), o) }),
+            Box::new(|q, _| <Model as Kernels<f64, NQ, NU>>::mass_matrix(q).as_flattened().to_vec()),
+        ),
+        (
+            "g",
+            Box::new(|q, _, o| unsafe { c64::gravity(q.as_ptr(), o) }),
+            Box::new(|q, _| <Model as Kernels<f64, NQ, NU>>::gravity(q).to_vec()),
+        ),
+        (
+            "nle",
+            Box::new(|q, qd, o| unsafe { c64::nonlinear_effects(q.as_ptr(), qd.as_ptr(), o) }),
+            Box::new(|q, qd| <Model as Kernels<f64, NQ, NU>>::nonlinear_effects(q, qd).to_vec()),
+        ),
+        (
+            "J",
+            Box::new(|q, _, o| unsafe { c64::jacobian(q.as_ptr(), o) }),
+            Box::new(|q, _| <Model as Kernels<f64, NQ, NU>>::jacobian(q).as_flattened().to_vec()),
+        ),
+        ("evaluate", Box::new(|q, qd, o| unsafe { c64::evaluate(q.as_ptr(), qd.as_ptr(), o) }), Box::new(rust_flat)),
+    ];
+    let mut rng = Rng::new(5);
+    for case in 0..100 {
+        let (q, qd) = state(&mut rng, case);
+        for (name, c, rust) in &kernels {
+            let want = rust(&q, &qd);
+            let mut aligned = vec![0.0f64; want.len()];
+            c(&q, &qd, aligned.as_mut_ptr());
+            same(&aligned, &want, name);
+            let mut bytes = vec![0u8; 8 * want.len() + 1];
+            c(&q, &qd, bytes[1..].as_mut_ptr() as *mut f64);
+            let got: Vec<f64> = bytes[1..].chunks(8).map(|b| f64::from_ne_bytes(b.try_into().unwrap())).collect();
+            same(&got, &want, &format!("{name}, misaligned"));
+        }
+    }
+}
+
 #[test]
 fn null_pointers_and_bad_measurements_are_refused() {
     let q = [0.0f64; NQ];
