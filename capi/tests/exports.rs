@@ -55,6 +55,7 @@ fn kernels_write_what_the_rust_kernels_return() {
 #[test]
 fn every_kernel_fills_aligned_and_misaligned_buffers() {
     type K = dyn Fn(&[f64; NQ], &[f64; NQ], *mut f64);
+    type Rust = dyn Fn(&[f64; NQ], &[f64; NQ]) -> Vec<f64>;
     let rust_flat = |q: &[f64; NQ], qd: &[f64; NQ]| -> Vec<f64> {
         let k = <Model as Kernels<f64, NQ, NU>>::evaluate(q, qd);
         let parts: [&[f64]; 8] = [
@@ -69,7 +70,7 @@ fn every_kernel_fills_aligned_and_misaligned_buffers() {
         ];
         parts.concat()
     };
-    let kernels: Vec<(&str, Box<K>, Box<dyn Fn(&[f64; NQ], &[f64; NQ]) -> Vec<f64>>)> = vec![
+    let kernels: Vec<(&str, Box<K>, Box<Rust>)> = vec![
         (
             "M",
             Box::new(|q, _, o| unsafe { c64::mass_matrix(q.as_ptr(), o) }),
