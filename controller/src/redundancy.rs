@@ -16,7 +16,11 @@
 //!   limits. The paper's term has no `1 / gamma_i^2`; with it, near the middle H3 is the
 //!   spring `k3 / (2 m) (q_i - mid_i)^2` whatever the joint's range or unit. Without it the
 //!   push grows like `gamma_i` and a 0.3 m prismatic joint (gamma 10 /m) at 80 % of its
-//!   half-range asked for ~170 m/s^2 of self-motion: the platform flipped in 35 ms.
+//!   half-range asked for ~170 m/s^2 of self-motion: the platform flipped in 35 ms. Its
+//!   stiffness is bounded by `K_N^2 / 4`, where the self-motion damping is critical: past that
+//!   point the barrier continues as the spring of that stiffness (value, slope and stiffness
+//!   continuous), since a joint driven deep into `tan^2` meets a stiffness no delayed loop
+//!   follows (`JointLimits::bounded`).
 //!
 //! `m` is the number of terms of each sum (the paper's `n`), so that gains do not scale
 //! with the number of joints.
@@ -103,6 +107,12 @@ pub struct JointLimits {
     /// Each term divided by `gamma_i^2` (a spring of the same stiffness near the middle of
     /// any range, see the module's text); `false` is the paper's eq. (20) as written.
     pub normalized: bool,
+    /// The barrier's stiffness bounded by `K_N^2 / 4` (where the self-motion damping is
+    /// critical): past that point the push grows as a spring of that stiffness, not as
+    /// `tan^2`. A joint driven deep into the barrier otherwise meets a stiffness the delayed,
+    /// lagged loop cannot follow (a 0.3 m prismatic joint near its limit). `false`: the
+    /// barrier as eq. (20) has it, saturated only at 98 % of the range.
+    pub bounded: bool,
 }
 
 /// The objectives in use (each optional) and the self-motion damping `K_N`.
@@ -132,7 +142,7 @@ impl Redundancy {
                 attitude_weight: 0.3,
                 obstacles: Obstacles::default(),
             }),
-            joint_limits: Some(JointLimits { gain: 1.0, normalized: true }),
+            joint_limits: Some(JointLimits { gain: 1.0, normalized: true, bounded: true }),
             null_damping: 16.0,
         }
     }
@@ -210,9 +220,61 @@ pub struct Prepared<T, const NQ: usize> {
     /// H1: `k1 / 4` and `gamma`.
     level: Option<(T, T)>,
     /// H3 per coordinate: `k3 / (2 m gamma^2)`, `gamma`, the middle of the range.
-    limits: [Option<(T, T, T)>; NQ],
+    limits: [Option<Barrier<T>>; NQ],
     avoid: Option<Avoid<T>>,
     pub null_damping: T,
+}
+
+/// H3 for one joint: `gain * tan^2(gamma (q - mid))` up to `edge` (from `mid`), where its
+/// stiffness reaches the bound, and beyond it the spring of that stiffness (same value and
+/// slope at `edge`): `push(edge) + stiffness (|q - mid| - edge)`.
+#[derive(Clone, Copy, Debug)]
+struct Barrier<T> {
+    gain: T,
+    gamma: T,
+    mid: T,
+    edge: T,
+    push: T,
+    stiffness: T,
+    /// `|q - mid|` where the unbounded barrier saturates (98 % of the half range), for the
+    /// report's `barrier_saturated`.
+    saturation: T,
+}
+
+/// The H3 barrier of `gain tan^2(gamma x)` (its gradient `2 gain gamma tan sec^2`, stiffness
+/// `2 gain gamma^2 sec^2 (sec^2 + 2 tan^2) = 2 gain gamma^2 (3 s^2 - 2 s)`, `s = sec^2`)
+/// whose stiffness stops growing at `bound`: `s* = (1 + sqrt(1 + 3 c)) / 3`,
+/// `c = bound / (2 gain gamma^2)`.
+fn barrier<T: Real>(gain: f64, gamma: f64, mid: f64, bound: f64) -> Barrier<T> {
+    let c = bound / (2.0 * gain * gamma * gamma);
+    let s = ((1.0 + libm::sqrt(1.0 + 3.0 * c)) / 3.0).max(1.0);
+    let a = libm::acos(libm::sqrt(1.0 / s)).min(0.98 * core::f64::consts::FRAC_PI_2);
+    let (t, sec2) = (libm::tan(a), 1.0 / (libm::cos(a) * libm::cos(a)));
+    let push = 2.0 * gain * gamma * t * sec2;
+    // Unbounded: past 98 % the push stays as it is there (as `tan_squared_gradient` clamps).
+    let stiffness = if bound.is_finite() { 2.0 * gain * gamma * gamma * sec2 * (sec2 + 2.0 * t * t) } else { 0.0 };
+    Barrier {
+        gain: T::from_f64(gain),
+        gamma: T::from_f64(gamma),
+        mid: T::from_f64(mid),
+        edge: T::from_f64(a / gamma),
+        push: T::from_f64(push),
+        stiffness: T::from_f64(stiffness),
+        saturation: T::from_f64(0.98 * core::f64::consts::FRAC_PI_2 / gamma),
+    }
+}
+
+impl<T: Real> Barrier<T> {
+    fn gradient(&self, q: T, saturated: &mut bool) -> T {
+        let x = q - self.mid;
+        if x.abs() <= self.edge {
+            return self.gain * tan_squared_gradient(self.gamma, x, saturated);
+        }
+        if x.abs() >= self.saturation {
+            *saturated = true;
+        }
+        (self.push + self.stiffness * (x.abs() - self.edge)).copysign(x)
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -240,7 +302,8 @@ impl Redundancy {
                 *out = limit.map(|[lo, hi]| {
                     let gamma = core::f64::consts::PI / (hi - lo);
                     let shape = if h3.normalized { gamma * gamma } else { 1.0 };
-                    (T::from_f64(h3.gain / (2.0 * m * shape)), T::from_f64(gamma), T::from_f64(0.5 * (lo + hi)))
+                    let bound = if h3.bounded { 0.25 * self.null_damping * self.null_damping } else { f64::INFINITY };
+                    barrier(h3.gain / (2.0 * m * shape), gamma, 0.5 * (lo + hi), bound)
                 });
             }
         }
@@ -280,8 +343,8 @@ impl<T: Real, const NQ: usize> Prepared<T, NQ> {
             }
         }
         for (k, limit) in self.limits.iter().enumerate() {
-            if let Some((gain, gamma, mid)) = *limit {
-                grad[k] += gain * tan_squared_gradient(gamma, q[k] - mid, &mut out.barrier_saturated);
+            if let Some(h3) = limit {
+                grad[k] += h3.gradient(q[k], &mut out.barrier_saturated);
             }
         }
         if let Some(h2) = &self.avoid {
@@ -342,7 +405,14 @@ mod tests {
                 let Some([lo, hi]) = *l else { continue };
                 let gamma = core::f64::consts::PI / (hi - lo);
                 let shape = if h3.normalized { gamma * gamma } else { 1.0 };
-                h += h3.gain / (2.0 * m * shape) * libm::tan(gamma * (q[k] - 0.5 * (lo + hi))).powi(2);
+                let gain = h3.gain / (2.0 * m * shape);
+                let bound = if h3.bounded { 0.25 * r.null_damping * r.null_damping } else { f64::INFINITY };
+                let b: Barrier<f64> = barrier(gain, gamma, 0.5 * (lo + hi), bound);
+                let x = (q[k] - 0.5 * (lo + hi)).abs();
+                // Past the edge: the value there, the push there times the distance, and the
+                // spring of the bounded stiffness.
+                let beyond = (x - b.edge).max(0.0);
+                h += gain * libm::tan(gamma * x.min(b.edge)).powi(2) + b.push * beyond + 0.5 * b.stiffness * beyond * beyond;
             }
         }
         if let Some(h2) = &r.obstacles {
@@ -394,7 +464,8 @@ mod tests {
                 0..3 => rng.range(-0.2, 0.2),
                 3..5 => rng.range(-0.4, 0.4),
                 5 => rng.range(-3.0, 3.0),
-                8 => rng.range(0.1, 0.3),
+                // Past the bounded barrier's edge (0.11 from the middle) on either side.
+                8 => rng.range(0.06, 0.34),
                 _ => rng.range(-0.5, 0.5),
             });
             // An obstacle 0.05-0.25 m from the cylinder: above, beside, or off its rim.
@@ -410,9 +481,10 @@ mod tests {
             if let Some(h2) = r.obstacles.as_mut() {
                 h2.obstacles = Obstacles::from_slice(&[Obstacle { center, radius: 0.02 }]).unwrap();
             }
-            // H3 in both shapes: the paper's and the normalized one.
+            // H3 in both shapes, the paper's and the normalized one, bounded and not.
             if let Some(h3) = r.joint_limits.as_mut() {
                 h3.normalized = case % 2 == 0;
+                h3.bounded = case % 4 < 2;
             }
             let mut grad = [0.0; NQ];
             r.gradient(&limits, &q, &mut grad);

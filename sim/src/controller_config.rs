@@ -116,6 +116,8 @@ pub struct JointLimitsConfig {
     pub gain: Option<f64>,
     /// Terms divided by `gamma_i^2` (`false`: the paper's eq. 20 as written).
     pub normalized: Option<bool>,
+    /// Stiffness bounded by `K_N^2 / 4` (`false`: the barrier of eq. 20 up to 98 %).
+    pub bounded: Option<bool>,
 }
 
 /// The damped inverse `J^#`: damping up to `lambda_max` below `sigma_min = threshold`
@@ -163,7 +165,7 @@ impl ControllerConfig {
             observer: ObserverConfig { enabled: Some(false), ..Default::default() },
             rotor_lead: RotorLeadConfig { enabled: Some(false), ..Default::default() },
             obstacle_avoidance: AvoidanceConfig { closest_distance: Some(0.001), attitude_weight: Some(1.0), ..Default::default() },
-            joint_limits: JointLimitsConfig { normalized: Some(false), ..Default::default() },
+            joint_limits: JointLimitsConfig { normalized: Some(false), bounded: Some(false), ..Default::default() },
             inverse: InverseConfig { lambda_max: Some(0.0), ..Default::default() },
             ..Default::default()
         }
@@ -256,11 +258,14 @@ impl ControllerConfig {
                 h2.cylinder_radius = rotor_reach + margin;
             }
         }
-        toggle(&mut r.joint_limits, self.joint_limits.enabled, || JointLimits { gain: 1.0, normalized: true });
+        toggle(&mut r.joint_limits, self.joint_limits.enabled, || JointLimits { gain: 1.0, normalized: true, bounded: true });
         if let Some(h3) = r.joint_limits.as_mut() {
             set(&mut h3.gain, self.joint_limits.gain);
             if let Some(n) = self.joint_limits.normalized {
                 h3.normalized = n;
+            }
+            if let Some(b) = self.joint_limits.bounded {
+                h3.bounded = b;
             }
         }
     }

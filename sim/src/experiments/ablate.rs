@@ -13,7 +13,7 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::montecarlo::{Study, run_study};
-use crate::controller_config::{ControllerConfig, EstimatorConfig, ObserverConfig, RotorLeadConfig};
+use crate::controller_config::{ControllerConfig, EstimatorConfig, JointLimitsConfig, ObserverConfig, RotorLeadConfig};
 use crate::{ParameterErrors, Scenario};
 
 /// One variant: its name, what it changes, and the change.
@@ -24,7 +24,7 @@ pub struct Variant {
 }
 
 /// The variants, the shipped controller first. "Whatever is added later" goes here.
-pub const VARIANTS: [Variant; 9] = [
+pub const VARIANTS: [Variant; 10] = [
     Variant { name: "shipped", what: "the controller as shipped", apply: |_| {} },
     Variant {
         name: "no_observer",
@@ -45,6 +45,11 @@ pub const VARIANTS: [Variant; 9] = [
         name: "stiff_gains",
         what: "with the gains before softening (10 and 15 rad/s)",
         apply: |s| s.controller.gains = ControllerConfig::paper().gains,
+    },
+    Variant {
+        name: "unbounded_barrier",
+        what: "H3's stiffness not bounded (the tan^2 barrier up to 98 % of the range)",
+        apply: |s| s.controller.joint_limits = JointLimitsConfig { bounded: Some(false), ..Default::default() },
     },
     Variant {
         name: "no_inertia_redraw",
