@@ -246,23 +246,27 @@ struct Barrier<T> {
 /// whose stiffness stops growing at `bound`: `s* = (1 + sqrt(1 + 3 c)) / 3`,
 /// `c = bound / (2 gain gamma^2)`.
 fn barrier<T: Real>(gain: f64, gamma: f64, mid: f64, bound: f64) -> Barrier<T> {
+    // In `s = sec^2` alone (tan^2 = s - 1), so that only `atan` runs: a firmware then links
+    // no double-precision `cos` or `tan` with their argument reduction (settings time only).
     let c = bound / (2.0 * gain * gamma * gamma);
-    let s = ((1.0 + libm::sqrt(1.0 + 3.0 * c)) / 3.0).max(1.0);
-    let a = libm::acos(libm::sqrt(1.0 / s)).min(0.98 * core::f64::consts::FRAC_PI_2);
-    let (t, sec2) = (libm::tan(a), 1.0 / (libm::cos(a) * libm::cos(a)));
-    let push = 2.0 * gain * gamma * t * sec2;
+    let s = ((1.0 + libm::sqrt(1.0 + 3.0 * c)) / 3.0).clamp(1.0, 1.0 + SATURATION_TAN * SATURATION_TAN);
+    let t = libm::sqrt(s - 1.0);
+    let push = 2.0 * gain * gamma * t * s;
     // Unbounded: past 98 % the push stays as it is there (as `tan_squared_gradient` clamps).
-    let stiffness = if bound.is_finite() { 2.0 * gain * gamma * gamma * sec2 * (sec2 + 2.0 * t * t) } else { 0.0 };
+    let stiffness = if bound.is_finite() { 2.0 * gain * gamma * gamma * s * (s + 2.0 * t * t) } else { 0.0 };
     Barrier {
         gain: T::from_f64(gain),
         gamma: T::from_f64(gamma),
         mid: T::from_f64(mid),
-        edge: T::from_f64(a / gamma),
+        edge: T::from_f64(libm::atan(t) / gamma),
         push: T::from_f64(push),
         stiffness: T::from_f64(stiffness),
         saturation: T::from_f64(0.98 * core::f64::consts::FRAC_PI_2 / gamma),
     }
 }
+
+/// `tan(0.98 pi / 2)`, where `tan_squared_gradient` saturates (a test checks it against libm).
+const SATURATION_TAN: f64 = 31.820515953773853;
 
 impl<T: Real> Barrier<T> {
     fn gradient(&self, q: T, saturated: &mut bool) -> T {
@@ -498,6 +502,12 @@ mod tests {
                 assert!((fd - grad[k]).abs() <= 1e-6 * (1.0 + fd.abs()), "case {case} dH/dq{k}: analytic {} vs {fd}", grad[k]);
             }
         }
+    }
+
+    #[test]
+    fn the_saturation_constant_is_tan_at_98_percent() {
+        let t = libm::tan(0.98 * core::f64::consts::FRAC_PI_2);
+        assert!((SATURATION_TAN - t).abs() <= 4.0 * f64::EPSILON * t, "{t:.17}");
     }
 
     #[test]
