@@ -7,7 +7,8 @@ macro_rules! kernels {
         use skyarm_generated::$m::{NQ, NU};
         use skyarm_model::Kernels;
         type M = skyarm_generated::$m::Model;
-        // `evaluate` fills the caller's buffer as a `Quantities`: its size must be the layout's.
+        // `evaluate` fills the caller's buffer as a `Quantities`: its size must be the layout's
+        // (no padding), so that its bytes are the flat layout.
         const _: () = assert!(
             core::mem::size_of::<skyarm_model::Quantities<$real, NQ, NU>>()
                 == skyarm_model::registry::Layout { nq: NQ, nu: NU }.len() * core::mem::size_of::<$real>()
@@ -17,64 +18,77 @@ macro_rules! kernels {
         #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_mass_matrix", $suffix))]
         pub unsafe extern "C" fn mass_matrix(q: *const $real, out: *mut $real) {
             let Some(q) = (unsafe { crate::read::<$real, NQ>(q) }) else { return };
-            match unsafe { crate::place::<$real, [[$real; NQ]; NQ]>(out) } {
-                Some(o) => <M as Kernels<$real, NQ, NU>>::mass_matrix_into(&q, o),
-                None => unsafe { crate::write(out, <M as Kernels<$real, NQ, NU>>::mass_matrix(&q).as_flattened()) },
-            }
+            unsafe {
+                crate::fill(
+                    out,
+                    |o| <M as Kernels<$real, NQ, NU>>::mass_matrix_into(&q, o),
+                    || <M as Kernels<$real, NQ, NU>>::mass_matrix(&q),
+                )
+            };
         }
         /// `c(q, qd)`, NQ.
         #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_coriolis", $suffix))]
         pub unsafe extern "C" fn coriolis(q: *const $real, qd: *const $real, out: *mut $real) {
             let (Some(q), Some(qd)) = (unsafe { crate::read::<$real, NQ>(q) }, unsafe { crate::read::<$real, NQ>(qd) }) else { return };
-            match unsafe { crate::place::<$real, [$real; NQ]>(out) } {
-                Some(o) => <M as Kernels<$real, NQ, NU>>::coriolis_into(&q, &qd, o),
-                None => unsafe { crate::write(out, &<M as Kernels<$real, NQ, NU>>::coriolis(&q, &qd)) },
-            }
+            unsafe {
+                crate::fill(
+                    out,
+                    |o| <M as Kernels<$real, NQ, NU>>::coriolis_into(&q, &qd, o),
+                    || <M as Kernels<$real, NQ, NU>>::coriolis(&q, &qd),
+                )
+            };
         }
         /// `g(q)`, NQ.
         #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_gravity", $suffix))]
         pub unsafe extern "C" fn gravity(q: *const $real, out: *mut $real) {
             let Some(q) = (unsafe { crate::read::<$real, NQ>(q) }) else { return };
-            match unsafe { crate::place::<$real, [$real; NQ]>(out) } {
-                Some(o) => <M as Kernels<$real, NQ, NU>>::gravity_into(&q, o),
-                None => unsafe { crate::write(out, &<M as Kernels<$real, NQ, NU>>::gravity(&q)) },
-            }
+            unsafe {
+                crate::fill(out, |o| <M as Kernels<$real, NQ, NU>>::gravity_into(&q, o), || <M as Kernels<$real, NQ, NU>>::gravity(&q))
+            };
         }
         /// `c(q, qd) + g(q)` in one pass, NQ.
         #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_nonlinear_effects", $suffix))]
         pub unsafe extern "C" fn nonlinear_effects(q: *const $real, qd: *const $real, out: *mut $real) {
             let (Some(q), Some(qd)) = (unsafe { crate::read::<$real, NQ>(q) }, unsafe { crate::read::<$real, NQ>(qd) }) else { return };
-            match unsafe { crate::place::<$real, [$real; NQ]>(out) } {
-                Some(o) => <M as Kernels<$real, NQ, NU>>::nonlinear_effects_into(&q, &qd, o),
-                None => unsafe { crate::write(out, &<M as Kernels<$real, NQ, NU>>::nonlinear_effects(&q, &qd)) },
-            }
+            unsafe {
+                crate::fill(
+                    out,
+                    |o| <M as Kernels<$real, NQ, NU>>::nonlinear_effects_into(&q, &qd, o),
+                    || <M as Kernels<$real, NQ, NU>>::nonlinear_effects(&q, &qd),
+                )
+            };
         }
         /// `J(q)`, 6 x NQ row-major.
         #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_jacobian", $suffix))]
         pub unsafe extern "C" fn jacobian(q: *const $real, out: *mut $real) {
             let Some(q) = (unsafe { crate::read::<$real, NQ>(q) }) else { return };
-            match unsafe { crate::place::<$real, [[$real; NQ]; 6]>(out) } {
-                Some(o) => <M as Kernels<$real, NQ, NU>>::jacobian_into(&q, o),
-                None => unsafe { crate::write(out, <M as Kernels<$real, NQ, NU>>::jacobian(&q).as_flattened()) },
-            }
+            unsafe {
+                crate::fill(out, |o| <M as Kernels<$real, NQ, NU>>::jacobian_into(&q, o), || <M as Kernels<$real, NQ, NU>>::jacobian(&q))
+            };
         }
         /// `Jdot(q, qd)`, 6 x NQ row-major.
         #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_jacobian_dot", $suffix))]
         pub unsafe extern "C" fn jacobian_dot(q: *const $real, qd: *const $real, out: *mut $real) {
             let (Some(q), Some(qd)) = (unsafe { crate::read::<$real, NQ>(q) }, unsafe { crate::read::<$real, NQ>(qd) }) else { return };
-            match unsafe { crate::place::<$real, [[$real; NQ]; 6]>(out) } {
-                Some(o) => <M as Kernels<$real, NQ, NU>>::jacobian_dot_into(&q, &qd, o),
-                None => unsafe { crate::write(out, <M as Kernels<$real, NQ, NU>>::jacobian_dot(&q, &qd).as_flattened()) },
-            }
+            unsafe {
+                crate::fill(
+                    out,
+                    |o| <M as Kernels<$real, NQ, NU>>::jacobian_dot_into(&q, &qd, o),
+                    || <M as Kernels<$real, NQ, NU>>::jacobian_dot(&q, &qd),
+                )
+            };
         }
         /// `G_w(eta)`, 6 x NU row-major, `eta = [phi, theta, psi]`.
         #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_allocation", $suffix))]
         pub unsafe extern "C" fn allocation(eta: *const $real, out: *mut $real) {
             let Some(eta) = (unsafe { crate::read::<$real, 3>(eta) }) else { return };
-            match unsafe { crate::place::<$real, [[$real; NU]; 6]>(out) } {
-                Some(o) => <M as Kernels<$real, NQ, NU>>::allocation_into(&eta, o),
-                None => unsafe { crate::write(out, <M as Kernels<$real, NQ, NU>>::allocation(&eta).as_flattened()) },
-            }
+            unsafe {
+                crate::fill(
+                    out,
+                    |o| <M as Kernels<$real, NQ, NU>>::allocation_into(&eta, o),
+                    || <M as Kernels<$real, NQ, NU>>::allocation(&eta),
+                )
+            };
         }
         /// `p_e` (3) then `R_e` (9, rows).
         #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_end_effector", $suffix))]
@@ -90,27 +104,14 @@ macro_rules! kernels {
         #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_evaluate", $suffix))]
         pub unsafe extern "C" fn evaluate(q: *const $real, qd: *const $real, out: *mut $real) {
             let (Some(q), Some(qd)) = (unsafe { crate::read::<$real, NQ>(q) }, unsafe { crate::read::<$real, NQ>(qd) }) else { return };
-            if out.is_null() {
-                return;
-            }
-            // `Quantities` is `repr(C)` in the flat layout: fill the caller's buffer in place.
-            if let Some(o) = unsafe { crate::place::<$real, skyarm_model::Quantities<$real, NQ, NU>>(out) } {
-                return <M as Kernels<$real, NQ, NU>>::evaluate_into(&q, &qd, o);
-            }
-            let k = <M as Kernels<$real, NQ, NU>>::evaluate(&q, &qd);
-            let mut at = 0;
-            let mut put = |values: &[$real]| {
-                unsafe { crate::write(out.add(at), values) };
-                at += values.len();
+            // `Quantities` is `repr(C)` in the flat layout: filled in place, or copied whole.
+            unsafe {
+                crate::fill(
+                    out,
+                    |o| <M as Kernels<$real, NQ, NU>>::evaluate_into(&q, &qd, o),
+                    || <M as Kernels<$real, NQ, NU>>::evaluate(&q, &qd),
+                )
             };
-            put(k.mass_matrix.as_flattened());
-            put(&k.coriolis);
-            put(&k.gravity);
-            put(k.jacobian.as_flattened());
-            put(k.jacobian_dot.as_flattened());
-            put(k.allocation.as_flattened());
-            put(&k.position);
-            put(k.rotation.as_flattened());
         }
 
         type Law = skyarm_controller::Controller<M, $real, NQ, NU>;

@@ -113,17 +113,25 @@ unsafe fn read<T: Copy, const N: usize>(p: *const T) -> Option<[T; N]> {
     Some(unsafe { core::ptr::read_unaligned(p as *const [T; N]) })
 }
 
-/// `p` as the kernel output `U` (an array of `T`s) for a kernel's `_into` to fill in place:
-/// `None` for a null or misaligned pointer (then the value is copied through [`write`]).
+/// Fills the kernel output `U` (plain `T`s without padding: an array of them, or the
+/// `repr(C)` `Quantities`) at a C pointer: in place by the kernel's `_into` when `p` is
+/// aligned for `U` (no copy through the stack), else bytewise from `value()`; nothing for a
+/// null pointer.
 ///
 /// # Safety
 /// `p` is null or points to `size_of::<U>()` bytes the caller may write.
-unsafe fn place<'a, T, U>(p: *mut T) -> Option<&'a mut U> {
-    if p.is_null() || !(p as usize).is_multiple_of(core::mem::align_of::<U>()) {
-        return None;
+unsafe fn fill<T, U: Copy>(p: *mut T, into: impl FnOnce(&mut U), value: impl FnOnce() -> U) {
+    if p.is_null() {
+        return;
     }
-    // SAFETY: non-null, aligned for `U`, and (caller) room for a `U` of plain floats.
-    Some(unsafe { &mut *(p as *mut U) })
+    if (p as usize).is_multiple_of(core::mem::align_of::<U>()) {
+        // SAFETY: non-null, aligned for `U`, and (caller) room for a `U` of plain floats.
+        into(unsafe { &mut *(p as *mut U) });
+    } else {
+        let v = value();
+        // SAFETY: as above; bytes have no alignment.
+        unsafe { core::ptr::copy_nonoverlapping(&v as *const U as *const u8, p as *mut u8, core::mem::size_of::<U>()) };
+    }
 }
 
 /// Writes `values` through a C pointer (nothing for a null pointer), byte by byte so that

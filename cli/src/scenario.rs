@@ -32,12 +32,6 @@ fn range(name: &'static str, value: f64, lo: f64, hi: f64, unit: &'static str) -
 /// delays and latencies up to 0.1 s, rotor lags up to 0.5 s, noises up to the sizes of the
 /// quantities they disturb.
 pub fn validate(s: &Scenario) -> Result<(), String> {
-    let positive = [("sim_dt", s.sim_dt), ("control_period", s.control_period), ("rotor_time_constant", s.rotor_time_constant)];
-    for (name, v) in positive {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(format!("{name} must be a positive number of seconds, got {v}"));
-        }
-    }
     let e = &s.errors;
     let ranges = [
         range("sim_dt", s.sim_dt, 1e-5, 0.01, "s"),

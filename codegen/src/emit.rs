@@ -445,11 +445,7 @@ fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions) -> TokenStr
             let (p, r) = (zero_value(position), zero_value(rotation));
             quote!((#p, #r))
         }
-        outputs => {
-            let fields = outputs.iter().map(|q| format_ident!("{}", q.name));
-            let values = outputs.iter().map(|q| zero_value(q));
-            quote!(Quantities { #(#fields: #values),* })
-        }
+        _ => quote!(Quantities::zeros()),
     };
     let into_name = format_ident!("{}_into", kernel.name);
     let into_doc = format!(" [`{}`] written into `out` (no copy through the stack: what the slice and C interfaces call).", kernel.name);

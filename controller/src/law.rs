@@ -302,19 +302,6 @@ pub struct Controller<M, T, const NQ: usize, const NU: usize> {
     model: PhantomData<M>,
 }
 
-fn zero_quantities<T: Real, const NQ: usize, const NU: usize>() -> Quantities<T, NQ, NU> {
-    Quantities {
-        mass_matrix: [[T::ZERO; NQ]; NQ],
-        coriolis: [T::ZERO; NQ],
-        gravity: [T::ZERO; NQ],
-        jacobian: [[T::ZERO; NQ]; 6],
-        jacobian_dot: [[T::ZERO; NQ]; 6],
-        allocation: [[T::ZERO; NU]; 6],
-        position: [T::ZERO; 3],
-        rotation: [[T::ZERO; 3]; 3],
-    }
-}
-
 fn row_dot<T: Real, const N: usize>(row: &[T; N], x: &[T; N]) -> T {
     let mut s = T::ZERO;
     for k in 0..N {
@@ -339,7 +326,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             estimator: EstimatorState::default(),
             rotor_lead: RotorLeadState::default(),
             inverse_guess: [T::ZERO; 6],
-            kernels: zero_quantities(),
+            kernels: Quantities::zeros(),
             model: PhantomData,
         }
     }

@@ -20,14 +20,6 @@ pub fn find(name: &str) -> Option<&'static ModelInfo> {
     MODELS.iter().find(|m| m.name == name)
 }
 
-/// Writes `values` at `*at` and advances it (callers have checked the length).
-fn copy_into<T: Copy>(out: &mut [T], at: &mut usize, values: &[T]) {
-    if let Some(dst) = out.get_mut(*at..*at + values.len()) {
-        dst.copy_from_slice(values);
-    }
-    *at += values.len();
-}
-
 /// `out` (of `R * C` values, checked by the caller) as the `R x C` array a kernel's `_into`
 /// writes: the kernel fills the caller's memory directly.
 fn rows<T, const R: usize, const C: usize>(out: &mut [T]) -> Option<&mut [[T; C]; R]> {
@@ -46,9 +38,9 @@ fn quantities<T: skyarm_model::Real, const NQ: usize, const NU: usize>(out: &mut
     Some(unsafe { &mut *(out.as_mut_ptr() as *mut skyarm_model::Quantities<T, NQ, NU>) })
 }
 
-/// Wraps one generated function as a [`FlatKernel`]: checks lengths, calls, copies out.
+/// Wraps one generated function as a [`FlatKernel`]: checks lengths, calls, writes out.
 macro_rules! kernel {
-    ($model:ident, $p:ident, $real:ty, $len:expr, |$q:ident, $qd:ident, $out:ident, $at:ident| $body:block) => {
+    ($model:ident, $p:ident, $real:ty, $len:expr, |$q:ident, $qd:ident, $out:ident| $body:block) => {
         |q: &[$real], qd: &[$real], out: &mut [$real]| -> Result<(), LengthMismatch> {
             #[allow(unused_imports)]
             use $model::$p::*;
@@ -61,9 +53,6 @@ macro_rules! kernel {
                 return Err(LengthMismatch);
             }
             let $out = out;
-            // Only the kernels written piece by piece (end_effector) advance it.
-            #[allow(unused_mut, unused_variables)]
-            let mut $at = 0;
             $body
             Ok(())
         }
@@ -75,33 +64,33 @@ macro_rules! kernels {
         #[allow(unused_imports)]
         use $model::{NQ, NU};
         SliceKernels::<$real> {
-            mass_matrix: kernel!($model, $p, $real, NQ * NQ, |q, qd, out, at| {
+            mass_matrix: kernel!($model, $p, $real, NQ * NQ, |q, qd, out| {
                 mass_matrix_into(q, rows::<$real, NQ, NQ>(out).ok_or(LengthMismatch)?);
             }),
-            coriolis: kernel!($model, $p, $real, NQ, |q, qd, out, at| {
+            coriolis: kernel!($model, $p, $real, NQ, |q, qd, out| {
                 coriolis_into(q, qd, <&mut [$real; NQ]>::try_from(out).map_err(|_| LengthMismatch)?);
             }),
-            gravity: kernel!($model, $p, $real, NQ, |q, qd, out, at| {
+            gravity: kernel!($model, $p, $real, NQ, |q, qd, out| {
                 gravity_into(q, <&mut [$real; NQ]>::try_from(out).map_err(|_| LengthMismatch)?);
             }),
-            nonlinear_effects: kernel!($model, $p, $real, NQ, |q, qd, out, at| {
+            nonlinear_effects: kernel!($model, $p, $real, NQ, |q, qd, out| {
                 nonlinear_effects_into(q, qd, <&mut [$real; NQ]>::try_from(out).map_err(|_| LengthMismatch)?);
             }),
-            jacobian: kernel!($model, $p, $real, 6 * NQ, |q, qd, out, at| {
+            jacobian: kernel!($model, $p, $real, 6 * NQ, |q, qd, out| {
                 jacobian_into(q, rows::<$real, 6, NQ>(out).ok_or(LengthMismatch)?);
             }),
-            jacobian_dot: kernel!($model, $p, $real, 6 * NQ, |q, qd, out, at| {
+            jacobian_dot: kernel!($model, $p, $real, 6 * NQ, |q, qd, out| {
                 jacobian_dot_into(q, qd, rows::<$real, 6, NQ>(out).ok_or(LengthMismatch)?);
             }),
-            allocation: kernel!($model, $p, $real, 6 * NU, |q, qd, out, at| {
+            allocation: kernel!($model, $p, $real, 6 * NU, |q, qd, out| {
                 allocation_into(&[q[3], q[4], q[5]], rows::<$real, 6, NU>(out).ok_or(LengthMismatch)?);
             }),
-            end_effector: kernel!($model, $p, $real, 12, |q, qd, out, at| {
+            end_effector: kernel!($model, $p, $real, 12, |q, qd, out| {
                 let (position, rotation) = end_effector(q);
-                copy_into(out, &mut at, &position);
-                copy_into(out, &mut at, rotation.as_flattened());
+                out[..3].copy_from_slice(&position);
+                out[3..].copy_from_slice(rotation.as_flattened());
             }),
-            evaluate: kernel!($model, $p, $real, (Layout { nq: NQ, nu: NU }).len(), |q, qd, out, at| {
+            evaluate: kernel!($model, $p, $real, (Layout { nq: NQ, nu: NU }).len(), |q, qd, out| {
                 evaluate_into(q, qd, quantities::<$real, NQ, NU>(out).ok_or(LengthMismatch)?);
             }),
         }

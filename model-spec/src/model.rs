@@ -84,6 +84,11 @@ impl Model {
     pub fn nu(&self) -> usize {
         self.rotors.len()
     }
+    /// The largest horizontal distance of a rotor from the centre of mass (in R), as
+    /// `skyarm_model::Parameters::rotor_reach` has it.
+    pub fn rotor_reach(&self) -> f64 {
+        self.rotors.iter().map(|r| r.position.0[0].hypot(r.position.0[1])).fold(0.0, f64::max)
+    }
     pub fn total_mass(&self) -> f64 {
         self.base_mass + self.joints.iter().map(|j| j.mass).sum::<f64>()
     }

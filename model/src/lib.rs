@@ -46,6 +46,22 @@ pub struct Quantities<T, const NQ: usize, const NU: usize> {
     pub rotation: [[T; 3]; 3],
 }
 
+impl<T: Real, const NQ: usize, const NU: usize> Quantities<T, NQ, NU> {
+    /// Every entry zero (a buffer for `Kernels::evaluate_into`).
+    pub fn zeros() -> Self {
+        Quantities {
+            mass_matrix: [[T::ZERO; NQ]; NQ],
+            coriolis: [T::ZERO; NQ],
+            gravity: [T::ZERO; NQ],
+            jacobian: [[T::ZERO; NQ]; 6],
+            jacobian_dot: [[T::ZERO; NQ]; 6],
+            allocation: [[T::ZERO; NU]; 6],
+            position: [T::ZERO; 3],
+            rotation: [[T::ZERO; 3]; 3],
+        }
+    }
+}
+
 /// The spec's numbers a controller needs, in SI units and the frames of docs/spec.md.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Parameters<const NQ: usize, const NU: usize> {

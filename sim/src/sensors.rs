@@ -51,7 +51,8 @@ pub fn plant_state_at_rest(q: &[f64], c: [f64; 3]) -> Vec<f64> {
     out
 }
 
-fn quantize(x: f64, step: f64) -> f64 {
+/// `x` to the nearest multiple of `step` (unchanged for a step of 0): encoders, commands.
+pub(crate) fn quantize(x: f64, step: f64) -> f64 {
     if step > 0.0 { (x / step).round() * step } else { x }
 }
 

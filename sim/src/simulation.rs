@@ -17,7 +17,7 @@ use skyarm_controller::ControlFault;
 use crate::flight::{Command, Flight};
 use crate::perturb::ParameterErrors;
 use crate::perturb::{Draw, perturb};
-use crate::sensors::{Sensors, frame_state, plant_state_at_rest};
+use crate::sensors::{Sensors, frame_state, plant_state_at_rest, quantize};
 use crate::trajectory::Trajectory;
 
 /// Every effect and its magnitude. Defaults are those of a motion-capture lab with
@@ -384,10 +384,6 @@ fn true_errors(pose: &skyarm_spec::linalg::Pose<f64>, desired: &skyarm_controlle
     let r = pose.rot.0;
     let trace: f64 = (0..3).map(|i| (0..3).map(|k| r[k][i] * desired.rotation[k][i]).sum::<f64>()).sum();
     (dp, ((trace - 1.0) / 2.0).clamp(-1.0, 1.0).acos())
-}
-
-fn quantize(x: f64, step: f64) -> f64 {
-    if step > 0.0 { (x / step).round() * step } else { x }
 }
 
 impl Simulation<'_> {

@@ -148,7 +148,7 @@ fn pose_2d(reference: &mut Reference, q: &[f64], platform_radius: f64) -> Pose2d
 
 fn snapshots(p: &Plantable, run: &Run, count: usize) -> Vec<Pose2d> {
     let mut reference = Reference::new(&p.model);
-    let radius = p.model.rotors.iter().map(|r| r.position.0[0].hypot(r.position.0[1])).fold(0.0, f64::max);
+    let radius = p.model.rotor_reach();
     let n = run.samples.len();
     (0..count)
         .filter_map(|i| run.samples.get(i * (n.saturating_sub(1)) / (count - 1).max(1)))

@@ -119,8 +119,7 @@ pub fn configured(plantable: &Plantable, options: &RunOptions) -> (Box<dyn Fligh
         configure(&mut settings);
     }
     // The scenario's own settings last: what a user wrote wins over an experiment's choice.
-    let reach = plantable.model.rotors.iter().map(|r| r.position.0[0].hypot(r.position.0[1])).fold(0.0, f64::max);
-    options.scenario.controller.apply(&mut settings, reach);
+    options.scenario.controller.apply(&mut settings, plantable.model.rotor_reach());
     let redundancy = &mut settings.redundancy;
     if !options.level {
         redundancy.level = None;
