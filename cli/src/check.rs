@@ -2,7 +2,6 @@
 //! the platform can hover within its rotor bounds.
 
 use skyarm_spec::Model;
-use skyarm_spec::reference::{Reference, allocation};
 
 /// A human-readable summary of a valid model.
 pub fn summary(model: &Model) -> String {
@@ -40,16 +39,4 @@ pub fn summary(model: &Model) -> String {
     out
 }
 
-/// `u` with `G_w(eta) u = g(q)` holding the state `q` at rest: minimum-norm, redistributed
-/// within the rotor bounds as the controller does (more than six rotors), and how many inputs
-/// stay clamped with the hover wrench unmet. `None` where `G_w` loses rank.
-pub fn hover_inputs(model: &Model, q: &[f64]) -> Option<(Vec<f64>, usize)> {
-    let nu = model.nu();
-    let g = Reference::new(model).gravity(q);
-    let mut gw = vec![0.0; 6 * nu];
-    allocation(model, [q[3], q[4], q[5]], &mut gw);
-    let wrench = [g[0], g[1], g[2], g[3], g[4], g[5]];
-    let mut u = vec![0.0; nu];
-    let clamped = skyarm_controller::allocation::bounded_inputs(&gw, &wrench, model.u_min, model.u_max, &mut u).ok()?;
-    Some((u, clamped))
-}
+pub use skyarm_sim::hover::hover_inputs;

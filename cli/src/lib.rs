@@ -18,3 +18,9 @@ pub fn read_text(path: &str) -> Result<String, String> {
     }
     std::fs::read_to_string(p).map_err(|e| format!("{path}: cannot read: {e}"))
 }
+
+/// The registry entries of the study models (`model-spec/study/`), instantiated here rather
+/// than in the binary so that editing a flown spec does not recompile them.
+pub fn study_models() -> Vec<Box<dyn skyarm_sim::registry::CompiledModel>> {
+    skyarm_sim::compiled_model_entries!(skyarm_study_models)
+}

@@ -37,6 +37,9 @@ pub fn render_study(s: &Summary) -> String {
         if s.seeds.len() > 1 {
             out += &format!(" ({}-{} per seed)", c.unstable_min, c.unstable_max);
         }
+        if c.cannot_hover > 0 {
+            out += &format!(" [{} cannot hover, {} of them unstable]", c.cannot_hover, c.cannot_hover_unstable);
+        }
         out += &if c.trials > c.unstable {
             let q = &c.rms_position_error_m;
             format!(", RMS error median {:.4} m (q1 {:.4}, q3 {:.4}), max {:.4} m\n", q.median, q.q1, q.q3, c.max_position_error_m.max)

@@ -40,6 +40,7 @@ pub fn validate(s: &Scenario) -> Result<(), String> {
         range("uncertainty_k", s.uncertainty_k, 0.0, 20.0, ""),
         range("delay", s.delay, 0.0, 0.1, "s"),
         range("motion_capture_latency", s.motion_capture_latency, 0.0, 0.1, "s"),
+        range("release", s.release, 0.0, 60.0, "s"),
         range(
             "velocity_filter_cutoff",
             s.velocity_filter_cutoff,

@@ -18,6 +18,8 @@ use core::marker::PhantomData;
 use skyarm_model::{Kernels, Parameters, Quantities, Real, Robot};
 
 use crate::allocation::bounded_inputs;
+use crate::base_com::base_com_wrench;
+use crate::com_estimation::{ComCoefficients, ComEstimation, update_com};
 use crate::damped_inverse::{Damping, damped_inverse};
 use crate::estimator::{Estimator, EstimatorCoefficients, EstimatorState};
 use crate::geometry::{Mat3, tr_mul, vee_of_skew_part};
@@ -64,6 +66,21 @@ pub struct Settings {
     /// `None`: rotor speeds are commanded as allocated (the paper's controller ignores the
     /// rotors' lag).
     pub rotor_lead: Option<RotorLead>,
+    /// Where the base's centre of mass is in its frame R, m, when the model has it at the
+    /// frame's origin (a battery moved, a payload): the inner loop adds what that mass
+    /// offset does to the base's generalized forces (`base_com.rs`).
+    pub base_com: [f64; 3],
+    /// `beta >= 1` with the observer or the estimator on: the inner loop asks the model for
+    /// `(u_q - w_hat) / beta`, taking the plant to answer `beta` times as strongly as the model
+    /// says, and the observer's estimate takes up the rest. A plant that answers `K` times as
+    /// strongly (an inertia smaller than modelled, a centre of mass off its frame, rotors
+    /// stronger than rated) keeps the disturbance loop stable for `0 < K < 2 beta` (the
+    /// small-gain condition `|K - beta| < beta`); `beta = 1` is the plain observer, unstable
+    /// past `K = 2`.
+    pub response_margin: f64,
+    /// `Some`: the centre of mass is estimated in flight from `base_com` on
+    /// (`com_estimation.rs`).
+    pub com_estimation: Option<ComEstimation>,
     /// Control period (s), for the observer's integration and the rotor lead.
     pub period: f64,
     /// `|cos theta|` below which commands are flagged `near_singularity` (0.1: 84 deg).
@@ -82,6 +99,9 @@ impl Settings {
             observer: Some(Observer::default()),
             estimator: None,
             rotor_lead: Some(RotorLead::default()),
+            base_com: [0.0; 3],
+            com_estimation: None,
+            response_margin: 1.0,
             period: 0.002,
             singularity_warning: 0.1,
             singularity_limit: 1e-3,
@@ -264,6 +284,14 @@ struct Coefficients<T, const NQ: usize> {
     speeds: (T, T),
     singularity_warning: T,
     singularity_limit: T,
+    /// The base's mass and gravity; whether the inner loop adds the base's centre of mass
+    /// (off the origin or estimated) and the estimation's constants.
+    base_mass: T,
+    gravity: [T; 3],
+    offset_com: bool,
+    com_estimation: Option<ComCoefficients<T>>,
+    /// `1 / beta` (1 without observer or estimator).
+    response: T,
 }
 
 impl<T: Real, const NQ: usize> Coefficients<T, NQ> {
@@ -282,6 +310,11 @@ impl<T: Real, const NQ: usize> Coefficients<T, NQ> {
             speeds: (u_min.max(T::ZERO).sqrt(), u_max.sqrt()),
             singularity_warning: T::from_f64(s.singularity_warning),
             singularity_limit: T::from_f64(s.singularity_limit),
+            base_mass: T::from_f64(model.base_mass),
+            gravity: model.gravity.map(T::from_f64),
+            offset_com: s.base_com != [0.0; 3] || s.com_estimation.is_some(),
+            com_estimation: s.com_estimation.map(|e| ComCoefficients::new(&e, s.period, model.base_mass)),
+            response: T::from_f64(if s.observer.is_some() || s.estimator.is_some() { 1.0 / s.response_margin } else { 1.0 }),
         }
     }
 }
@@ -296,6 +329,8 @@ pub struct Controller<M, T, const NQ: usize, const NU: usize> {
     rotor_lead: RotorLeadState<T, NU>,
     /// The damped inverse's inverse-iteration vector, carried between steps.
     inverse_guess: [T; 6],
+    /// The base's centre of mass the inner loop uses (`Settings::base_com`, then estimated).
+    com: [T; 3],
     /// The kernels' outputs of the step, written in place (no copy of them through the
     /// stack: a firmware's stack is small).
     kernels: Quantities<T, NQ, NU>,
@@ -326,6 +361,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             estimator: EstimatorState::default(),
             rotor_lead: RotorLeadState::default(),
             inverse_guess: [T::ZERO; 6],
+            com: settings.base_com.map(T::from_f64),
             kernels: Quantities::zeros(),
             model: PhantomData,
         }
@@ -340,10 +376,20 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         &self.settings
     }
 
-    /// New settings from the next step on (the filters' and observer's state are kept).
+    /// New settings from the next step on (the filters' and observer's state are kept, and
+    /// the centre-of-mass estimate unless `base_com` changed).
     pub fn set_settings(&mut self, settings: Settings) {
+        if settings.base_com != self.settings.base_com {
+            self.com = settings.base_com.map(T::from_f64);
+        }
         self.settings = settings;
         self.coefficients = Coefficients::new(&settings, &M::PARAMETERS);
+    }
+
+    /// The base's centre of mass the inner loop uses, m in R (estimated when
+    /// `Settings::com_estimation` is on).
+    pub fn base_com(&self) -> [T; 3] {
+        self.com
     }
 
     /// The current estimate of the unmodelled generalized acceleration (the estimator's
@@ -423,8 +469,19 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             (None, Some(_)) => core::array::from_fn(|i| uq[i] - self.observer.disturbance()[i]),
             (None, None) => uq,
         };
-        let tau: [T; NQ] =
-            core::array::from_fn(|i| row_dot(&k.mass_matrix[i], &compensated) + k.coriolis[i] + c.viscous[i] * qd[i] + k.gravity[i]);
+        let asked: [T; NQ] = compensated.map(|a| a * c.response);
+        let mut tau: [T; NQ] =
+            core::array::from_fn(|i| row_dot(&k.mass_matrix[i], &asked) + k.coriolis[i] + c.viscous[i] * qd[i] + k.gravity[i]);
+        if c.offset_com {
+            let offset = base_com_wrench(c.base_mass, self.com, c.gravity, q, qd, &asked);
+            tau.iter_mut().zip(offset).for_each(|(t, d)| *t += d);
+        }
+        if let Some(estimation) = &c.com_estimation {
+            let w = if c.estimator.is_some() { self.estimator.disturbance() } else { self.observer.disturbance() };
+            let euler_forces = [3, 4, 5].map(|r| row_dot(&k.mass_matrix[r], w));
+            let specific_force = [0, 1, 2].map(|i| uq[i] - c.gravity[i]);
+            update_com(estimation, &mut self.com, [q[3], q[4], q[5]], euler_forces, specific_force);
+        }
         // Minimum-norm allocation (the inverse when nu = 6) within the rotor bounds.
         let (u_min, u_max) = c.inputs;
         let wrench = [tau[0], tau[1], tau[2], tau[3], tau[4], tau[5]];

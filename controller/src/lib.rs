@@ -22,7 +22,9 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod allocation;
+pub mod base_com;
 mod cholesky;
+pub mod com_estimation;
 pub mod damped_inverse;
 pub mod estimator;
 pub mod geometry;
@@ -31,6 +33,7 @@ pub mod observer;
 pub mod redundancy;
 pub mod rotor_lead;
 
+pub use com_estimation::ComEstimation;
 pub use damped_inverse::Damping;
 pub use estimator::Estimator;
 pub use law::{ControlFault, Controller, Desired, Gains, Output, Report, Settings};

@@ -14,9 +14,12 @@
 //!   obstacle_avoidance: {gain: 6, activation_distance: 1, closest_distance: 0.03, attitude_weight: 0.3}
 //!   joint_limits: {gain: 1, normalized: false}
 //!   inverse: {threshold: 0.1, lambda_max: 0.1}
+//!   com_estimation: {enabled: true, time_constant: 0.5, limit: 0.15}
+//!   base_com: [0.0, 0.0, 0.0]   # m in R, where the estimate starts
 //! ```
 
 use serde::{Deserialize, Serialize};
+use skyarm_controller::ComEstimation;
 use skyarm_controller::Settings;
 use skyarm_controller::estimator::Estimator;
 use skyarm_controller::observer::Observer;
@@ -36,6 +39,22 @@ pub struct ControllerConfig {
     pub obstacle_avoidance: AvoidanceConfig,
     pub joint_limits: JointLimitsConfig,
     pub inverse: InverseConfig,
+    pub com_estimation: ComEstimationConfig,
+    /// m in R: where the controller takes the base's centre of mass to be at the start.
+    pub base_com: Option<[f64; 3]>,
+    /// `beta` of `Settings::response_margin`.
+    pub response_margin: Option<f64>,
+}
+
+/// The centre-of-mass estimation (`skyarm_controller::com_estimation`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ComEstimationConfig {
+    pub enabled: Option<bool>,
+    /// s
+    pub time_constant: Option<f64>,
+    /// m
+    pub limit: Option<f64>,
 }
 
 /// Eq. (12)-(13): `K_P2`, `K_P1`, `K_w2`, `K_w1`.
@@ -163,6 +182,8 @@ impl ControllerConfig {
             gains: GainsConfig { position: Some(100.0), velocity: Some(20.0), orientation: Some(225.0), angular_velocity: Some(30.0) },
             null_damping: Some(0.0),
             observer: ObserverConfig { enabled: Some(false), ..Default::default() },
+            estimator: EstimatorConfig { enabled: Some(false), ..Default::default() },
+            com_estimation: ComEstimationConfig { enabled: Some(false), ..Default::default() },
             rotor_lead: RotorLeadConfig { enabled: Some(false), ..Default::default() },
             obstacle_avoidance: AvoidanceConfig { closest_distance: Some(0.001), attitude_weight: Some(1.0), ..Default::default() },
             joint_limits: JointLimitsConfig { normalized: Some(false), bounded: Some(false), ..Default::default() },
@@ -211,6 +232,12 @@ impl ControllerConfig {
         check("joint_limits.gain", self.joint_limits.gain, 0.0, 1e3, false, "")?;
         check("inverse.threshold", self.inverse.threshold, 0.0, 10.0, false, "")?;
         check("inverse.lambda_max", self.inverse.lambda_max, 0.0, 10.0, false, "")?;
+        check("response_margin", self.response_margin, 1.0, 10.0, false, "")?;
+        check("com_estimation.time_constant", self.com_estimation.time_constant, 0.0, 60.0, true, "s")?;
+        check("com_estimation.limit", self.com_estimation.limit, 0.0, 1.0, true, "m")?;
+        for (axis, c) in self.base_com.iter().flatten().enumerate() {
+            check(&format!("base_com[{axis}]"), Some(*c), -1.0, 1.0, false, "m")?;
+        }
         Ok(())
     }
 
@@ -238,6 +265,15 @@ impl ControllerConfig {
             set(&mut l.time_constant, self.rotor_lead.time_constant);
             set(&mut l.target, self.rotor_lead.target);
         }
+        toggle(&mut settings.com_estimation, self.com_estimation.enabled, ComEstimation::default);
+        if let Some(e) = settings.com_estimation.as_mut() {
+            set(&mut e.time_constant, self.com_estimation.time_constant);
+            set(&mut e.limit, self.com_estimation.limit);
+        }
+        if let Some(c) = self.base_com {
+            settings.base_com = c;
+        }
+        set(&mut settings.response_margin, self.response_margin);
         set(&mut settings.damping.threshold, self.inverse.threshold);
         set(&mut settings.damping.lambda_max, self.inverse.lambda_max);
         let r = &mut settings.redundancy;

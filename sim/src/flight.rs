@@ -46,6 +46,8 @@ pub trait Flight: Send {
     fn end_effector(&self, q: &[f64]) -> ([f64; 3], [[f64; 3]; 3]);
     /// The observer's estimate of the unmodelled generalized acceleration.
     fn disturbance(&self) -> Vec<f64>;
+    /// The base's centre of mass the law uses (estimated in flight when it is on), m in R.
+    fn base_com(&self) -> [f64; 3];
     fn precision(&self) -> Precision;
 }
 
@@ -99,6 +101,9 @@ where
     fn disturbance(&self) -> Vec<f64> {
         widen(self.controller.disturbance())
     }
+    fn base_com(&self) -> [f64; 3] {
+        self.controller.base_com().map(|x| x.to_f64())
+    }
     fn precision(&self) -> Precision {
         self.precision
     }
@@ -138,6 +143,9 @@ impl Flight for Recorder {
     }
     fn disturbance(&self) -> Vec<f64> {
         self.inner.disturbance()
+    }
+    fn base_com(&self) -> [f64; 3] {
+        self.inner.base_com()
     }
     fn precision(&self) -> Precision {
         self.inner.precision()

@@ -5,10 +5,12 @@
 pub mod controller_config;
 pub mod experiments;
 pub mod flight;
+pub mod hover;
 pub mod perturb;
 pub mod registry;
 pub mod sensors;
 mod simulation;
+pub mod support;
 pub mod timing;
 pub mod trajectory;
 

@@ -110,16 +110,32 @@ pub fn find(name: &str) -> Result<&'static dyn CompiledModel, String> {
     Err(format!("unknown model {name:?}: compiled models are {}", known.join(", ")))
 }
 
-/// Installs every model of a crate of generated kernels (`skyarm_generated`, or a crate with
-/// the same `MODELS` and `visit`): `skyarm_sim::install_compiled_models!(skyarm_generated);`.
+/// The registry entries of every model of a crate of generated kernels (`skyarm_generated`,
+/// or a crate with the same `MODELS` and `visit`), instantiated where the macro expands.
+#[macro_export]
+macro_rules! compiled_model_entries {
+    ($generated:path) => {{
+        use $generated as generated;
+        generated::MODELS
+            .iter()
+            .map(|info| generated::visit(info.name, $crate::registry::Entries(info)).expect("every model of MODELS is visitable"))
+            .collect::<Vec<Box<dyn $crate::registry::CompiledModel>>>()
+    }};
+}
+
+/// Installs every model of a crate of generated kernels, and `extra` entries (made with
+/// [`compiled_model_entries!`] elsewhere):
+/// `skyarm_sim::install_compiled_models!(skyarm_generated);`.
 #[macro_export]
 macro_rules! install_compiled_models {
-    ($generated:ident) => {
+    ($generated:path) => {
+        $crate::registry::install(|| $crate::compiled_model_entries!($generated))
+    };
+    ($generated:path, extra: $extra:expr) => {
         $crate::registry::install(|| {
-            $generated::MODELS
-                .iter()
-                .map(|info| $generated::visit(info.name, $crate::registry::Entries(info)).expect("every model of MODELS is visitable"))
-                .collect()
+            let mut entries = $crate::compiled_model_entries!($generated);
+            entries.extend($extra);
+            entries
         })
     };
 }

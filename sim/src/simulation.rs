@@ -69,6 +69,12 @@ pub struct Scenario {
     pub velocity_filter_cutoff: f64,
     /// The controller's settings over its defaults (`controller_config.rs`).
     pub controller: crate::ControllerConfig,
+    /// The controller is told where the plant's base centre of mass is (`Settings::base_com`
+    /// set to the drawn offset): an ablation, what a measured centre of mass is worth.
+    pub controller_knows_com: bool,
+    /// Take-off from a stand, s (0: the run starts in free flight): the base is held at its
+    /// start pose by a critically damped spring that lets go over this time (`support.rs`).
+    pub release: f64,
 }
 
 impl Default for Scenario {
@@ -101,6 +107,8 @@ impl Default for Scenario {
             motion_capture_latency: 0.0,
             velocity_filter_cutoff: 0.0,
             controller: crate::ControllerConfig::default(),
+            release: 0.0,
+            controller_knows_com: false,
         }
     }
 }
@@ -233,6 +241,8 @@ struct Plant {
     rotor_time_constants: Vec<f64>,
     /// Added to each rotor's speed where it makes thrust (noise on the speed reached).
     rotor_noise: Vec<f64>,
+    /// The stand holding the base while it lets go (none in free flight).
+    support: Option<crate::support::Support>,
     q: Vec<f64>,
     qd: Vec<f64>,
     rotor_speed: Vec<f64>,
@@ -257,6 +267,7 @@ impl PlantStep {
             rotor_dynamics: true,
             rotor_time_constants: vec![0.025; nu],
             rotor_noise: vec![0.0; nu],
+            support: None,
             q: q0.to_vec(),
             qd: vec![0.0; nq],
             rotor_speed: vec![speed; nu],
@@ -307,6 +318,9 @@ impl Plant {
                 .sum();
         }
         self.tau[6..].copy_from_slice(&command.joints);
+        if let Some(support) = &self.support {
+            support.add_wrench(q, qd, &mut self.tau[..6]);
+        }
         // A stage of a step that has already blown up (an earlier stage's rates overflowed)
         // cannot be factored either: that is divergence, not a plant without inertia.
         self.reference.forward_dynamics_into(out_qdd, q, qd, &self.tau).map_err(|_| {
@@ -376,6 +390,9 @@ pub struct Run {
     pub summary: Summary,
     pub samples: Vec<Sample>,
     pub draw: Draw,
+    /// How many of the plant's hover inputs at the start state are past the rotor bounds
+    /// (`hover.rs`; `usize::MAX` where its `G_w` loses rank): nonzero, no controller flies it.
+    pub hover_clamped: usize,
 }
 
 /// Position and orientation error of the plant's real end-effector against `desired`.
@@ -410,12 +427,23 @@ impl Simulation<'_> {
             rotor_dynamics: s.rotor_dynamics,
             rotor_time_constants: lags,
             rotor_noise: vec![0.0; nu],
+            support: None,
             q: plant_state_at_rest(q0, com),
             qd: vec![0.0; nq],
             rotor_speed: vec![0.0; nu],
             gw: vec![0.0; 6 * nu],
             tau: vec![0.0; nq],
         };
+        let hover_clamped = crate::hover::hover_inputs(&plant.model, &plant.q).map_or(usize::MAX, |(_, clamped)| clamped);
+        if s.release > 0.0 {
+            let mut reference = Reference::new(&plant.model);
+            plant.support = Some(crate::support::Support::new(&mut reference, &plant.q, s.release));
+        }
+        if s.controller_knows_com {
+            let mut settings = *self.controller.settings();
+            settings.base_com = com;
+            self.controller.set_settings(settings);
+        }
         let steps_per_control = ((s.control_period / s.sim_dt).round() as usize).max(1);
         let total_steps = (self.trajectory.duration() / s.sim_dt).round() as usize;
         let mut queue: VecDeque<Applied> = VecDeque::new();
@@ -552,6 +580,9 @@ impl Simulation<'_> {
             if step == total_steps {
                 break;
             }
+            if let Some(support) = plant.support.as_mut() {
+                support.at(t);
+            }
             let Some(command) = applied.clone() else { continue };
             if let Err(stop) = plant.step(s.sim_dt, &command) {
                 summary.stop = Some((t, stop));
@@ -561,7 +592,7 @@ impl Simulation<'_> {
         }
         summary.duration = summary.steps as f64 * s.sim_dt;
         summary.rms_position_error = if control_steps > 0 { (sum_sq / control_steps as f64).sqrt() } else { 0.0 };
-        Run { summary, samples, draw }
+        Run { summary, samples, draw, hover_clamped }
     }
 
     fn bound_violation(&self, summary: &Summary, plant: &Plant, cmd: &Command) -> Option<Stop> {

@@ -1,9 +1,9 @@
 //! The `skyarm` binary: the one crate that depends on the generated kernels besides the
-//! tests. It installs every compiled model (instantiating the generic controller and
+//! tests (the study models' come through `skyarm_cli::study_models`). It installs every compiled model (instantiating the generic controller and
 //! benchmark for each) and runs the command line, so that editing a spec recompiles the
 //! kernels and this file only (README, "Edit and rebuild").
 
 fn main() -> std::process::ExitCode {
-    skyarm_sim::install_compiled_models!(skyarm_generated);
+    skyarm_sim::install_compiled_models!(skyarm_generated, extra: skyarm_cli::study_models());
     skyarm_cli::app::main()
 }

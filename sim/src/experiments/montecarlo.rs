@@ -71,6 +71,9 @@ pub struct Trial {
     pub offsets: Vec<(String, f64)>,
     /// Inertia draws no body of the drawn mass could have (see `sim::perturb`).
     pub unrealizable_inertias: usize,
+    /// The plant's hover inputs past the rotor bounds at the start (`sim::hover`; nonzero:
+    /// no controller can fly this plant).
+    pub hover_clamped: usize,
 }
 
 /// Per-condition statistics (`summary.json`).
@@ -87,6 +90,10 @@ pub struct Condition {
     /// Trials that drew an inertia no body of its mass could have (drawn again unless the
     /// study keeps such draws).
     pub trials_with_unrealizable_inertia: usize,
+    /// Trials whose plant cannot hover within its rotor bounds (`Trial::hover_clamped`), and
+    /// how many of them were unstable: the rest of `unstable` is the controller's.
+    pub cannot_hover: usize,
+    pub cannot_hover_unstable: usize,
     /// Over the stable trials.
     pub rms_position_error_m: Quartiles,
     pub max_position_error_m: Quartiles,
@@ -127,11 +134,16 @@ fn trial_options(study: &Study, study_seed: u64, k: f64, index: usize) -> (u64, 
     (seed, RunOptions { bounds: study.bounds, ..RunOptions::new(scenario) })
 }
 
-/// The study's start state and figure eight for its model.
-fn course(plantable: &Plantable) -> (Vec<f64>, Trajectory) {
+/// The study's start state and figure eight for its model; after a take-off from a stand
+/// (`Scenario::release`) the eight starts that much later.
+fn course(plantable: &Plantable, scenario: &Scenario) -> (Vec<f64>, Trajectory) {
     let q0 = start_state(&plantable.model, 1.5, &bent_arm(&plantable.model));
     let (position, rotation) = plantable.end_effector(&q0);
-    (q0, eight(position, rotation))
+    let mut trajectory = eight(position, rotation);
+    if let Trajectory::Eight { start, .. } = &mut trajectory {
+        *start += scenario.release;
+    }
+    (q0, trajectory)
 }
 
 /// Flies trial `index` of every condition (of the first seed) again with every control step recorded, and
@@ -140,7 +152,7 @@ fn course(plantable: &Plantable) -> (Vec<f64>, Trajectory) {
 pub fn replay(study: &Study, index: usize, dir: &Path) -> Result<Vec<(std::path::PathBuf, crate::Summary, Draw)>, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let plantable = model(&study.model)?;
-    let (q0, trajectory) = course(&plantable);
+    let (q0, trajectory) = course(&plantable, &study.scenario);
     let mut out = Vec::new();
     for &k in &study.conditions {
         let (_, options) = trial_options(study, study.seeds[0], k, index);
@@ -172,7 +184,7 @@ pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, S
 /// one shard.
 pub(crate) fn fly_trials(study: &Study, shard: Option<super::shard::Shard>, progress: bool) -> Result<Vec<Trial>, String> {
     let plantable = model(&study.model)?;
-    let (q0, trajectory) = course(&plantable);
+    let (q0, trajectory) = course(&plantable, &study.scenario);
     let (conditions, trials) = (study.conditions.len(), study.trials);
     let jobs: Vec<(u64, usize, usize)> = study
         .seeds
@@ -218,6 +230,7 @@ pub(crate) fn fly_trials(study: &Study, shard: Option<super::shard::Shard>, prog
                     factors: r.draw.factors,
                     offsets: r.draw.offsets,
                     unrealizable_inertias: r.draw.unrealizable_inertias,
+                    hover_clamped: r.hover_clamped,
                 }
             })
             .collect()
@@ -254,6 +267,8 @@ pub(crate) fn summarize(study: &Study, trials: &[Trial]) -> Summary {
                 unstable_max: per_seed.iter().copied().max().unwrap_or(0),
                 reasons,
                 trials_with_unrealizable_inertia: of_k.iter().filter(|t| t.unrealizable_inertias > 0).count(),
+                cannot_hover: of_k.iter().filter(|t| t.hover_clamped > 0).count(),
+                cannot_hover_unstable: of_k.iter().filter(|t| t.hover_clamped > 0 && !t.stable).count(),
                 rms_position_error_m: quartiles(&stable.iter().map(|t| t.rms_position_error).collect::<Vec<_>>()),
                 max_position_error_m: quartiles(&stable.iter().map(|t| t.max_position_error).collect::<Vec<_>>()),
                 smallest_inertia_factor_unstable: quartiles(
@@ -292,7 +307,7 @@ pub(crate) fn write_trials(path: &Path, trials: &[Trial]) -> Result<(), String> 
     let names: Vec<String> = trials.first().map(|t| t.factors.iter().map(|(n, _)| n.clone()).collect()).unwrap_or_default();
     let offsets: Vec<String> = trials.first().map(|t| t.offsets.iter().map(|(n, _)| n.clone()).collect()).unwrap_or_default();
     let mut out = String::from(
-        "k,study_seed,trial,seed,stable,reason,stop_time_s,rms_position_error_m,max_position_error_m,max_tilt_rad,rotor_clamps,unrealizable_inertias",
+        "k,study_seed,trial,seed,stable,reason,stop_time_s,rms_position_error_m,max_position_error_m,max_tilt_rad,rotor_clamps,unrealizable_inertias,hover_clamped",
     );
     for n in names.iter().chain(&offsets) {
         let _ = write!(out, ",{n}");
@@ -301,7 +316,7 @@ pub(crate) fn write_trials(path: &Path, trials: &[Trial]) -> Result<(), String> 
     for t in trials {
         let _ = write!(
             out,
-            "{},{},{},{},{},{},{},{:.6e},{:.6e},{:.6e},{},{}",
+            "{},{},{},{},{},{},{},{:.6e},{:.6e},{:.6e},{},{},{}",
             t.k,
             t.study_seed,
             t.index,
@@ -313,7 +328,8 @@ pub(crate) fn write_trials(path: &Path, trials: &[Trial]) -> Result<(), String> 
             t.max_position_error,
             t.max_tilt,
             t.rotor_clamps,
-            t.unrealizable_inertias
+            t.unrealizable_inertias,
+            t.hover_clamped
         );
         for n in &names {
             let f = t.factors.iter().find(|(m, _)| m == n).map_or(1.0, |(_, f)| *f);

@@ -288,6 +288,8 @@ mod tests {
             unstable_max: unstable,
             reasons: vec![],
             trials_with_unrealizable_inertia: 0,
+            cannot_hover: 0,
+            cannot_hover_unstable: 0,
             rms_position_error_m: quartiles(&[median_error]),
             max_position_error_m: quartiles(&[median_error]),
             smallest_inertia_factor_unstable: quartiles(&[lightest_unstable]),

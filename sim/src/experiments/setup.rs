@@ -3,7 +3,7 @@
 use skyarm_model::registry::ModelInfo;
 use skyarm_spec::Model;
 
-use skyarm_controller::{Obstacle, Obstacles, Settings};
+use skyarm_controller::{Estimator, Obstacle, Obstacles, Settings};
 
 use crate::flight::{Flight, Precision};
 use crate::registry::CompiledModel;
@@ -117,6 +117,11 @@ pub fn configured(plantable: &Plantable, options: &RunOptions) -> (Box<dyn Fligh
     settings.period = options.scenario.control_period;
     if let Some(configure) = options.configure {
         configure(&mut settings);
+    }
+    // A flight stack knows its sensors: without a velocity sensor (velocities differentiated
+    // from the positions) it estimates them, told the motion capture's latency.
+    if options.scenario.velocity_filter_cutoff > 0.0 && settings.estimator.is_none() {
+        settings.estimator = Some(Estimator { base_latency: options.scenario.motion_capture_latency, ..Estimator::default() });
     }
     // The scenario's own settings last: what a user wrote wins over an experiment's choice.
     options.scenario.controller.apply(&mut settings, plantable.model.rotor_reach());

@@ -1,0 +1,20 @@
+//! Whether a plant can hover at all: the inputs `u` with `G_w(eta) u = g(q)` that hold the
+//! state `q` at rest, minimum-norm and redistributed within the rotor bounds as the
+//! controller's allocation does, and how many stay clamped with the hover wrench unmet. A
+//! perturbed plant whose hover needs a rotor past its bounds (a centre of mass far off its
+//! frame, weak rotors) cannot be flown by any controller; the studies count such draws apart.
+
+use skyarm_spec::Model;
+use skyarm_spec::reference::{Reference, allocation};
+
+/// The hover inputs of `model` at `q` and how many are clamped; `None` where `G_w` loses rank.
+pub fn hover_inputs(model: &Model, q: &[f64]) -> Option<(Vec<f64>, usize)> {
+    let nu = model.nu();
+    let g = Reference::new(model).gravity(q);
+    let mut gw = vec![0.0; 6 * nu];
+    allocation(model, [q[3], q[4], q[5]], &mut gw);
+    let wrench = [g[0], g[1], g[2], g[3], g[4], g[5]];
+    let mut u = vec![0.0; nu];
+    let clamped = skyarm_controller::allocation::bounded_inputs(&gw, &wrench, model.u_min, model.u_max, &mut u).ok()?;
+    Some((u, clamped))
+}
