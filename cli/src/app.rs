@@ -118,9 +118,9 @@ enum Command {
         #[arg(long)]
         full: bool,
     },
-    /// Ablations: the default study at k = 10 and the full-uncertainty study at k = 5 with
-    /// each addition to the paper removed in turn and with the paper's controller; results in
-    /// OUT/ablations/summary.json.
+    /// Ablations: the default study at k = 10 and the full-uncertainty study at k = 2 with
+    /// each addition to the paper removed in turn, with what limits the second study changed,
+    /// and with the paper's controller; results in OUT/ablations/summary.json.
     Ablate {
         #[arg(long, default_value = "tilthex_arm4")]
         model: String,

@@ -77,6 +77,9 @@ pub fn replay(study: &Study, index: usize, dir: &Path) -> Result<(), String> {
 /// redrawn), every realistic error, and the paper's controller. `--full`: the default, the
 /// full-uncertainty and the paper-controller studies over five evaluation seeds, and the
 /// ablations.
+/// Trials per condition of each study model (`model-spec/study/`) in `skyarm run --full`.
+pub const MODEL_TRIALS: usize = 50;
+
 pub fn run_all(out: &Path, trials: usize, threads: usize, full: bool) -> Result<(), String> {
     use skyarm_sim::experiments::{ablate, seeds};
     let start = std::time::Instant::now();
@@ -98,39 +101,66 @@ pub fn run_all(out: &Path, trials: usize, threads: usize, full: bool) -> Result<
     misplaced.errors.rotor_placement = 0.02;
     let mut literal = scenario.clone();
     literal.errors.physical = false;
-    let paper_controller = Scenario { controller: skyarm_sim::ControllerConfig::paper(), ..scenario.clone() };
-    let plan: Vec<(&str, &str, Study, &str)> = vec![
-        ("default: every Sec. 4.1 error", "montecarlo", make(scenario.clone(), &many, &conditions)?, command),
+    let paper = skyarm_sim::ControllerConfig::paper;
+    let paper_controller = Scenario { controller: paper(), ..scenario.clone() };
+    let full_uncertainty = Scenario::full_uncertainty();
+    let mut plan: Vec<(String, String, Study)> = vec![
+        ("default: every Sec. 4.1 error".into(), "montecarlo".into(), make(scenario.clone(), &many, &conditions)?),
         (
-            "every realistic error (scenarios/full_uncertainty.yaml)",
-            "montecarlo_full_uncertainty",
-            make(Scenario::full_uncertainty(), &many, &conditions)?,
-            command,
+            "every realistic error (scenarios/full_uncertainty.yaml)".into(),
+            "montecarlo_full_uncertainty".into(),
+            make(full_uncertainty.clone(), &many, &conditions)?,
         ),
         (
-            "the paper's controller as written (scenarios/paper_controller.yaml), default errors",
-            "montecarlo_paper_controller",
+            "the paper's controller as written (scenarios/paper_controller.yaml), default errors".into(),
+            "montecarlo_paper_controller".into(),
             make(paper_controller, &many, &conditions)?,
-            command,
         ),
         (
-            "rotors misplaced one by one (2 % of each coordinate)",
-            "montecarlo_rotors_misplaced",
+            "rotors misplaced one by one (2 % of each coordinate)".into(),
+            "montecarlo_rotors_misplaced".into(),
             make(misplaced, &first, &conditions)?,
-            command,
         ),
         (
-            "the default's k = 10 and 15 with unrealizable inertias kept",
-            "montecarlo_literal_inertia",
+            "the default's k = 10 and 15 with unrealizable inertias kept".into(),
+            "montecarlo_literal_inertia".into(),
             make(literal, &first, &[10.0, 15.0])?,
-            command,
         ),
     ];
+    if full {
+        let previous = Scenario { controller: skyarm_sim::ControllerConfig::previous(), ..full_uncertainty.clone() };
+        let knows_com = Scenario { controller_knows_com: true, ..full_uncertainty.clone() };
+        plan.extend([
+            (
+                "every realistic error, the previous default (velocities as differentiated, no estimator)".into(),
+                "montecarlo_full_uncertainty_previous".into(),
+                make(previous, &many, &conditions)?,
+            ),
+            (
+                "every realistic error, the paper's controller".into(),
+                "montecarlo_full_uncertainty_paper".into(),
+                make(Scenario { controller: paper(), ..full_uncertainty.clone() }, &many, &conditions)?,
+            ),
+            (
+                "every realistic error, the controller told the base's centre of mass".into(),
+                "montecarlo_full_uncertainty_knows_com".into(),
+                make(knows_com, &first, &conditions)?,
+            ),
+        ]);
+        let model_conditions = [0.0, 1.0, 2.0, 3.0, 5.0, 10.0];
+        for info in skyarm_study_models::MODELS {
+            for (who, dir, controller) in [("", "", Default::default()), (", the paper's controller", "_paper", paper())] {
+                let s = Scenario { controller, ..scenario.clone() };
+                let study = study(info.name.into(), MODEL_TRIALS, model_conditions.to_vec(), first.clone(), threads, s)?;
+                plan.push((format!("{}, default errors{who}", info.name), format!("models/{}{dir}", info.name), study));
+            }
+        }
+    }
     let mut studies = Vec::new();
-    for (title, dir, study, command) in plan {
-        let summary = run_study(&study, &out.join(dir), progress())?;
+    for (title, dir, study) in plan {
+        let summary = run_study(&study, &out.join(&dir), progress())?;
         eprint!("{title}: {}", render_study(&summary));
-        studies.push(report::Part { title: title.into(), dir: dir.into(), command: command.into(), summary });
+        studies.push(report::Part { title, dir, command: command.into(), summary });
     }
     let ablations =
         if full { Some(ablate::run("tilthex_arm4", trials, &first, threads, &out.join("ablations"), progress())?) } else { None };

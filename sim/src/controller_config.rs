@@ -192,6 +192,12 @@ impl ControllerConfig {
         }
     }
 
+    /// The default before the studies of every realistic error: velocities used as measured
+    /// even where they are differentiated positions (no state estimator).
+    pub fn previous() -> ControllerConfig {
+        ControllerConfig { estimator: EstimatorConfig { enabled: Some(false), ..Default::default() }, ..Default::default() }
+    }
+
     /// Refuses magnitudes no controller on a flying platform would be set to. The ranges:
     /// stiffnesses `K_P2`, `K_w2` up to 1e4 1/s^2 and dampings up to 200 1/s (a 100 rad/s
     /// loop, far past what a 500 Hz loop with rotor lag holds); `K_N` up to 200 1/s; an

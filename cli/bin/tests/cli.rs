@@ -107,7 +107,7 @@ fn shipped_scenarios_ablations_and_experiments_on_any_model_run() {
     let text = std::fs::read_to_string(format!("{out}/ablations/summary.json")).unwrap();
     let summary: serde_json::Value = serde_json::from_str(&text).unwrap();
     let rows = summary["studies"].as_array().unwrap();
-    assert_eq!(rows.len(), 20, "two studies of ten variants");
+    assert_eq!(rows.len(), 2 * skyarm_sim::experiments::ablate::VARIANTS.len(), "two studies of every variant");
     for key in ["study", "variant", "trials", "unstable", "median_rms_m"] {
         assert!(rows.iter().all(|r| r.get(key).is_some()), "key {key}");
     }

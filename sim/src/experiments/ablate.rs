@@ -1,8 +1,10 @@
 //! Ablations as runs (`skyarm ablate`): two studies, the default errors at k = 10 and every
-//! realistic error (`Scenario::full_uncertainty`) at k = 5, flown with the shipped controller,
-//! with each of its additions to the paper removed in turn, with the state estimator added,
-//! with the paper's controller as written, and with the paper's controller given only the
-//! self-motion damping. Each variant
+//! realistic error (`Scenario::full_uncertainty`) at k = 2 (where some trials fly and some do
+//! not), flown with the shipped controller, with each of its additions to the paper removed
+//! in turn, with the state estimator switched the other way, with what limits the second
+//! study (the base's centre of mass told to the controller or estimated in flight, a take-off
+//! from a stand, more self-motion damping), with the paper's controller as written, and with
+//! the paper's controller given only the self-motion damping. Each variant
 //! is a change of the scenario (controller settings are part of it), so any row can be flown
 //! again with `skyarm montecarlo --scenario`. Writes `summary.json`
 //! (`{"studies": [{"study", "variant", "trials", "unstable", "median_rms_m"}]}`) and each
@@ -13,7 +15,9 @@ use std::path::Path;
 use serde::Serialize;
 
 use super::montecarlo::{Study, run_study};
-use crate::controller_config::{ControllerConfig, EstimatorConfig, JointLimitsConfig, ObserverConfig, RotorLeadConfig};
+use crate::controller_config::{
+    ComEstimationConfig, ControllerConfig, EstimatorConfig, JointLimitsConfig, ObserverConfig, RotorLeadConfig,
+};
 use crate::{ParameterErrors, Scenario};
 
 /// One variant: its name, what it changes, and the change.
@@ -24,7 +28,7 @@ pub struct Variant {
 }
 
 /// The variants, the shipped controller first. "Whatever is added later" goes here.
-pub const VARIANTS: [Variant; 10] = [
+pub const VARIANTS: [Variant; 15] = [
     Variant { name: "shipped", what: "the controller as shipped", apply: |_| {} },
     Variant {
         name: "no_observer",
@@ -64,6 +68,23 @@ pub const VARIANTS: [Variant; 10] = [
                 EstimatorConfig { enabled: Some(true), base_latency: Some(s.motion_capture_latency), ..Default::default() }
         },
     },
+    Variant {
+        name: "no_estimator",
+        what: "velocities used as measured, also where they are differentiated positions (the previous default)",
+        apply: |s| s.controller.estimator = ControllerConfig::previous().estimator,
+    },
+    Variant {
+        name: "knows_com",
+        what: "the controller told where the plant's base centre of mass is",
+        apply: |s| s.controller_knows_com = true,
+    },
+    Variant {
+        name: "com_estimation",
+        what: "the base's centre of mass estimated in flight (com_estimation.rs)",
+        apply: |s| s.controller.com_estimation = ComEstimationConfig { enabled: Some(true), ..Default::default() },
+    },
+    Variant { name: "take_off", what: "a take-off from a stand that lets go over 2 s (support.rs)", apply: |s| s.release = 2.0 },
+    Variant { name: "null_damping_25", what: "K_N = 25 instead of 16", apply: |s| s.controller.null_damping = Some(25.0) },
     Variant { name: "paper", what: "the paper's controller as written", apply: |s| s.controller = ControllerConfig::paper() },
     Variant {
         name: "paper_with_null_damping",
@@ -74,7 +95,7 @@ pub const VARIANTS: [Variant; 10] = [
 
 /// The studies ablated: name, scenario, k.
 pub fn studies() -> [(&'static str, Scenario, f64); 2] {
-    [("default_k10", Scenario::default(), 10.0), ("full_uncertainty_k5", Scenario::full_uncertainty(), 5.0)]
+    [("default_k10", Scenario::default(), 10.0), ("full_uncertainty_k2", Scenario::full_uncertainty(), 2.0)]
 }
 
 #[derive(Clone, Debug, Serialize)]

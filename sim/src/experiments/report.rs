@@ -156,6 +156,9 @@ pub fn write(path: &std::path::Path, c: &Contents) -> Result<(), String> {
     if !c.seeds.is_empty() {
         seeds_table(&mut r, c.seeds);
     }
+    if let Some(table) = targets(c) {
+        r += &table;
+    }
     for Part { title, dir, command, summary: s } in c.studies {
         let _ = writeln!(r, "## Experiment III: Monte Carlo ({title})\n");
         let seeds = s.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", ");
@@ -172,7 +175,7 @@ pub fn write(path: &std::path::Path, c: &Contents) -> Result<(), String> {
         let _ = writeln!(r, "{sampler}\n");
         let _ = writeln!(
             r,
-            "| k | unstable | per seed | why | RMS error median [m] | quartiles | max of max error [m] | unrealizable inertia drawn |\n|---|---|---|---|---|---|---|---|"
+            "| k | unstable | per seed | why | RMS error median [m] | quartiles | max of max error [m] | unrealizable inertia drawn | plant cannot hover (of them unstable) |\n|---|---|---|---|---|---|---|---|---|"
         );
         for c in &s.conditions {
             let why: Vec<String> = c.reasons.iter().map(|(n, k)| format!("{n}: {k}")).collect();
@@ -184,14 +187,16 @@ pub fn write(path: &std::path::Path, c: &Contents) -> Result<(), String> {
             };
             let _ = writeln!(
                 r,
-                "| {} | {} / {} | {} .. {} | {} | {errors} | {} |",
+                "| {} | {} / {} | {} .. {} | {} | {errors} | {} | {} ({}) |",
                 c.k,
                 c.unstable,
                 c.trials,
                 c.unstable_min,
                 c.unstable_max,
                 why.join(", "),
-                c.trials_with_unrealizable_inertia
+                c.trials_with_unrealizable_inertia,
+                c.cannot_hover,
+                c.cannot_hover_unstable
             );
         }
         let _ = writeln!(r, "\n{}", compare_with_fig7(s));
@@ -207,6 +212,79 @@ pub fn write(path: &std::path::Path, c: &Contents) -> Result<(), String> {
         let _ = writeln!(r, "{}", super::ablate::table(a));
     }
     std::fs::write(path, r).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Unstable trials of study `dir` at the uncertainty factors `ks`, and of how many.
+fn unstable(studies: &[Part], dir: &str, ks: impl Fn(f64) -> bool) -> Option<(usize, usize)> {
+    let s = &studies.iter().find(|p| p.dir == dir)?.summary;
+    let of = s.conditions.iter().filter(|c| ks(c.k));
+    Some(of.fold((0, 0), |(u, n), c| (u + c.unstable, n + c.trials)))
+}
+
+fn count(x: Option<(usize, usize)>) -> String {
+    x.map_or("-".into(), |(u, n)| format!("{u} / {n}"))
+}
+
+/// The robustness targets, each beside what the paper's controller and the previous default
+/// do, and whether it holds (`skyarm run --full` only: the studies it needs).
+fn targets(c: &Contents) -> Option<String> {
+    let st = c.studies;
+    st.iter().find(|p| p.dir == "montecarlo_full_uncertainty_previous")?;
+    let mut r = String::from(
+        "## Robustness targets\n\nEach target on evaluation seeds (5 seeds x 100 trials pooled for tilthex_arm4, 50 trials on seed 1001 for each study model), beside the paper's controller as written and the previous default (velocities used as measured, no state estimator: it differs from the default only where velocities are differentiated). The studies are the sections below.\n\n| target | paper's controller | previous default | default | holds |\n|---|---|---|---|---|\n",
+    );
+    let mut row = |target: String, paper: String, previous: String, now: String, holds: bool| {
+        let _ = writeln!(r, "| {target} | {paper} | {previous} | {now} | {} |", if holds { "yes" } else { "**no**" });
+    };
+    // `limit` of every 500 trials (the targets' pool), scaled to the trials flown.
+    let at_most = |x: Option<(usize, usize)>, limit: usize| x.is_some_and(|(u, n)| u * 500 <= limit * n);
+    let small = |k: f64| k <= 5.0;
+    let ten = |k: f64| k == 10.0;
+    let fifteen = |k: f64| k == 15.0;
+    let full = |suffix: &str, ks: &dyn Fn(f64) -> bool| unstable(st, &format!("montecarlo_full_uncertainty{suffix}"), ks);
+    row(
+        "every realistic error, k <= 5: no unstable trial".into(),
+        count(full("_paper", &small)),
+        count(full("_previous", &small)),
+        count(full("", &small)),
+        at_most(full("", &small), 0),
+    );
+    row(
+        "every realistic error, k = 10: at most 25 of 500".into(),
+        count(full("_paper", &ten)),
+        count(full("_previous", &ten)),
+        count(full("", &ten)),
+        at_most(full("", &ten), 25),
+    );
+    let default = unstable(st, "montecarlo", fifteen);
+    let paper_default = unstable(st, "montecarlo_paper_controller", fifteen);
+    row("default errors, k = 15: no unstable trial".into(), count(paper_default), count(default), count(default), at_most(default, 0));
+    let reference = unstable(st, "montecarlo", ten).map(|(u, n)| u as f64 / n as f64);
+    for p in st.iter().filter(|p| p.dir.starts_with("models/") && !p.dir.ends_with("_paper")) {
+        let name = &p.summary.model;
+        let paper_dir = format!("{}_paper", p.dir);
+        let (now, paper) = (unstable(st, &p.dir, small), unstable(st, &paper_dir, small));
+        row(format!("{name}, default errors, k <= 5: no unstable trial"), count(paper), count(now), count(now), at_most(now, 0));
+        let (now, paper) = (unstable(st, &p.dir, ten), unstable(st, &paper_dir, ten));
+        let holds = match (now, reference) {
+            (Some((u, n)), Some(rate)) => u as f64 / n as f64 <= rate,
+            _ => false,
+        };
+        let rate = reference.map_or(String::new(), |x| format!(" ({:.0} % on tilthex_arm4)", 100.0 * x));
+        row(format!("{name}, default errors, k = 10: no more than tilthex_arm4{rate}"), count(paper), count(now), count(now), holds);
+    }
+    let main = c.one.with.max_position_error_m;
+    row(format!("experiment I at k = 1 within 0.01 m (seed {})", c.one.with.seed), "-".into(), format!("{main:.4} m"), format!("{main:.4} m"), main <= 0.01);
+    let worst = c.seeds.iter().map(|s| s.one.max_position_error_m).fold(main, f64::max);
+    row(
+        format!("experiment I at k = 1 within 0.01 m (worst of {} seeds)", c.seeds.len().max(1)),
+        "-".into(),
+        format!("{worst:.4} m"),
+        format!("{worst:.4} m"),
+        worst <= 0.01,
+    );
+    r.push('\n');
+    Some(r)
 }
 
 /// Experiments I and II on several scenario seeds: one row each, then the median and the worst.
