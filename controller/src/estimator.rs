@@ -34,11 +34,16 @@ pub struct Estimator {
     /// How late the base's positions arrive, s (a whole number of control periods, at most
     /// [`MAX_LATENCY_STEPS`]).
     pub base_latency: f64,
+    /// `K_N` (1/s) while the estimator is on, in place of `Redundancy::null_damping`: its
+    /// velocities are band-limited to its bandwidth, so the self-motions take a stiffer
+    /// damping than on measured velocities, where 40 costs trials of the default study
+    /// (docs/simulation.md, "Controller").
+    pub null_damping: f64,
 }
 
 impl Default for Estimator {
     fn default() -> Self {
-        Estimator { base_bandwidth: 25.0, joint_bandwidth: 25.0, limit: 50.0, base_latency: 0.0 }
+        Estimator { base_bandwidth: 25.0, joint_bandwidth: 25.0, limit: 50.0, base_latency: 0.0, null_damping: 40.0 }
     }
 }
 

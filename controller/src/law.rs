@@ -70,14 +70,6 @@ pub struct Settings {
     /// frame's origin (a battery moved, a payload): the inner loop adds what that mass
     /// offset does to the base's generalized forces (`base_com.rs`).
     pub base_com: [f64; 3],
-    /// `beta >= 1` with the observer or the estimator on: the inner loop asks the model for
-    /// `(u_q - w_hat) / beta`, taking the plant to answer `beta` times as strongly as the model
-    /// says, and the observer's estimate takes up the rest. A plant that answers `K` times as
-    /// strongly (an inertia smaller than modelled, a centre of mass off its frame, rotors
-    /// stronger than rated) keeps the disturbance loop stable for `0 < K < 2 beta` (the
-    /// small-gain condition `|K - beta| < beta`); `beta = 1` is the plain observer, unstable
-    /// past `K = 2`.
-    pub response_margin: f64,
     /// `Some`: the centre of mass is estimated in flight from `base_com` on
     /// (`com_estimation.rs`).
     pub com_estimation: Option<ComEstimation>,
@@ -101,7 +93,6 @@ impl Settings {
             rotor_lead: Some(RotorLead::default()),
             base_com: [0.0; 3],
             com_estimation: None,
-            response_margin: 1.0,
             period: 0.002,
             singularity_warning: 0.1,
             singularity_limit: 1e-3,
@@ -289,9 +280,9 @@ struct Coefficients<T, const NQ: usize> {
     base_mass: T,
     gravity: [T; 3],
     offset_com: bool,
+    /// `K_N`: the estimator's while it is on, else the redundancy's.
+    null_damping: T,
     com_estimation: Option<ComCoefficients<T>>,
-    /// `1 / beta` (1 without observer or estimator).
-    response: T,
 }
 
 impl<T: Real, const NQ: usize> Coefficients<T, NQ> {
@@ -313,8 +304,8 @@ impl<T: Real, const NQ: usize> Coefficients<T, NQ> {
             base_mass: T::from_f64(model.base_mass),
             gravity: model.gravity.map(T::from_f64),
             offset_com: s.base_com != [0.0; 3] || s.com_estimation.is_some(),
+            null_damping: T::from_f64(s.estimator.map_or(s.redundancy.null_damping, |e| e.null_damping)),
             com_estimation: s.com_estimation.map(|e| ComCoefficients::new(&e, s.period, model.base_mass)),
-            response: T::from_f64(if s.observer.is_some() || s.estimator.is_some() { 1.0 / s.response_margin } else { 1.0 }),
         }
     }
 }
@@ -457,7 +448,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         let inverse = damped_inverse(jac, c.damping, &mut self.inverse_guess).ok_or(ControlFault::Jacobian)?;
         let mut gradient = [T::ZERO; NQ];
         let objectives = c.objectives.gradient(q, &mut gradient);
-        let z: [T; NQ] = core::array::from_fn(|i| -gradient[i] - c.objectives.null_damping * qd[i]);
+        let z: [T; NQ] = core::array::from_fn(|i| -gradient[i] - c.null_damping * qd[i]);
         let residual: [T; 6] = core::array::from_fn(|r| task[r] - row_dot(&k.jacobian_dot[r], qd) - row_dot(&jac[r], &z));
         let correction = inverse.apply(jac, residual);
         let uq: [T; NQ] = core::array::from_fn(|i| correction[i] + z[i]);
@@ -469,11 +460,10 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             (None, Some(_)) => core::array::from_fn(|i| uq[i] - self.observer.disturbance()[i]),
             (None, None) => uq,
         };
-        let asked: [T; NQ] = compensated.map(|a| a * c.response);
         let mut tau: [T; NQ] =
-            core::array::from_fn(|i| row_dot(&k.mass_matrix[i], &asked) + k.coriolis[i] + c.viscous[i] * qd[i] + k.gravity[i]);
+            core::array::from_fn(|i| row_dot(&k.mass_matrix[i], &compensated) + k.coriolis[i] + c.viscous[i] * qd[i] + k.gravity[i]);
         if c.offset_com {
-            let offset = base_com_wrench(c.base_mass, self.com, c.gravity, q, qd, &asked);
+            let offset = base_com_wrench(c.base_mass, self.com, c.gravity, q, qd, &compensated);
             tau.iter_mut().zip(offset).for_each(|(t, d)| *t += d);
         }
         if let Some(estimation) = &c.com_estimation {

@@ -8,7 +8,7 @@
 //!   gains: {position: 36, velocity: 12, orientation: 81, angular_velocity: 18}
 //!   null_damping: 16            # K_N, 1/s
 //!   observer: {enabled: false}  # eq. (8) alone
-//!   estimator: {enabled: true, base_bandwidth: 25, joint_bandwidth: 25, base_latency: 0.004}
+//!   estimator: {enabled: true, base_bandwidth: 25, joint_bandwidth: 25, base_latency: 0.004, null_damping: 40}
 //!   rotor_lead: {enabled: true, time_constant: 0.025, target: 0.008}
 //!   level: {gain: 60, max_tilt: 0.6}
 //!   obstacle_avoidance: {gain: 6, activation_distance: 1, closest_distance: 0.03, attitude_weight: 0.3}
@@ -42,8 +42,6 @@ pub struct ControllerConfig {
     pub com_estimation: ComEstimationConfig,
     /// m in R: where the controller takes the base's centre of mass to be at the start.
     pub base_com: Option<[f64; 3]>,
-    /// `beta` of `Settings::response_margin`.
-    pub response_margin: Option<f64>,
 }
 
 /// The centre-of-mass estimation (`skyarm_controller::com_estimation`).
@@ -89,6 +87,8 @@ pub struct EstimatorConfig {
     pub limit: Option<f64>,
     /// s: how late the base's positions arrive.
     pub base_latency: Option<f64>,
+    /// `K_N` while the estimator is on, 1/s (the top-level `null_damping` applies without it).
+    pub null_damping: Option<f64>,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -218,6 +218,7 @@ impl ControllerConfig {
         check("estimator.joint_bandwidth", e.joint_bandwidth, 0.0, 80.0, true, "rad/s")?;
         check("estimator.limit", e.limit, 0.0, 1e3, true, "m/s^2 or rad/s^2")?;
         check("estimator.base_latency", e.base_latency, 0.0, 0.03, false, "s")?;
+        check("estimator.null_damping", e.null_damping, 0.0, 200.0, false, "1/s")?;
         let lead = &self.rotor_lead;
         check("rotor_lead.time_constant", lead.time_constant, 0.0, 0.5, true, "s")?;
         check("rotor_lead.target", lead.target, 0.0, 0.5, true, "s")?;
@@ -238,7 +239,6 @@ impl ControllerConfig {
         check("joint_limits.gain", self.joint_limits.gain, 0.0, 1e3, false, "")?;
         check("inverse.threshold", self.inverse.threshold, 0.0, 10.0, false, "")?;
         check("inverse.lambda_max", self.inverse.lambda_max, 0.0, 10.0, false, "")?;
-        check("response_margin", self.response_margin, 1.0, 10.0, false, "")?;
         check("com_estimation.time_constant", self.com_estimation.time_constant, 0.0, 60.0, true, "s")?;
         check("com_estimation.limit", self.com_estimation.limit, 0.0, 1.0, true, "m")?;
         for (axis, c) in self.base_com.iter().flatten().enumerate() {
@@ -265,6 +265,7 @@ impl ControllerConfig {
             set(&mut e.joint_bandwidth, self.estimator.joint_bandwidth);
             set(&mut e.limit, self.estimator.limit);
             set(&mut e.base_latency, self.estimator.base_latency);
+            set(&mut e.null_damping, self.estimator.null_damping);
         }
         toggle(&mut settings.rotor_lead, self.rotor_lead.enabled, RotorLead::default);
         if let Some(l) = settings.rotor_lead.as_mut() {
@@ -279,7 +280,6 @@ impl ControllerConfig {
         if let Some(c) = self.base_com {
             settings.base_com = c;
         }
-        set(&mut settings.response_margin, self.response_margin);
         set(&mut settings.damping.threshold, self.inverse.threshold);
         set(&mut settings.damping.lambda_max, self.inverse.lambda_max);
         let r = &mut settings.redundancy;

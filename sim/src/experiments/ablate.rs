@@ -3,7 +3,7 @@
 //! not), flown with the shipped controller, with each of its additions to the paper removed
 //! in turn, with the state estimator switched the other way, with what limits the second
 //! study (the base's centre of mass told to the controller or estimated in flight, a take-off
-//! from a stand, more self-motion damping), with the paper's controller as written, and with
+//! from a stand, the estimator's self-motion damping), with the paper's controller as written, and with
 //! the paper's controller given only the self-motion damping. Each variant
 //! is a change of the scenario (controller settings are part of it), so any row can be flown
 //! again with `skyarm montecarlo --scenario`. Writes `summary.json`
@@ -84,7 +84,11 @@ pub const VARIANTS: [Variant; 15] = [
         apply: |s| s.controller.com_estimation = ComEstimationConfig { enabled: Some(true), ..Default::default() },
     },
     Variant { name: "take_off", what: "a take-off from a stand that lets go over 2 s (support.rs)", apply: |s| s.release = 2.0 },
-    Variant { name: "null_damping_25", what: "K_N = 25 instead of 16", apply: |s| s.controller.null_damping = Some(25.0) },
+    Variant {
+        name: "estimator_null_damping_16",
+        what: "K_N = 16 with the estimator on too (its default is 40)",
+        apply: |s| s.controller.estimator.null_damping = Some(16.0),
+    },
     Variant { name: "paper", what: "the paper's controller as written", apply: |s| s.controller = ControllerConfig::paper() },
     Variant {
         name: "paper_with_null_damping",

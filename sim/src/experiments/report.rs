@@ -274,7 +274,13 @@ fn targets(c: &Contents) -> Option<String> {
         row(format!("{name}, default errors, k = 10: no more than tilthex_arm4{rate}"), count(paper), count(now), count(now), holds);
     }
     let main = c.one.with.max_position_error_m;
-    row(format!("experiment I at k = 1 within 0.01 m (seed {})", c.one.with.seed), "-".into(), format!("{main:.4} m"), format!("{main:.4} m"), main <= 0.01);
+    row(
+        format!("experiment I at k = 1 within 0.01 m (seed {})", c.one.with.seed),
+        "-".into(),
+        format!("{main:.4} m"),
+        format!("{main:.4} m"),
+        main <= 0.01,
+    );
     let worst = c.seeds.iter().map(|s| s.one.max_position_error_m).fold(main, f64::max);
     row(
         format!("experiment I at k = 1 within 0.01 m (worst of {} seeds)", c.seeds.len().max(1)),
