@@ -39,11 +39,15 @@ pub struct Estimator {
     /// damping than on measured velocities, where 40 costs trials of the default study
     /// (docs/simulation.md, "Controller").
     pub null_damping: f64,
+    /// Estimate `w_hat` and take it out of what is asked of the plant (false: a velocity
+    /// estimator alone, `w_hat = 0`; eq. 8 without a disturbance estimate, the ablation
+    /// `no_observer` while the estimator is on).
+    pub disturbance: bool,
 }
 
 impl Default for Estimator {
     fn default() -> Self {
-        Estimator { base_bandwidth: 25.0, joint_bandwidth: 25.0, limit: 50.0, base_latency: 0.0, null_damping: 40.0 }
+        Estimator { base_bandwidth: 25.0, joint_bandwidth: 25.0, limit: 50.0, base_latency: 0.0, null_damping: 40.0, disturbance: true }
     }
 }
 
@@ -72,7 +76,8 @@ impl<T: Real> EstimatorCoefficients<T> {
             base: gains(settings.base_bandwidth),
             joints: gains(settings.joint_bandwidth),
             period: T::from_f64(period),
-            limit: T::from_f64(settings.limit),
+            // Without the disturbance estimate, `w_hat` is clamped to zero every step.
+            limit: T::from_f64(if settings.disturbance { settings.limit } else { 0.0 }),
             delay: delay.min(MAX_LATENCY_STEPS - 1),
             pi: T::from_f64(core::f64::consts::PI),
             tau: T::from_f64(core::f64::consts::TAU),

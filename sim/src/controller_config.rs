@@ -8,7 +8,7 @@
 //!   gains: {position: 36, velocity: 12, orientation: 81, angular_velocity: 18}
 //!   null_damping: 16            # K_N, 1/s
 //!   observer: {enabled: false}  # eq. (8) alone
-//!   estimator: {enabled: true, base_bandwidth: 25, joint_bandwidth: 25, base_latency: 0.004, null_damping: 40}
+//!   estimator: {enabled: true, base_bandwidth: 25, joint_bandwidth: 25, base_latency: 0.004, null_damping: 40, disturbance: true}
 //!   rotor_lead: {enabled: true, time_constant: 0.025, target: 0.008}
 //!   level: {gain: 60, max_tilt: 0.6}
 //!   obstacle_avoidance: {gain: 6, activation_distance: 1, closest_distance: 0.03, attitude_weight: 0.3}
@@ -89,6 +89,8 @@ pub struct EstimatorConfig {
     pub base_latency: Option<f64>,
     /// `K_N` while the estimator is on, 1/s (the top-level `null_damping` applies without it).
     pub null_damping: Option<f64>,
+    /// Estimate the disturbance too (default true; false: velocities alone).
+    pub disturbance: Option<bool>,
 }
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -266,6 +268,9 @@ impl ControllerConfig {
             set(&mut e.limit, self.estimator.limit);
             set(&mut e.base_latency, self.estimator.base_latency);
             set(&mut e.null_damping, self.estimator.null_damping);
+            if let Some(d) = self.estimator.disturbance {
+                e.disturbance = d;
+            }
         }
         toggle(&mut settings.rotor_lead, self.rotor_lead.enabled, RotorLead::default);
         if let Some(l) = settings.rotor_lead.as_mut() {

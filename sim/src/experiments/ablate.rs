@@ -32,8 +32,11 @@ pub const VARIANTS: [Variant; 15] = [
     Variant { name: "shipped", what: "the controller as shipped", apply: |_| {} },
     Variant {
         name: "no_observer",
-        what: "without the disturbance observer (eq. 8 alone)",
-        apply: |s| s.controller.observer = ObserverConfig { enabled: Some(false), ..Default::default() },
+        what: "without a disturbance estimate (eq. 8 alone: no observer, the estimator's velocities alone)",
+        apply: |s| {
+            s.controller.observer = ObserverConfig { enabled: Some(false), ..Default::default() };
+            s.controller.estimator.disturbance = Some(false);
+        },
     },
     Variant {
         name: "no_rotor_lead",
@@ -42,8 +45,11 @@ pub const VARIANTS: [Variant; 15] = [
     },
     Variant {
         name: "no_null_damping",
-        what: "without self-motion damping (K_N = 0, eq. 17)",
-        apply: |s| s.controller.null_damping = Some(0.0),
+        what: "without self-motion damping (K_N = 0, eq. 17, also while the estimator is on)",
+        apply: |s| {
+            s.controller.null_damping = Some(0.0);
+            s.controller.estimator.null_damping = Some(0.0);
+        },
     },
     Variant {
         name: "stiff_gains",
