@@ -65,6 +65,13 @@ pub struct Report {
     /// Two: the two floating-point ports of these Xeons each start one scalar add or
     /// multiply a cycle.
     pub scalar_peak_ops_per_cycle: f64,
+    /// The batched kernels' best width in each precision at the widest instruction set here
+    /// (`batched.rs`; null in a binary built without `--features batched`), and every width at
+    /// every instruction set.
+    pub batched_f64: Option<super::batched::Batched>,
+    pub batched_f32: Option<super::batched::Batched>,
+    pub batched_isa: Option<&'static str>,
+    pub batched_all: Vec<super::batched::Batched>,
 }
 
 /// The first `cpu MHz` of /proc/cpuinfo, in GHz.
@@ -249,6 +256,7 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
     let sim_step = time(rounds, states, |_| {
         black_box(plant.step(1e-3));
     });
+    let batched = super::batched::bench(info, &q, &qd, rounds);
     let (stats, _) = super::codegen::stats(&model);
     let ghz = cpu_ghz();
     Ok(Report {
@@ -270,6 +278,10 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
         sim_step,
         codegen_ms: stats.generation_ms,
         ops: stats.quantities.iter().map(|q| (q.quantity.clone(), serde_json::json!({"before": q.before, "after": q.after}))).collect(),
+        batched_isa: batched.as_ref().map(|b| b.batched_isa),
+        batched_f64: batched.as_ref().and_then(|b| b.batched_f64.clone()),
+        batched_f32: batched.as_ref().and_then(|b| b.batched_f32.clone()),
+        batched_all: batched.map(|b| b.batched_all).unwrap_or_default(),
     })
 }
 
@@ -294,5 +306,14 @@ pub fn render(r: &Report) -> String {
         "controller step {:.0} ns (f32: {:.0} ns), simulation step (RK4) {:.0} ns, code generation {:.1} ms\n",
         r.controller_step, r.controller_step_f32, r.sim_step, r.codegen_ms
     );
+    if r.batched_all.is_empty() {
+        out += "batched kernels: not in this binary (cargo build --release --features batched)\n";
+    }
+    for b in &r.batched_all {
+        out += &format!(
+            "batched {} x{:<2} {:<8} ns per state: all {:.1} ({:.2}x), M {:.1} ({:.2}x), nle {:.1} ({:.2}x), J {:.1} ({:.2}x)\n",
+            b.precision, b.lanes, b.isa, b.all, b.speedup.all, b.M, b.speedup.M, b.nle, b.speedup.nle, b.J, b.speedup.J
+        );
+    }
     out
 }

@@ -1,6 +1,7 @@
 //! The `skyarm` command line: each subcommand in its own file, errors rendered here once.
 
 pub mod app;
+pub mod batched;
 pub mod bench;
 pub mod check;
 pub mod codegen;

@@ -24,12 +24,50 @@ use crate::stats::reachable;
 pub struct EmitOptions {
     /// The longest straight-line function, in `let`s, before it is split into parts.
     pub max_lets: usize,
+    /// Also the batched kernels (module `batched`, README "Batched kernels"): `L` states
+    /// per call, for L = 4 and 8 (f64) and 8 and 16 (f32), each compiled for the baseline,
+    /// AVX2 and AVX-512 (a build script sets it from its crate's `batched` feature: the
+    /// firmware and the controller do not compile them).
+    pub batched: bool,
 }
 
 impl Default for EmitOptions {
     fn default() -> Self {
-        EmitOptions { max_lets: 1500 }
+        EmitOptions { max_lets: 1500, batched: false }
     }
+}
+
+/// The kernels with a batched version (each a subset of `evaluate`'s work).
+const BATCHED: [&str; 4] = ["evaluate", "mass_matrix", "nonlinear_effects", "jacobian"];
+
+/// A batched width: its module, scalar and lanes, and the registers that hold its lanes
+/// on the x86-64 baseline (SSE2), with AVX2 and with AVX-512F (register type, how many;
+/// `None` for AVX-512 where its registers are no wider than AVX2's: that CPU runs the AVX2
+/// variant, and the width compiles one variant fewer).
+struct Width {
+    name: &'static str,
+    scalar: &'static str,
+    lanes: usize,
+    baseline: (&'static str, usize),
+    avx2: (&'static str, usize),
+    avx512: Option<(&'static str, usize)>,
+}
+
+const WIDTHS: [Width; 4] = [
+    Width { name: "f64x4", scalar: "f64", lanes: 4, baseline: ("__m128d", 2), avx2: ("__m256d", 1), avx512: None },
+    Width { name: "f64x8", scalar: "f64", lanes: 8, baseline: ("__m128d", 4), avx2: ("__m256d", 2), avx512: Some(("__m512d", 1)) },
+    Width { name: "f32x8", scalar: "f32", lanes: 8, baseline: ("__m128", 2), avx2: ("__m256", 1), avx512: None },
+    Width { name: "f32x16", scalar: "f32", lanes: 16, baseline: ("__m128", 4), avx2: ("__m256", 2), avx512: Some(("__m512", 1)) },
+];
+
+/// How a kernel's body is written.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    /// On one state, `Real` a float.
+    Single,
+    /// On `Real = Lanes<_, L>`: constants splatted, the instruction set's attributes (a
+    /// placeholder, replaced by the macro's `$isa` after formatting) on every function.
+    Batched,
 }
 
 /// What a kernel reads.
@@ -89,37 +127,95 @@ pub fn emit_module(model: &Model, derivation: &Derivation, options: EmitOptions)
             vec![q(Kind::Position), q(Kind::Rotation)],
         ),
     ];
-    let mut items = Vec::new();
-    for (name, doc, inputs, outputs) in kernels {
-        items.push(emit_kernel(graph, &Kernel { name, doc: doc.to_string(), inputs, outputs }, options));
-    }
-    let all: Vec<&Quantity> = derivation.quantities.iter().collect();
-    let evaluate = Kernel {
+    let mut kernels: Vec<Kernel> =
+        kernels.into_iter().map(|(name, doc, inputs, outputs)| Kernel { name, doc: doc.to_string(), inputs, outputs }).collect();
+    kernels.push(Kernel {
         name: "evaluate",
         doc: "Every quantity at one state, sharing trigonometry and common subexpressions.".into(),
         inputs: Inputs::State,
-        outputs: all,
-    };
-    items.push(emit_kernel(graph, &evaluate, options));
-    let kernels = quote! {
+        outputs: derivation.quantities.iter().collect(),
+    });
+    let items = kernels.iter().map(|k| emit_kernel(graph, k, options, Mode::Single));
+    let single = quote! {
         use super::{NQ, NU};
         use ::skyarm_model::trig::Trig;
         /// Everything `evaluate` computes at one state.
         pub type Quantities = ::skyarm_model::Quantities<Real, NQ, NU>;
         #(#items)*
     };
-    let body: syn::File = syn::parse2(kernels).expect("emitted kernels parse");
-    let file: syn::File = syn::parse2(module_tokens(model, derivation)).expect("emitted code parses");
-    // prettyplease prints a macro's body as raw tokens: format the kernels as items and put
-    // the text inside the macro.
-    let body = prettyplease::unparse(&body)
-        .lines()
-        .map(|l| if l.is_empty() { String::new() } else { format!("        {l}") })
-        .collect::<Vec<_>>()
-        .join("\n");
+    let batched: Vec<&Kernel> =
+        BATCHED.iter().map(|n| kernels.iter().find(|k| k.name == *n).expect("a batched kernel is a kernel")).collect();
+    let items = batched.iter().map(|k| emit_kernel(graph, k, options, Mode::Batched));
+    let batched_body = quote! {
+        use super::{Lanes, NQ, NU};
+        use ::skyarm_model::trig::Trig;
+        /// The lanes in the instruction set's registers.
+        type Real = __Real;
+        /// What `evaluate_into` computes, in registers.
+        type Quantities = ::skyarm_model::Quantities<Real, NQ, NU>;
+        #(#items)*
+    };
+    let file: syn::File =
+        syn::parse2(module_tokens(model, derivation, options.batched.then(|| batched.clone()))).expect("emitted code parses");
     let module = prettyplease::unparse(&file);
     assert!(module.contains("__KERNELS__"), "the kernels' place in the module");
-    format!("{}{}", header(model), module.replacen("__KERNELS__", body.trim_start(), 1))
+    let mut module = module.replacen("__KERNELS__", &macro_body(single, 8), 1);
+    if options.batched {
+        assert!(module.contains("__BATCHED__"), "the batched kernels' place in the module");
+        let body = macro_body(batched_body, 12).replace("#[__isa]", "$(#[$isa])*").replace("__Real", "$real");
+        module = module.replacen("__BATCHED__", &body, 1);
+    }
+    format!("{}{}", header(model), module)
+}
+
+/// Items formatted for the inside of a macro (prettyplease prints a macro's body as raw
+/// tokens: the kernels are formatted as items and their text put in the macro).
+fn macro_body(items: TokenStream, indent: usize) -> String {
+    let file: syn::File = syn::parse2(items).expect("emitted kernels parse");
+    let pad = " ".repeat(indent);
+    let text = prettyplease::unparse(&file)
+        .lines()
+        .map(|l| if l.is_empty() { String::new() } else { format!("{pad}{l}") })
+        .collect::<Vec<_>>()
+        .join("\n");
+    text.trim_start().to_string()
+}
+
+/// The batched entry points of one width: each calls the variant compiled for the
+/// instruction set its `Simd` proves.
+fn dispatch(kernels: &[&Kernel], avx512: bool) -> TokenStream {
+    let wide = if avx512 { quote!(avx512) } else { quote!(avx2) };
+    let entries = kernels.iter().map(|k| {
+        let name = format_ident!("{}_into", k.name);
+        let (params, args) = match k.inputs {
+            Inputs::Position => (quote!(q: &[Lanes; NQ]), quote!(q)),
+            _ => (quote!(q: &[Lanes; NQ], qd: &[Lanes; NQ]), quote!(q, qd)),
+        };
+        let ty = match k.outputs.as_slice() {
+            [one] => lanes_type(one),
+            _ => quote!(Quantities),
+        };
+        let doc = format!(
+            " `{}` at `LANES` states (lane `l` of every input and output is state `l`), by the variant for the instruction set `simd` proves this CPU runs (its proof is what makes the call sound).",
+            k.name
+        );
+        quote! {
+            #[doc = #doc]
+            #[inline]
+            pub fn #name(simd: ::skyarm_model::Simd, #params, out: &mut #ty) {
+                match simd.isa() {
+                    // SAFETY: a `Simd` of this level proves the CPU has its features.
+                    #[cfg(target_arch = "x86_64")]
+                    ::skyarm_model::Isa::Avx512 => unsafe { #wide::#name(#args, out) },
+                    #[cfg(target_arch = "x86_64")]
+                    ::skyarm_model::Isa::Avx2 => unsafe { avx2::#name(#args, out) },
+                    #[allow(unreachable_patterns)]
+                    _ => baseline::#name(#args, out),
+                }
+            }
+        }
+    });
+    quote!(#(#entries)*)
 }
 
 fn header(model: &Model) -> String {
@@ -132,13 +228,14 @@ fn header(model: &Model) -> String {
     )
 }
 
-fn module_tokens(model: &Model, derivation: &Derivation) -> TokenStream {
+fn module_tokens(model: &Model, derivation: &Derivation, batched: Option<Vec<&Kernel>>) -> TokenStream {
     let name = model.name.as_str();
     let (nq, nu, n_joints) =
         (Literal::usize_unsuffixed(derivation.nq), Literal::usize_unsuffixed(derivation.nu), Literal::usize_unsuffixed(derivation.nq - 6));
     let hash = syn::LitInt::new(&format!("0x{:016x}", model.hash), proc_macro2::Span::call_site());
     let spec_text = model.text.as_str();
     let parameters = parameters_tokens(model);
+    let batched = batched.map(|kernels| batched_tokens(&kernels));
     quote! {
         /// The model's name in its spec.
         pub const NAME: &str = #name;
@@ -175,7 +272,75 @@ fn module_tokens(model: &Model, derivation: &Derivation) -> TokenStream {
             kernels!();
         }
 
+        #batched
+
         ::skyarm_model::compiled_model!();
+    }
+}
+
+/// The module `batched`: the batched kernels written once (a macro), instantiated per width
+/// and per instruction set.
+fn batched_tokens(kernels: &[&Kernel]) -> TokenStream {
+    let widths = WIDTHS.iter().map(|w| {
+        let (name, scalar, lanes) = (format_ident!("{}", w.name), format_ident!("{}", w.scalar), Literal::usize_unsuffixed(w.lanes));
+        let doc = format!(" `{scalar}` kernels on {lanes} states per call.");
+        let wide = |(register, k): (&str, usize)| {
+            let (register, k) = (format_ident!("{register}"), Literal::usize_unsuffixed(k));
+            quote!(::skyarm_model::simd::Wide<::core::arch::x86_64::#register, #k>)
+        };
+        let (baseline, avx2) = (wide(w.baseline), wide(w.avx2));
+        let avx512 = w.avx512.map(|r| {
+            let r = wide(r);
+            quote! {
+                #[cfg(target_arch = "x86_64")]
+                mod avx512 {
+                    batched_kernels!(#r; #[target_feature(enable = "avx512f")]);
+                }
+            }
+        });
+        let portable = Literal::usize_unsuffixed(w.lanes);
+        let dispatch = dispatch(kernels, w.avx512.is_some());
+        quote! {
+            #[doc = #doc]
+            pub mod #name {
+                use super::{NQ, NU};
+                /// States per call.
+                pub const LANES: usize = #lanes;
+                /// One value per state.
+                pub type Lanes = ::skyarm_model::Lanes<::core::primitive::#scalar, LANES>;
+                /// Everything `evaluate_into` computes at `LANES` states.
+                pub type Quantities = ::skyarm_model::Quantities<Lanes, NQ, NU>;
+                #[cfg(target_arch = "x86_64")]
+                mod baseline {
+                    batched_kernels!(#baseline;);
+                }
+                #[cfg(not(target_arch = "x86_64"))]
+                mod baseline {
+                    batched_kernels!(::skyarm_model::simd::Wide<::core::primitive::#scalar, #portable>;);
+                }
+                #[cfg(target_arch = "x86_64")]
+                mod avx2 {
+                    batched_kernels!(#avx2; #[target_feature(enable = "avx2,fma")]);
+                }
+                #avx512
+                #dispatch
+            }
+        }
+    });
+    quote! {
+        /// The batched kernels (README, "Batched kernels"): `LANES` states per call, structure
+        /// of arrays, bit for bit the single-state kernels on each lane.
+        pub mod batched {
+            use super::{NQ, NU};
+            /// The kernels written once, compiled per instruction set (`$real`: its registers,
+            /// `$isa`: its target features).
+            macro_rules! batched_kernels {
+                ($real:ty; $(#[$isa:meta])*) => {
+                    __BATCHED__
+                };
+            }
+            #(#widths)*
+        }
     }
 }
 
@@ -237,6 +402,7 @@ struct Renderer<'g> {
     slot: Vec<Option<usize>>,
     /// Which part computes each node.
     part_of: Vec<usize>,
+    mode: Mode,
 }
 
 impl Renderer<'_> {
@@ -265,7 +431,7 @@ impl Renderer<'_> {
     fn operand(&self, id: Id, part: usize) -> TokenStream {
         let node = self.graph.node(id);
         match node {
-            Node::Const(bits) => literal(f64::from_bits(bits)),
+            Node::Const(bits) => self.constant(f64::from_bits(bits)),
             Node::Coordinate(k) => self.coordinate(k),
             Node::Velocity(k) => {
                 let i = Literal::usize_unsuffixed(k as usize);
@@ -292,13 +458,23 @@ impl Renderer<'_> {
         }
     }
 
+    /// A constant: a literal of `Real`, or of the lanes' scalar in every lane (a literal of
+    /// the scalar type rounds as the single-state kernel's does).
+    fn constant(&self, v: f64) -> TokenStream {
+        let lit = literal(v);
+        match self.mode {
+            Mode::Single => lit,
+            Mode::Batched => quote!(Real::splat(#lit)),
+        }
+    }
+
     /// The right-hand side of the `let` for an `Add` or `Mul` node.
     fn expression(&self, id: Id, part: usize) -> TokenStream {
         match self.graph.node(id) {
             Node::Add(a, b) => {
                 let negated = |x: Id| match self.graph.node(x) {
                     Node::Neg(y) => Some(self.operand(y, part)),
-                    Node::Const(bits) if f64::from_bits(bits) < 0.0 => Some(literal(-f64::from_bits(bits))),
+                    Node::Const(bits) if f64::from_bits(bits) < 0.0 => Some(self.constant(-f64::from_bits(bits))),
                     _ => None,
                 };
                 match (negated(a), negated(b)) {
@@ -371,6 +547,12 @@ fn return_type(q: &Quantity) -> TokenStream {
     }
 }
 
+/// [`return_type`] with `Lanes` (a batched width's inputs and outputs) for `Real`.
+fn lanes_type(q: &Quantity) -> TokenStream {
+    let text = return_type(q).to_string().replace("Real", "Lanes");
+    text.parse().expect("an array type parses")
+}
+
 /// Zeros of [`return_type`]'s type (the wrapper's initial value before `_into` fills it).
 fn zero_value(q: &Quantity) -> TokenStream {
     let ty = return_type(q);
@@ -379,7 +561,7 @@ fn zero_value(q: &Quantity) -> TokenStream {
     text.parse().expect("a zero array parses")
 }
 
-fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions) -> TokenStream {
+fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions, mode: Mode) -> TokenStream {
     let roots: Vec<Id> = kernel.outputs.iter().flat_map(|q| q.entries.iter().copied()).collect();
     let lets: Vec<Id> = reachable(graph, &roots)
         .into_iter()
@@ -420,7 +602,8 @@ fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions) -> TokenStr
             give_slot(through_negation(graph, r), &mut slot);
         }
     }
-    let renderer = Renderer { graph, inputs: kernel.inputs, slot, part_of: part_of.clone() };
+    let renderer = Renderer { graph, inputs: kernel.inputs, slot, part_of: part_of.clone(), mode };
+
     let params = match kernel.inputs {
         Inputs::Position => quote!(q: &[Real; NQ]),
         Inputs::State => quote!(q: &[Real; NQ], qd: &[Real; NQ]),
@@ -439,7 +622,7 @@ fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions) -> TokenStr
         }
         _ => quote!(Quantities),
     };
-    let zero = match kernel.outputs.as_slice() {
+    let zeros = match kernel.outputs.as_slice() {
         [one] => zero_value(one),
         [position, rotation] => {
             let (p, r) = (zero_value(position), zero_value(rotation));
@@ -448,7 +631,12 @@ fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions) -> TokenStr
         _ => quote!(Quantities::zeros()),
     };
     let into_name = format_ident!("{}_into", kernel.name);
-    let into_doc = format!(" [`{}`] written into `out` (no copy through the stack: what the slice and C interfaces call).", kernel.name);
+    let into_doc = match mode {
+        Mode::Single => {
+            format!(" [`{}`] written into `out` (no copy through the stack: what the slice and C interfaces call).", kernel.name)
+        }
+        Mode::Batched => format!(" `{}` on every lane, written into `out`.", kernel.name),
+    };
     let call_args = match (kernel.inputs, qd_unused) {
         (Inputs::Position, _) => quote!(q),
         (Inputs::State, false) => quote!(q, qd),
@@ -459,7 +647,7 @@ fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions) -> TokenStr
         #[doc = #doc]
         #[inline]
         pub fn #name(#params) -> #ret_ty {
-            let mut out = #zero;
+            let mut out = #zeros;
             #into_name(#call_args, &mut out);
             out
         }
@@ -519,6 +707,9 @@ fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions) -> TokenStr
         }
         lines
     };
+    if mode == Mode::Batched {
+        return batched_kernel(kernel, &parts, &into_doc, &body_of, slots, result);
+    }
     if single {
         let lines = body_of(0, &lets);
         let value = result(0);
@@ -571,6 +762,89 @@ fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions) -> TokenStr
             *out = #value;
         }
         #wrapper
+    }
+}
+
+/// A batched kernel: the inputs (arrays of `Lanes`) loaded into registers (`Real`, the
+/// instruction set's `simd::Wide`), the same lines as the single-state kernel's, the result
+/// stored; every function carries the instruction set's attributes (`#[__isa]`, replaced by
+/// the macro's `$isa`). The body is one `unsafe` block: `Wide`'s constructors are unsafe
+/// (they need the instruction set, which the attributes and the caller's `Simd` give).
+fn batched_kernel(
+    kernel: &Kernel,
+    parts: &[&[Id]],
+    doc: &str,
+    body_of: &dyn Fn(usize, &[Id]) -> Vec<TokenStream>,
+    slots: usize,
+    result: impl Fn(usize) -> TokenStream,
+) -> TokenStream {
+    let into_name = format_ident!("{}_into", kernel.name);
+    let (params, loads, args, part_params) = match kernel.inputs {
+        Inputs::Position => {
+            (quote!(q: &[Lanes; NQ]), quote!(let q: [Real; NQ] = ::skyarm_model::simd::load(q);), quote!(&q), quote!(q: &[Real; NQ]))
+        }
+        _ => (
+            quote!(q: &[Lanes; NQ], qd: &[Lanes; NQ]),
+            quote!(let q: [Real; NQ] = ::skyarm_model::simd::load(q); let qd: [Real; NQ] = ::skyarm_model::simd::load(qd);),
+            quote!(&q, &qd),
+            quote!(q: &[Real; NQ], qd: &[Real; NQ]),
+        ),
+    };
+    let out_ty = match kernel.outputs.as_slice() {
+        [one] => lanes_type(one),
+        _ => quote!(super::Quantities),
+    };
+    let store = |value: TokenStream| quote!(::skyarm_model::simd::store(out, #value););
+    if parts.len() == 1 {
+        let lines = body_of(0, parts[0]);
+        let store = store(result(0));
+        return quote! {
+            #[doc = #doc]
+            #[allow(clippy::all, unused_variables, unused_unsafe)]
+            #[__isa]
+            pub fn #into_name(#params, out: &mut #out_ty) {
+                unsafe {
+                    #loads
+                    #(#lines)*
+                    #store
+                }
+            }
+        };
+    }
+    let slots_lit = Literal::usize_unsuffixed(slots);
+    let mut part_fns = Vec::new();
+    let mut calls = Vec::new();
+    for (p, ids) in parts.iter().enumerate() {
+        let part_name = format_ident!("{}_part{}", kernel.name, p);
+        let lines = body_of(p, ids);
+        let doc = format!(" Part {} of {} of `{}`.", p + 1, parts.len(), kernel.name);
+        part_fns.push(quote! {
+            #[doc = #doc]
+            #[allow(clippy::all, unused_variables, unused_unsafe)]
+            #[inline(never)]
+            #[__isa]
+            fn #part_name(#part_params, scratch: &mut [Real; #slots_lit]) {
+                unsafe {
+                    #(#lines)*
+                }
+            }
+        });
+        calls.push(quote!(#part_name(#args, &mut scratch);));
+    }
+    let store = store(result(parts.len()));
+    quote! {
+        #(#part_fns)*
+        #[doc = #doc]
+        #[allow(clippy::all, unused_variables, unused_unsafe)]
+        #[__isa]
+        pub fn #into_name(#params, out: &mut #out_ty) {
+            unsafe {
+                #loads
+                let mut scratch = [Real::splat(0.0); #slots_lit];
+                #(#calls)*
+                #store
+            }
+        }
     }
 }
 

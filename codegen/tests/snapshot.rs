@@ -7,10 +7,20 @@ use std::path::Path;
 
 #[test]
 fn tiny_model_module_is_unchanged() {
+    golden(skyarm_codegen::EmitOptions::default(), "expected.rs");
+}
+
+/// The same with the batched kernels (`EmitOptions::batched`).
+#[test]
+fn tiny_model_batched_module_is_unchanged() {
+    golden(skyarm_codegen::EmitOptions { batched: true, ..Default::default() }, "expected_batched.rs");
+}
+
+fn golden(options: skyarm_codegen::EmitOptions, file: &str) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/tiny");
     let model = skyarm_spec::load(dir.join("spec.yaml")).unwrap();
-    let source = skyarm_codegen::generate(&model, skyarm_codegen::EmitOptions::default()).source;
-    let expected_path = dir.join("expected.rs");
+    let source = skyarm_codegen::generate(&model, options).source;
+    let expected_path = dir.join(file);
     if std::env::var_os("BLESS").is_some() {
         std::fs::write(&expected_path, &source).unwrap();
         return;
@@ -35,7 +45,7 @@ fn split_kernels_agree_with_whole_ones() {
     // escaping value from scratch: the interpreter cannot run Rust, so compare structure.
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/tiny");
     let model = skyarm_spec::load(dir.join("spec.yaml")).unwrap();
-    let split = skyarm_codegen::generate(&model, skyarm_codegen::EmitOptions { max_lets: 40 }).source;
+    let split = skyarm_codegen::generate(&model, skyarm_codegen::EmitOptions { max_lets: 40, ..Default::default() }).source;
     assert!(split.contains("fn mass_matrix_part1("), "expected mass_matrix to be split");
     syn::parse_file(&split).expect("split module parses");
 }

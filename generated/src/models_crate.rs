@@ -3,7 +3,7 @@
 
 pub use skyarm_model::Quantity;
 
-pub use skyarm_model::registry::{FlatKernel, Layout, LengthMismatch, ModelInfo, SliceKernels};
+pub use skyarm_model::registry::{BatchKernel, BatchKernels, FlatKernel, Layout, LengthMismatch, ModelInfo, SliceKernels};
 
 /// Finds a compiled model by its spec's name.
 pub fn find(name: &str) -> Option<&'static ModelInfo> {
@@ -87,6 +87,91 @@ macro_rules! kernels {
     }};
 }
 
+/// `s` as a `U` made only of `T`s (arrays of `T`, `Lanes` of `T`, `Quantities` of those),
+/// `None` where the sizes differ.
+///
+/// # Safety
+/// `U` must consist of `T`s alone, with `T`'s alignment and no padding (`Lanes` is
+/// `repr(transparent)` over an array, `Quantities` `repr(C)` over arrays).
+#[cfg(feature = "batched")]
+unsafe fn view_mut<T, U>(s: &mut [T]) -> Option<&mut U> {
+    if core::mem::size_of_val(s) != core::mem::size_of::<U>() || core::mem::align_of::<U>() != core::mem::align_of::<T>() {
+        return None;
+    }
+    // SAFETY: sizes and alignments checked; the caller vouches for the layout, and every bit
+    // pattern of the floats is valid.
+    Some(unsafe { &mut *(s.as_mut_ptr() as *mut U) })
+}
+
+/// Read-only [`view_mut`].
+///
+/// # Safety
+/// As for [`view_mut`].
+#[cfg(feature = "batched")]
+unsafe fn view<T, U>(s: &[T]) -> Option<&U> {
+    if core::mem::size_of_val(s) != core::mem::size_of::<U>() || core::mem::align_of::<U>() != core::mem::align_of::<T>() {
+        return None;
+    }
+    // SAFETY: as in `view_mut`.
+    Some(unsafe { &*(s.as_ptr() as *const U) })
+}
+
+/// One batched kernel on slices: views the inputs and the output as the width's arrays of
+/// lanes (structure of arrays) and calls the entry point.
+#[cfg(feature = "batched")]
+macro_rules! batch_kernel {
+    ($model:ident, $width:ident, $real:ty, |$simd:ident, $q:ident, $qd:ident, $out:ident : $ty:ty| $body:expr) => {
+        |$simd: skyarm_model::Simd, q: &[$real], qd: &[$real], out: &mut [$real]| -> Result<(), LengthMismatch> {
+            #[allow(unused_imports)]
+            use $model::batched::$width::*;
+            use $model::NQ;
+            // SAFETY: the inputs and outputs are arrays (and `Quantities`) of `Lanes` of the
+            // scalar.
+            let ($q, $qd, $out) = unsafe { (view::<$real, [Lanes; NQ]>(q), view::<$real, [Lanes; NQ]>(qd), view_mut::<$real, $ty>(out)) };
+            let (Some($q), Some($qd), Some($out)) = ($q, $qd, $out) else {
+                return Err(LengthMismatch);
+            };
+            let _ = $qd;
+            $body;
+            Ok(())
+        }
+    };
+}
+
+#[cfg(feature = "batched")]
+macro_rules! batch_kernels {
+    ($model:ident, $width:ident, $real:ty) => {{
+        #[allow(unused_imports)]
+        use $model::{NQ, NU};
+        BatchKernels::<$real> {
+            lanes: $model::batched::$width::LANES,
+            mass_matrix: batch_kernel!($model, $width, $real, |simd, q, qd, out: [[Lanes; NQ]; NQ]| mass_matrix_into(simd, q, out)),
+            nonlinear_effects: batch_kernel!($model, $width, $real, |simd, q, qd, out: [Lanes; NQ]| nonlinear_effects_into(simd, q, qd, out)),
+            jacobian: batch_kernel!($model, $width, $real, |simd, q, qd, out: [[Lanes; NQ]; 6]| jacobian_into(simd, q, out)),
+            evaluate: batch_kernel!($model, $width, $real, |simd, q, qd, out: Quantities| evaluate_into(simd, q, qd, out)),
+        }
+    }};
+}
+
+/// Every width of a model's batched kernels.
+#[cfg(feature = "batched")]
+macro_rules! batched {
+    ($model:ident, f64) => {
+        &[batch_kernels!($model, f64x4, f64), batch_kernels!($model, f64x8, f64)]
+    };
+    ($model:ident, f32) => {
+        &[batch_kernels!($model, f32x8, f32), batch_kernels!($model, f32x16, f32)]
+    };
+}
+
+/// No batched kernels without the `batched` feature.
+#[cfg(not(feature = "batched"))]
+macro_rules! batched {
+    ($model:ident, $p:ident) => {
+        &[]
+    };
+}
+
 macro_rules! registry {
     ($($model:ident),* $(,)?) => {
         /// Every model compiled into this crate.
@@ -98,6 +183,8 @@ macro_rules! registry {
             spec: $model::SPEC,
             f64: kernels!($model, f64, f64),
             f32: kernels!($model, f32, f32),
+            batched_f64: batched!($model, f64),
+            batched_f32: batched!($model, f32),
         }),*];
 
         /// Calls `visitor` with the compiled model `name`'s type, for code generic over

@@ -12,14 +12,20 @@
 
 #![no_std]
 
+#[cfg(feature = "std")]
+extern crate std;
+
+pub mod lanes;
 pub mod quantity;
 mod real;
 pub mod registry;
+pub mod simd;
 pub mod trig;
 
 #[cfg(feature = "nalgebra")]
 pub mod nalgebra_kernels;
 
+pub use lanes::{Isa, Lanes, Simd};
 pub use quantity::Quantity;
 pub use real::Real;
 
@@ -49,15 +55,22 @@ pub struct Quantities<T, const NQ: usize, const NU: usize> {
 impl<T: Real, const NQ: usize, const NU: usize> Quantities<T, NQ, NU> {
     /// Every entry zero (a buffer for `Kernels::evaluate_into`).
     pub fn zeros() -> Self {
+        Self::filled(T::ZERO)
+    }
+}
+
+impl<T: Copy, const NQ: usize, const NU: usize> Quantities<T, NQ, NU> {
+    /// Every entry `x` (`Lanes::splat(0.0)`: a buffer for the batched `evaluate_into`).
+    pub const fn filled(x: T) -> Self {
         Quantities {
-            mass_matrix: [[T::ZERO; NQ]; NQ],
-            coriolis: [T::ZERO; NQ],
-            gravity: [T::ZERO; NQ],
-            jacobian: [[T::ZERO; NQ]; 6],
-            jacobian_dot: [[T::ZERO; NQ]; 6],
-            allocation: [[T::ZERO; NU]; 6],
-            position: [T::ZERO; 3],
-            rotation: [[T::ZERO; 3]; 3],
+            mass_matrix: [[x; NQ]; NQ],
+            coriolis: [x; NQ],
+            gravity: [x; NQ],
+            jacobian: [[x; NQ]; 6],
+            jacobian_dot: [[x; NQ]; 6],
+            allocation: [[x; NU]; 6],
+            position: [x; 3],
+            rotation: [[x; 3]; 3],
         }
     }
 }

@@ -84,6 +84,24 @@ pub struct SliceKernels<T> {
     pub evaluate: FlatKernel<T>,
 }
 
+/// A batched kernel on slices: `(simd, q, qd, out)`, structure of arrays: coordinate `i` of
+/// state `l` at `q[i * lanes + l]`, each output entry's `lanes` values side by side in the
+/// same order (row-major entries, `out` of the quantity's size times `lanes`).
+pub type BatchKernel<T> = fn(crate::Simd, &[T], &[T], &mut [T]) -> Result<(), LengthMismatch>;
+
+/// One width's batched kernels of a model on slices (README, "Batched kernels").
+#[derive(Clone, Copy, Debug)]
+pub struct BatchKernels<T> {
+    /// States per call.
+    pub lanes: usize,
+    pub mass_matrix: BatchKernel<T>,
+    /// `c + g`.
+    pub nonlinear_effects: BatchKernel<T>,
+    pub jacobian: BatchKernel<T>,
+    /// Every quantity, in the flat [`Layout`] (each entry `lanes` wide).
+    pub evaluate: BatchKernel<T>,
+}
+
 /// A compiled model.
 #[derive(Clone, Copy, Debug)]
 pub struct ModelInfo {
@@ -95,6 +113,10 @@ pub struct ModelInfo {
     pub spec: &'static str,
     pub f64: SliceKernels<f64>,
     pub f32: SliceKernels<f32>,
+    /// The batched kernels by width (4 and 8 lanes of f64, 8 and 16 of f32); empty where
+    /// the crate was built without its `batched` feature.
+    pub batched_f64: &'static [BatchKernels<f64>],
+    pub batched_f32: &'static [BatchKernels<f32>],
 }
 
 impl ModelInfo {

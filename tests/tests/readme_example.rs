@@ -9,3 +9,13 @@ fn the_readme_shows_the_compiled_example() {
     let body = &example[example.find("use skyarm_controller").expect("the example's first line")..];
     assert!(readme.contains(body), "README's \"On a flight computer\" example differs from controller/examples/flight_computer.rs");
 }
+
+#[test]
+fn the_readme_shows_the_compiled_batched_example() {
+    let root = skyarm_tests::workspace_root();
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let example = std::fs::read_to_string(root.join("tests/examples/batched_states.rs")).unwrap();
+    let body = &example[example.find("    use skyarm_generated").expect("the example's first line")..example.rfind("}").unwrap()];
+    let body: String = body.lines().map(|l| l.strip_prefix("    ").unwrap_or(l)).collect::<Vec<_>>().join("\n");
+    assert!(readme.contains(body.trim_end()), "README's \"Batched kernels\" example differs from tests/examples/batched_states.rs");
+}
