@@ -2,10 +2,11 @@
 # Edit and rebuild: for each shipped spec, change one number (the first `mass:` gets a
 # trailing digit, e.g. 2.3 -> 2.31), run `cargo build --release` and time it, three times
 # (alternating the edit and its undo, each a change); prints the times and, as its last
-# line, one JSON object with the median per model. The spec is restored on exit.
+# line, one JSON object with the median per model. The spec is restored on exit. Arguments
+# go to every `cargo build` (`--features batched`: the binary with the batched kernels).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release -q
+cargo build --release -q "$@"
 results=()
 for spec in model-spec/models/*.yaml; do
   backup="$(mktemp)"
@@ -16,11 +17,11 @@ for spec in model-spec/models/*.yaml; do
   for run in 1 2 3; do
     if [ $((run % 2)) -eq 1 ]; then sed -i "${line}s/\(mass: [0-9.]*\)/\11/" "$spec"; else cp "$backup" "$spec"; fi
     start=$(date +%s.%N)
-    cargo build --release -q
+    cargo build --release -q "$@"
     times+=("$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }')")
   done
   cp "$backup" "$spec"
-  cargo build --release -q
+  cargo build --release -q "$@"
   trap - EXIT
   rm -f "$backup"
   name=$(basename "$spec" .yaml)
