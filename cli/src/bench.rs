@@ -72,6 +72,9 @@ pub struct Report {
     pub batched_f32: Option<super::batched::Batched>,
     pub batched_isa: Option<&'static str>,
     pub batched_all: Vec<super::batched::Batched>,
+    /// Why the batched figures are null, where they are.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub batched_note: Option<&'static str>,
 }
 
 /// The first `cpu MHz` of /proc/cpuinfo, in GHz.
@@ -278,6 +281,7 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
         sim_step,
         codegen_ms: stats.generation_ms,
         ops: stats.quantities.iter().map(|q| (q.quantity.clone(), serde_json::json!({"before": q.before, "after": q.after}))).collect(),
+        batched_note: batched.is_none().then_some("this binary has no batched kernels: cargo build --release --features batched"),
         batched_isa: batched.as_ref().map(|b| b.batched_isa),
         batched_f64: batched.as_ref().and_then(|b| b.batched_f64.clone()),
         batched_f32: batched.as_ref().and_then(|b| b.batched_f32.clone()),
@@ -307,7 +311,7 @@ pub fn render(r: &Report) -> String {
         r.controller_step, r.controller_step_f32, r.sim_step, r.codegen_ms
     );
     if r.batched_all.is_empty() {
-        out += "batched kernels: not in this binary (cargo build --release --features batched)\n";
+        out += &format!("batched kernels: {}\n", r.batched_note.unwrap_or("none"));
     }
     for b in &r.batched_all {
         out += &format!(

@@ -165,6 +165,19 @@ fn bench_json_has_the_documented_keys() {
         }
     }
     assert!(v["ops"]["mass_matrix"]["after"]["mul"].as_f64().unwrap() > 0.0);
+    // The batched figures (a binary with `--features batched`, as `cargo test --workspace`
+    // builds it), or the note saying why there are none.
+    if v["batched_f64"].is_null() {
+        assert!(v["batched_note"].as_str().unwrap().contains("--features batched"));
+    } else {
+        for (group, lanes) in [("batched_f64", [4, 8]), ("batched_f32", [8, 16])] {
+            assert!(lanes.contains(&v[group]["lanes"].as_u64().unwrap()), "{group}.lanes");
+            for q in ["all", "M", "nle", "J"] {
+                let t = v[group][q].as_f64().unwrap();
+                assert!(t.is_finite() && t > 0.0, "{group}.{q} = {t}");
+            }
+        }
+    }
 }
 
 #[test]
