@@ -9,7 +9,7 @@
 pub struct Lanes<T, const L: usize>(pub [T; L]);
 
 impl<T: Copy, const L: usize> Lanes<T, L> {
-    /// `x` in every lane (a constant of the kernels).
+    /// `x` in every lane (an input or a buffer to fill).
     #[inline(always)]
     pub const fn splat(x: T) -> Self {
         Lanes([x; L])
