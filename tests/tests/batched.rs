@@ -107,23 +107,3 @@ fn batched_kernels_equal_single_calls_bit_for_bit() {
         }
     }
 }
-
-/// A width's typed entry point: structure of arrays in, the same out.
-#[test]
-fn typed_interface_is_structure_of_arrays() {
-    use skyarm_generated::tilthex_arm2::{NQ, batched::f64x4};
-    let mut q = [f64x4::Lanes::splat(0.0); NQ];
-    q[6].0 = [0.1, 0.2, 0.3, 0.4];
-    let mut m = [[f64x4::Lanes::splat(0.0); NQ]; NQ];
-    f64x4::mass_matrix_into(Simd::detect(), &q, &mut m);
-    for l in 0..4 {
-        let mut single = [0.0; NQ];
-        single[6] = q[6].0[l];
-        let want = skyarm_generated::tilthex_arm2::f64::mass_matrix(&single);
-        for i in 0..NQ {
-            for j in 0..NQ {
-                assert_eq!(m[i][j].0[l].to_bits(), want[i][j].to_bits());
-            }
-        }
-    }
-}

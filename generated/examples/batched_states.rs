@@ -1,5 +1,7 @@
-//! The README's batched example ("Batched kernels"): eight states per call.
+//! The README's batched example ("Batched kernels"): eight states per call. `cargo test`
+//! runs it (a test target with the `batched` feature, which `cargo test --workspace` has).
 
+#[cfg_attr(test, allow(dead_code))]
 fn main() {
     use skyarm_generated::tilthex_arm4::{NQ, batched::f64x8};
     use skyarm_model::Simd;
@@ -15,4 +17,9 @@ fn main() {
     let single = skyarm_generated::tilthex_arm4::f64::mass_matrix(&state_3);
     assert_eq!(out.mass_matrix[6][6].0[3].to_bits(), single[6][6].to_bits()); // lane 3 = state 3, bit for bit
     println!("M[6][6] of the eight states: {:?}", out.mass_matrix[6][6].0);
+}
+
+#[test]
+fn the_readme_example_runs() {
+    main();
 }
