@@ -11,8 +11,10 @@ use skyarm_model::registry::{BatchKernel, BatchKernels, FlatKernel, ModelInfo, S
 use skyarm_model::{Isa, Simd};
 use skyarm_sim::timing::{interleaved, median};
 
-/// The batched quantities, as the JSON names them.
-const QUANTITIES: [&str; 4] = ["all", "M", "nle", "J"];
+use super::bench::{Quantity, kernel};
+
+/// The quantities with batched kernels.
+const QUANTITIES: [Quantity; 4] = [Quantity::All, Quantity::MassMatrix, Quantity::NonlinearEffects, Quantity::Jacobian];
 
 /// Per-state figures of one width at one instruction set.
 #[derive(Clone, Debug, Serialize)]
@@ -42,13 +44,13 @@ pub struct PerQuantity {
 }
 
 impl PerQuantity {
-    fn set(&mut self, quantity: &str, value: f64) {
+    fn set(&mut self, quantity: Quantity, value: f64) {
         match quantity {
-            "all" => self.all = value,
-            "M" => self.M = value,
-            "nle" => self.nle = value,
-            "J" => self.J = value,
-            other => unreachable!("a batched quantity: {other}"),
+            Quantity::All => self.all = value,
+            Quantity::MassMatrix => self.M = value,
+            Quantity::NonlinearEffects => self.nle = value,
+            Quantity::Jacobian => self.J = value,
+            other => unreachable!("a batched quantity: {other:?}"),
         }
     }
 }
@@ -64,15 +66,16 @@ pub struct Report {
 }
 
 /// A batched and a single-state kernel of one quantity, with its output length per state.
-fn pair<T>(b: &BatchKernels<T>, s: &SliceKernels<T>, info: &ModelInfo, quantity: &str) -> (BatchKernel<T>, FlatKernel<T>, usize) {
-    let layout = info.layout();
-    match quantity {
-        "all" => (b.evaluate, s.evaluate, layout.len()),
-        "M" => (b.mass_matrix, s.mass_matrix, layout.mass_matrix().len()),
-        "nle" => (b.nonlinear_effects, s.nonlinear_effects, layout.coriolis().len()),
-        "J" => (b.jacobian, s.jacobian, layout.jacobian().len()),
-        other => unreachable!("a batched quantity: {other}"),
-    }
+fn pair<T>(b: &BatchKernels<T>, s: &SliceKernels<T>, info: &ModelInfo, quantity: Quantity) -> (BatchKernel<T>, FlatKernel<T>, usize) {
+    let batched = match quantity {
+        Quantity::All => b.evaluate,
+        Quantity::MassMatrix => b.mass_matrix,
+        Quantity::NonlinearEffects => b.nonlinear_effects,
+        Quantity::Jacobian => b.jacobian,
+        other => unreachable!("a batched quantity: {other:?}"),
+    };
+    let (single, len) = kernel(s, info, quantity);
+    (batched, single, len)
 }
 
 /// States `[b L, (b + 1) L)` of `states` (one state per row) as structure of arrays.

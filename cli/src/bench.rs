@@ -105,7 +105,7 @@ fn ops_rate(stats: &super::codegen::Stats, times: &Times, ghz: f64) -> Times {
 
 /// What the bench times, in the order of the report.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Quantity {
+pub(crate) enum Quantity {
     MassMatrix,
     Coriolis,
     Gravity,
@@ -144,7 +144,7 @@ impl Times {
 }
 
 /// The flat kernel of `quantity` and its output length.
-fn kernel<T>(k: &SliceKernels<T>, info: &ModelInfo, quantity: Quantity) -> (FlatKernel<T>, usize) {
+pub(crate) fn kernel<T>(k: &SliceKernels<T>, info: &ModelInfo, quantity: Quantity) -> (FlatKernel<T>, usize) {
     let layout = info.layout();
     match quantity {
         Quantity::MassMatrix => (k.mass_matrix, layout.mass_matrix().len()),

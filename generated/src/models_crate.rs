@@ -19,13 +19,8 @@ fn rows<T, const R: usize, const C: usize>(out: &mut [T]) -> Option<&mut [[T; C]
 /// `out` (of `Layout::len()` values, checked by the caller) as the `repr(C)` [`Quantities`]
 /// whose memory is that flat layout.
 fn quantities<T: skyarm_model::Real, const NQ: usize, const NU: usize>(out: &mut [T]) -> Option<&mut skyarm_model::Quantities<T, NQ, NU>> {
-    if core::mem::size_of_val(out) != core::mem::size_of::<skyarm_model::Quantities<T, NQ, NU>>() {
-        return None;
-    }
-    // SAFETY: `Quantities` is `repr(C)` with only fields of `T` (arrays of `T`), so it has
-    // `T`'s alignment and no padding; `out` is that many `T`s, aligned for `T`, borrowed
-    // mutably for the lifetime of the result, and every bit pattern of the floats is valid.
-    Some(unsafe { &mut *(out.as_mut_ptr() as *mut skyarm_model::Quantities<T, NQ, NU>) })
+    // SAFETY: `Quantities` is `repr(C)` with only fields of `T` (arrays of `T`).
+    unsafe { view_mut(out) }
 }
 
 /// Wraps one generated function as a [`FlatKernel`]: checks lengths, calls, writes out.
@@ -93,7 +88,6 @@ macro_rules! kernels {
 /// # Safety
 /// `U` must consist of `T`s alone, with `T`'s alignment and no padding (`Lanes` is
 /// `repr(transparent)` over an array, `Quantities` `repr(C)` over arrays).
-#[cfg(feature = "batched")]
 unsafe fn view_mut<T, U>(s: &mut [T]) -> Option<&mut U> {
     if core::mem::size_of_val(s) != core::mem::size_of::<U>() || core::mem::align_of::<U>() != core::mem::align_of::<T>() {
         return None;
