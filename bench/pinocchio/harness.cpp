@@ -102,7 +102,7 @@ static Built build(const std::string &path) {
       parent = m.addJoint(parent, pinocchio::JointModelRZ(), pinocchio::SE3::Identity(), names[3]);
       parent = m.addJoint(parent, pinocchio::JointModelRY(), pinocchio::SE3::Identity(), names[4]);
       parent = m.addJoint(parent, pinocchio::JointModelRX(), pinocchio::SE3::Identity(), names[5]);
-      m.appendBodyToJoint(parent, pinocchio::Inertia(v[0], Eigen::Vector3d::Zero(), mat3(v, 1)));
+      m.appendBodyToJoint(parent, pinocchio::Inertia(v[0], Eigen::Vector3d(v[1], v[2], v[3]), mat3(v, 4)));
     } else if (tag == "joint") {
       std::string kind;
       in >> kind;

@@ -234,6 +234,7 @@ fn module_tokens(model: &Model, derivation: &Derivation, batched: Option<Vec<&Ke
         (Literal::usize_unsuffixed(derivation.nq), Literal::usize_unsuffixed(derivation.nu), Literal::usize_unsuffixed(derivation.nq - 6));
     let hash = syn::LitInt::new(&format!("0x{:016x}", model.hash), proc_macro2::Span::call_site());
     let spec_text = model.text.as_str();
+    let urdf_text = model.urdf.as_ref().map_or("", |u| u.text.as_str());
     let parameters = parameters_tokens(model);
     let batched = batched.map(|kernels| batched_tokens(&kernels));
     quote! {
@@ -245,10 +246,12 @@ fn module_tokens(model: &Model, derivation: &Derivation, batched: Option<Vec<&Ke
         pub const N_JOINTS: usize = #n_joints;
         /// Rotors.
         pub const NU: usize = #nu;
-        /// FNV-1a 64 of the spec's text.
+        /// FNV-1a 64 of the spec's text (and of its URDF's).
         pub const SPEC_HASH: u64 = #hash;
         /// The spec's text, so that a binary rebuilds the model without the file.
         pub const SPEC: &str = #spec_text;
+        /// The URDF the spec refers to (empty when none), for the same reason.
+        pub const URDF: &str = #urdf_text;
         /// The constants a controller reads (docs/spec.md).
         pub const PARAMETERS: ::skyarm_model::Parameters<NQ, NU> = #parameters;
 
@@ -364,6 +367,7 @@ fn floats(xs: &[f64]) -> TokenStream {
 fn parameters_tokens(model: &Model) -> TokenStream {
     let gravity = floats(&model.gravity.0);
     let (base_mass, total_mass) = (float(model.base_mass), float(model.total_mass()));
+    let base_com = floats(&model.base_com.0);
     let damping = floats(&model.damping());
     let limits = (0..model.nq()).map(|k| match k.checked_sub(6).and_then(|i| model.joints[i].limits) {
         Some(l) => {
@@ -380,6 +384,7 @@ fn parameters_tokens(model: &Model) -> TokenStream {
         ::skyarm_model::Parameters {
             gravity: #gravity,
             base_mass: #base_mass,
+            base_com: #base_com,
             total_mass: #total_mass,
             damping: #damping,
             limits: [#(#limits),*],

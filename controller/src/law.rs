@@ -66,9 +66,9 @@ pub struct Settings {
     /// `None`: rotor speeds are commanded as allocated (the paper's controller ignores the
     /// rotors' lag).
     pub rotor_lead: Option<RotorLead>,
-    /// Where the base's centre of mass is in its frame R, m, when the model has it at the
-    /// frame's origin (a battery moved, a payload): the inner loop adds what that mass
-    /// offset does to the base's generalized forces (`base_com.rs`).
+    /// How far the base's centre of mass is from where the model has it
+    /// (`Parameters::base_com`), in R, m (a battery moved, a payload): the inner loop adds
+    /// what that mass offset does to the base's generalized forces (`base_com.rs`).
     pub base_com: [f64; 3],
     /// `Some`: the centre of mass is estimated in flight from `base_com` on
     /// (`com_estimation.rs`).
@@ -280,6 +280,8 @@ struct Coefficients<T, const NQ: usize> {
     base_mass: T,
     gravity: [T; 3],
     offset_com: bool,
+    /// Where the model has the base's centre of mass (its kernels include it).
+    model_com: [T; 3],
     /// `K_N`: the estimator's while it is on, else the redundancy's.
     null_damping: T,
     com_estimation: Option<ComCoefficients<T>>,
@@ -304,6 +306,7 @@ impl<T: Real, const NQ: usize> Coefficients<T, NQ> {
             base_mass: T::from_f64(model.base_mass),
             gravity: model.gravity.map(T::from_f64),
             offset_com: s.base_com != [0.0; 3] || s.com_estimation.is_some(),
+            model_com: model.base_com.map(T::from_f64),
             null_damping: T::from_f64(s.estimator.map_or(s.redundancy.null_damping, |e| e.null_damping)),
             com_estimation: s.com_estimation.map(|e| ComCoefficients::new(&e, s.period, model.base_mass)),
         }
@@ -463,8 +466,15 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         let mut tau: [T; NQ] =
             core::array::from_fn(|i| row_dot(&k.mass_matrix[i], &compensated) + k.coriolis[i] + c.viscous[i] * qd[i] + k.gravity[i]);
         if c.offset_com {
-            let offset = base_com_wrench(c.base_mass, self.com, c.gravity, q, qd, &compensated);
+            // The wrench is quadratic in the offset: from the model's centre of mass to the
+            // plant's is W(c_model + c) - W(c_model), not W(c).
+            let total = core::array::from_fn(|k| c.model_com[k] + self.com[k]);
+            let offset = base_com_wrench(c.base_mass, total, c.gravity, q, qd, &compensated);
             tau.iter_mut().zip(offset).for_each(|(t, d)| *t += d);
+            if c.model_com != [T::ZERO; 3] {
+                let known = base_com_wrench(c.base_mass, c.model_com, c.gravity, q, qd, &compensated);
+                tau.iter_mut().zip(known).for_each(|(t, d)| *t -= d);
+            }
         }
         if let Some(estimation) = &c.com_estimation {
             let w = if c.estimator.is_some() { self.estimator.disturbance() } else { self.observer.disturbance() };

@@ -448,6 +448,7 @@ mod tests {
         let parameters = Parameters::<NQ, 6> {
             gravity: [0.0, 0.0, -9.81],
             base_mass: 2.0,
+            base_com: [0.0; 3],
             total_mass: 3.0,
             damping: [0.0; NQ],
             limits,

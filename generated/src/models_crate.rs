@@ -175,6 +175,7 @@ macro_rules! registry {
             nu: $model::NU,
             spec_hash: $model::SPEC_HASH,
             spec: $model::SPEC,
+            urdf: $model::URDF,
             f64: kernels!($model, f64, f64),
             f32: kernels!($model, f32, f32),
             batched_f64: batched!($model, f64),

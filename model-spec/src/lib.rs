@@ -5,14 +5,16 @@
 // `!(x > 0.0)` is how these checks refuse NaN along with the non-positive numbers.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod assemble;
 pub mod error;
 pub mod linalg;
 pub mod model;
 pub mod raw;
 pub mod reference;
 pub mod sample;
+pub mod urdf;
 mod validate;
 
 pub use error::{SpecError, SpecErrors};
 pub use model::{Joint, JointKind, Model, Rotor};
-pub use validate::{allocation_singular_values, fnv1a, load, parse_str};
+pub use validate::{allocation_singular_values, fnv1a, load, parse_compiled, parse_str};

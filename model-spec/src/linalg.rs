@@ -179,6 +179,21 @@ impl<T: Scalar> Pose<T> {
     }
 }
 
+impl Pose<f64> {
+    /// `T^-1`: the parent frame seen from the child.
+    pub fn inverse(self) -> Self {
+        let rot = self.rot.transpose();
+        Pose { rot, pos: -rot.mul_vec(self.pos) }
+    }
+    /// The pose of `xyz` and `rpy` (docs/spec.md: `Rz(y) Ry(p) Rx(r)`).
+    pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
+        Pose { rot: Mat3::from_rpy(rpy), pos: Vec3(xyz) }
+    }
+    pub fn is_identity(&self) -> bool {
+        *self == Pose::identity()
+    }
+}
+
 /// Eigenvalues of a symmetric `n x n` matrix (row-major, overwritten) by cyclic Jacobi
 /// rotations (Golub and Van Loan, Algorithm 8.5.3), ascending. Exact to round-off for
 /// the small matrices here (inertia tensors, `G_w G_w^T`).

@@ -7,22 +7,46 @@ use crate::linalg::{Mat3, Pose, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum JointKind {
-    /// Adds its variable to the DH `theta`.
+    /// Turns about the z axis of its joint frame (a DH joint adds its variable to `theta`).
     Revolute,
-    /// Adds its variable to the DH `d`.
+    /// Slides along that z axis (a DH joint adds its variable to `d`).
     Prismatic,
 }
 
-/// One arm joint and the link that follows it (link i is rigid with DH frame i).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Joint {
-    pub name: String,
-    pub kind: JointKind,
-    /// Standard DH: `T_{i-1,i} = Rz(theta) Tz(d) Tx(a) Rx(alpha)`, plus the joint variable.
+/// Standard DH parameters: `T_{i-1,i} = Rz(theta) Tz(d) Tx(a) Rx(alpha)`, plus the joint variable.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dh {
     pub a: f64,
     pub alpha: f64,
     pub d: f64,
     pub theta: f64,
+}
+
+impl Dh {
+    /// `Rz(theta) Tz(d) Tx(a) Rx(alpha)`: the joint's transform at zero joint value.
+    pub fn transform(&self) -> Pose<f64> {
+        let rz = Mat3::rotation(2, self.theta.sin(), self.theta.cos());
+        let rx = Mat3::rotation(0, self.alpha.sin(), self.alpha.cos());
+        Pose { rot: rz.mul_mat(rx), pos: Vec3::new(self.a * self.theta.cos(), self.a * self.theta.sin(), self.d) }
+    }
+}
+
+/// One arm joint and the link that follows it, in the general form every joint is stored in
+/// (docs/spec.md, "Joint frames"): `T_{i-1,i}(q) = origin * Z(q) * after`, where `Z(q)` turns
+/// about (revolute) or slides along (prismatic) the z axis of the joint frame. A DH joint has
+/// `origin = 1`, `after = Rz(theta) Tz(d) Tx(a) Rx(alpha)`; a URDF-form joint with axis `a` has
+/// `origin = T(xyz, rpy) Q`, `after = Q^T` with `Q e_z = a` ([`axis_frame`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joint {
+    pub name: String,
+    pub kind: JointKind,
+    /// The joint frame in the previous link's frame (the arm mount comes before joint 1).
+    pub origin: Pose<f64>,
+    /// Link i's frame in the moved joint frame.
+    pub after: Pose<f64>,
+    /// The DH row this joint was written as, if it was (the length errors of the simulator
+    /// scale its `a`; nothing else reads it).
+    pub dh: Option<Dh>,
     /// `[lower, upper]` of the joint variable; `None` turns (or slides) without limit.
     pub limits: Option<[f64; 2]>,
     pub damping: f64,
@@ -33,10 +57,68 @@ pub struct Joint {
     pub inertia: Mat3<f64>,
 }
 
+impl Joint {
+    /// A DH joint (docs/spec.md, "Denavit-Hartenberg").
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_dh(
+        name: String,
+        kind: JointKind,
+        dh: Dh,
+        limits: Option<[f64; 2]>,
+        damping: f64,
+        mass: f64,
+        com: Vec3<f64>,
+        inertia: Mat3<f64>,
+    ) -> Joint {
+        Joint { name, kind, origin: Pose::identity(), after: dh.transform(), dh: Some(dh), limits, damping, mass, com, inertia }
+    }
+
+    /// `Z(q)`: the joint's own motion about or along z.
+    pub fn motion(&self, q: f64) -> Pose<f64> {
+        match self.kind {
+            JointKind::Revolute => Pose { rot: Mat3::rotation(2, q.sin(), q.cos()), pos: Vec3::zero() },
+            JointKind::Prismatic => Pose { rot: Mat3::identity(), pos: Vec3::new(0.0, 0.0, q) },
+        }
+    }
+
+    /// `T_{i-1,i}(q) = origin * Z(q) * after`.
+    pub fn transform(&self, q: f64) -> Pose<f64> {
+        self.origin.compose(self.motion(q)).compose(self.after)
+    }
+}
+
+/// A rotation `Q` with `Q e_z = axis` (unit): exact signed permutations for the coordinate
+/// axes (what URDF files use), else the shortest rotation (Rodrigues) from `e_z` to `axis`.
+pub fn axis_frame(axis: Vec3<f64>) -> Mat3<f64> {
+    let [x, y, z] = axis.0;
+    let exact = |v: f64, t: f64| v == t;
+    match (x, y, z) {
+        _ if exact(z, 1.0) => Mat3::identity(),
+        _ if exact(z, -1.0) => Mat3([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]]),
+        // Ry(+-pi/2) and Rx(-+pi/2), written out.
+        _ if exact(x, 1.0) => Mat3([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]),
+        _ if exact(x, -1.0) => Mat3([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]),
+        _ if exact(y, 1.0) => Mat3([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]),
+        _ if exact(y, -1.0) => Mat3([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]),
+        // Far below the xy plane: through the exact flip diag(1, -1, -1), to keep 1 + a_z away from 0.
+        _ if z < 0.0 => {
+            let flip = Mat3([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]]);
+            flip.mul_mat(axis_frame(Vec3([x, -y, -z])))
+        }
+        _ => {
+            // About k = e_z x a by the angle whose cosine is a_z (a_z >= 0 here).
+            let c = z;
+            let (kx, ky) = (-y, x);
+            let f = 1.0 / (1.0 + c);
+            Mat3([[c + kx * kx * f, kx * ky * f, ky], [kx * ky * f, c + ky * ky * f, -kx], [-ky, kx, c]])
+        }
+    }
+}
+
 /// One rotor: thrust `k_f u n`, drag moment `spin k_d u n` (docs/spec.md, eq. 3-5).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Rotor {
-    /// In the base frame R, relative to the base centre of mass.
+    /// In the base frame R, from its origin (the base centre of mass when `base_com` is zero).
     pub position: Vec3<f64>,
     /// Unit thrust axis in R.
     pub axis: Vec3<f64>,
@@ -58,9 +140,15 @@ pub struct Model {
     pub text: String,
     /// The file the model was read from (for messages and generated headers).
     pub source: String,
+    /// The URDF file the spec refers to, when it does (its text is part of the model).
+    pub urdf: Option<UrdfSource>,
     pub gravity: Vec3<f64>,
     pub base_mass: f64,
+    /// About the base's centre of mass, in R axes.
     pub base_inertia: Mat3<f64>,
+    /// The base's centre of mass in R (`base.com`; zero unless given): `q[0..3]` is the
+    /// position of R's origin, not of the centre of mass.
+    pub base_com: Vec3<f64>,
     pub base_damping: [f64; 6],
     pub k_f: f64,
     pub k_d: f64,
@@ -75,6 +163,19 @@ pub struct Model {
     pub joints: Vec<Joint>,
 }
 
+/// A URDF a spec refers to (`urdf.file`), as read when the spec was.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UrdfSource {
+    /// As written in the spec (relative to the spec's directory).
+    pub path: String,
+    /// Where it was read from, for messages and the build's rerun-if-changed.
+    pub file: String,
+    pub text: String,
+    /// Joints off the chain from the base link to the tip link (a propeller, a second
+    /// finger): held at zero, their links fixed to the link they hang from.
+    pub held: Vec<String>,
+}
+
 impl Model {
     /// Generalized coordinates `[x, y, z, phi, theta, psi, q_1 .. q_n]`.
     pub fn nq(&self) -> usize {
@@ -84,7 +185,7 @@ impl Model {
     pub fn nu(&self) -> usize {
         self.rotors.len()
     }
-    /// The largest horizontal distance of a rotor from the centre of mass (in R), as
+    /// The largest horizontal distance of a rotor from R's origin, as
     /// `skyarm_model::Parameters::rotor_reach` has it.
     pub fn rotor_reach(&self) -> f64 {
         self.rotors.iter().map(|r| r.position.0[0].hypot(r.position.0[1])).fold(0.0, f64::max)
@@ -97,7 +198,7 @@ impl Model {
         self.base_damping.iter().copied().chain(self.joints.iter().map(|j| j.damping)).collect()
     }
     /// Column i of the body-frame allocation `[k_f n_i; k_f p_i x n_i + s_i k_d n_i]`:
-    /// force and moment about the CoM per unit input, in R. `G_w(eta)` of docs/spec.md rotates
+    /// force and moment about R's origin per unit input, in R. `G_w(eta)` of docs/spec.md rotates
     /// these into W (see `reference::allocation`).
     pub fn body_wrench_per_input(&self, i: usize) -> (Vec3<f64>, Vec3<f64>) {
         let r = &self.rotors[i];
@@ -107,13 +208,51 @@ impl Model {
     }
 }
 
-/// The DH transform of joint `j` at joint value `q` (docs/spec.md, "Arm").
-pub fn dh_transform(j: &Joint, q: f64) -> Pose<f64> {
-    let (theta, d) = match j.kind {
-        JointKind::Revolute => (j.theta + q, j.d),
-        JointKind::Prismatic => (j.theta, j.d + q),
-    };
-    let rz = Mat3::rotation(2, theta.sin(), theta.cos());
-    let rx = Mat3::rotation(0, j.alpha.sin(), j.alpha.cos());
-    Pose { rot: rz.mul_mat(rx), pos: Vec3::new(j.a * theta.cos(), j.a * theta.sin(), d) }
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axis_frames_turn_e_z_onto_the_axis() {
+        let axes = [
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, -1.0],
+            [1.0, 0.0, 0.0],
+            [-1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, -1.0, 0.0],
+            [0.6, 0.0, 0.8],
+            [0.36, -0.48, -0.8],
+            [0.0, 0.6, -0.8],
+        ];
+        for a in axes {
+            let q = axis_frame(Vec3(a));
+            assert!((q.column(2) - Vec3(a)).norm() < 1e-15, "{a:?}");
+            let qtq = q.transpose().mul_mat(q);
+            for i in 0..3 {
+                for j in 0..3 {
+                    assert!((qtq.0[i][j] - f64::from(i == j)).abs() < 1e-15, "{a:?}: not orthonormal");
+                }
+            }
+            let det = q.column(0).cross(q.column(1)).dot(q.column(2));
+            assert!((det - 1.0).abs() < 1e-15, "{a:?}: det {det}");
+        }
+    }
+
+    /// The DH form `Rz(theta + q) Tz(d) Tx(a) Rx(alpha)` equals `Z(q) * after`.
+    #[test]
+    fn dh_joints_are_the_general_form() {
+        let dh = Dh { a: 0.3, alpha: -0.7, d: 0.12, theta: 0.4 };
+        for kind in [JointKind::Revolute, JointKind::Prismatic] {
+            let j = Joint::from_dh("j".into(), kind, dh, None, 0.0, 1.0, Vec3::zero(), Mat3::identity());
+            let q = 0.9;
+            let (theta, d) = if kind == JointKind::Revolute { (dh.theta + q, dh.d) } else { (dh.theta, dh.d + q) };
+            let direct = Dh { theta, d, ..dh }.transform();
+            let general = j.transform(q);
+            assert!((general.pos - direct.pos).norm() < 1e-15);
+            for k in 0..3 {
+                assert!((general.rot.column(k) - direct.rot.column(k)).norm() < 1e-15);
+            }
+        }
+    }
 }

@@ -13,17 +13,30 @@ pub type Vector = Spanned<Vec<Num>>;
 pub struct RawSpec {
     pub name: Spanned<String>,
     pub gravity: Option<Vector>,
-    pub base: Spanned<RawBase>,
+    /// Required unless `urdf` describes the base (then it overrides what it gives).
+    pub base: Option<Spanned<RawBase>>,
     pub rotors: Spanned<RawRotors>,
     pub arm: Option<Spanned<RawArm>>,
+    pub urdf: Option<Spanned<RawUrdf>>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawBase {
-    pub mass: Num,
-    pub inertia: Vector,
+    pub mass: Option<Num>,
+    pub inertia: Option<Vector>,
+    pub com: Option<Vector>,
     pub damping: Option<Vector>,
+}
+
+/// `urdf: {file, base_link, tip_link, tool}` (docs/spec.md, "From a URDF").
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawUrdf {
+    pub file: Spanned<String>,
+    pub base_link: Spanned<String>,
+    pub tip_link: Spanned<String>,
+    pub tool: Option<Spanned<RawPose>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -76,19 +89,38 @@ pub struct RawPose {
 pub enum RawJointType {
     Revolute,
     Prismatic,
+    /// Revolute without limits.
+    Continuous,
+    /// Merged into the link before it.
+    Fixed,
 }
 
+/// A joint in DH form (`dh`, `mass`, `com`, `inertia`) or in URDF form (`origin`, `axis`,
+/// `inertial`); docs/spec.md says which fields go with which.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawJoint {
     pub name: Spanned<String>,
     #[serde(rename = "type")]
     pub kind: Spanned<RawJointType>,
-    pub dh: Spanned<RawDh>,
+    pub dh: Option<Spanned<RawDh>>,
+    pub origin: Option<Spanned<RawPose>>,
+    pub axis: Option<Vector>,
     pub limits: Option<Vector>,
     pub damping: Option<Num>,
+    pub mass: Option<Num>,
+    pub com: Option<Vector>,
+    pub inertia: Option<Vector>,
+    pub inertial: Option<Spanned<RawInertial>>,
+}
+
+/// URDF's `<inertial>`: the centre of mass and principal axes (`origin`) in the link frame,
+/// the mass, the inertia about the centre of mass in the `origin`'s axes.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawInertial {
+    pub origin: Option<Spanned<RawPose>>,
     pub mass: Num,
-    pub com: Vector,
     pub inertia: Vector,
 }
 

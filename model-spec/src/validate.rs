@@ -6,9 +6,10 @@ use std::f64::consts::FRAC_PI_2;
 
 use serde_saphyr::{Location, Spanned};
 
+use crate::assemble::{self, Assembled, Body, FrameJoint};
 use crate::error::{SpecError, SpecErrors};
 use crate::linalg::{Mat3, Pose, Vec3, symmetric_eigenvalues};
-use crate::model::{Joint, JointKind, Model, Rotor};
+use crate::model::{Dh, JointKind, Model, Rotor, UrdfSource, axis_frame};
 use crate::raw::*;
 
 /// Reads and validates the spec at `path`.
@@ -26,11 +27,44 @@ pub fn load(path: impl AsRef<std::path::Path>) -> Result<Model, SpecErrors> {
     parse_str(&text, &file)
 }
 
-/// Parses and validates spec text; `file` names it in messages.
+/// Parses and validates spec text; `file` names it in messages, and a URDF it refers to is
+/// read relative to `file`'s directory.
 pub fn parse_str(text: &str, file: &str) -> Result<Model, SpecErrors> {
+    parse_with(text, file, &Files::Disk)
+}
+
+/// Parses spec text whose URDF (if it refers to one) is `urdf`, not a file: how a binary
+/// rebuilds a compiled model from its `SPEC` and `URDF` constants.
+pub fn parse_compiled(text: &str, file: &str, urdf: &str) -> Result<Model, SpecErrors> {
+    parse_with(text, file, &Files::Compiled(urdf))
+}
+
+/// Where the files a spec refers to come from.
+enum Files<'a> {
+    Disk,
+    Compiled(&'a str),
+}
+
+impl Files<'_> {
+    /// The text of `path` (as the spec wrote it) and the name to give it in messages.
+    fn read(&self, path: &str, spec_file: &str) -> Result<(String, String), String> {
+        match self {
+            Files::Disk => {
+                let full = std::path::Path::new(spec_file).parent().unwrap_or(std::path::Path::new("")).join(path);
+                let shown = full.display().to_string();
+                let bytes = std::fs::read(&full).map_err(|e| format!("cannot read the URDF {shown}: {e}"))?;
+                let text = String::from_utf8(bytes).map_err(|e| format!("the URDF {shown} is not UTF-8 text: {e}"))?;
+                Ok((text, shown))
+            }
+            Files::Compiled(text) => Ok((text.to_string(), format!("{path} (compiled in)"))),
+        }
+    }
+}
+
+fn parse_with(text: &str, file: &str, files: &Files) -> Result<Model, SpecErrors> {
     let mut checker = Checker { file, lines: text.lines().collect(), errors: Vec::new() };
     let raw = checker.deserialize(text)?;
-    let model = checker.model(&raw, text);
+    let model = checker.model(&raw, text, files);
     match model {
         Some(m) if checker.errors.is_empty() => Ok(m),
         _ => Err(SpecErrors(checker.errors)),
@@ -132,37 +166,18 @@ impl Checker<'_> {
         ok.then_some(out)
     }
 
-    /// An inertia tensor about the CoM: symmetric positive definite, and its diagonal obeys
-    /// the triangle inequality `ixx + iyy >= izz` (and cyclic), as given in link axes.
-    /// The diagonal form is the one URDF and CAD tools check; it admits the flat and
-    /// rod-like bodies (equality) that real arms are made of.
-    fn inertia(&mut self, v: &Vector, field: &str) -> Option<Mat3<f64>> {
+    /// An inertia tensor about the CoM (see [`inertia_fault`]); `point_mass` admits a body
+    /// with no extent (all moments zero), as a URDF-form link may be.
+    fn inertia(&mut self, v: &Vector, field: &str, point_mass: bool) -> Option<Mat3<f64>> {
         let i = self.array::<6>(v, field)?;
         let m = Mat3::from_inertia(i);
-        let mut a: Vec<f64> = m.0.iter().flatten().copied().collect();
-        let e = symmetric_eigenvalues(&mut a, 3);
-        // Round-off of the eigen-solver is ~1e-16 of the largest moment.
-        if e[0] <= 1e-12 * e[2].abs() {
-            self.error_at(
-                v.referenced,
-                field,
-                format!("inertia tensor must be positive definite; principal moments are {:.6e}, {:.6e}, {:.6e}", e[0], e[1], e[2]),
-            );
-            return None;
-        }
-        let [xx, yy, zz, ..] = i;
-        for (p, q, r, names) in [(xx, yy, zz, "ixx + iyy >= izz"), (yy, zz, xx, "iyy + izz >= ixx"), (zz, xx, yy, "izz + ixx >= iyy")] {
-            // Equality (a plate, a thin rod) is physical; allow it to round-off of the sum.
-            if p + q < r * (1.0 - 1e-12) {
-                self.error_at(
-                    v.referenced,
-                    field,
-                    format!("breaks the triangle inequality {names}: {p:e} + {q:e} < {r:e} (no real body has this inertia)"),
-                );
-                return None;
+        match inertia_fault(&m, point_mass) {
+            Some(message) => {
+                self.error_at(v.referenced, field, message);
+                None
             }
+            None => Some(m),
         }
-        Some(m)
     }
 
     fn name(&mut self, v: &Spanned<String>, field: &str, allow_upper: bool) {
@@ -194,46 +209,189 @@ impl Checker<'_> {
         Pose { rot: Mat3::from_rpy(rpy), pos: Vec3(xyz) }
     }
 
-    fn model(&mut self, raw: &RawSpec, text: &str) -> Option<Model> {
+    fn model(&mut self, raw: &RawSpec, text: &str, files: &Files) -> Option<Model> {
         self.name(&raw.name, "name", false);
         let gravity = match &raw.gravity {
             Some(g) => self.array::<3>(g, "gravity").unwrap_or([0.0; 3]),
             None => [0.0, 0.0, -9.81],
         };
-        let base = &raw.base.value;
-        let base_mass = self.positive(&base.mass, "base.mass");
-        let base_inertia = self.inertia(&base.inertia, "base.inertia");
-        let base_damping = match &base.damping {
+        // In the file's order: the base, its damping, the rotors, the arm.
+        let plain_base = if raw.urdf.is_none() { self.base(raw) } else { None };
+        let base_damping = match raw.base.as_ref().and_then(|b| b.value.damping.as_ref()) {
             Some(d) => self.damping_vector(d, "base.damping"),
             None => [0.0; 6],
         };
-        let (k_f, k_d, u_min, u_max, rotors) = self.rotors(&raw.rotors)?;
-        let (mount, tool, joints) = match &raw.arm {
-            Some(arm) => self.arm(&arm.value),
-            None => (Pose::identity(), Pose::identity(), Some(Vec::new())),
+        let rotors = self.rotors(&raw.rotors);
+        let (arm, urdf) = match (&raw.arm, &raw.urdf) {
+            (Some(arm), Some(urdf)) => {
+                self.error_at(
+                    urdf.referenced,
+                    "urdf",
+                    "give either `arm` (the joints in the spec) or `urdf` (the robot from a URDF file), not both".into(),
+                );
+                let _ = arm;
+                return None;
+            }
+            (_, Some(urdf)) => {
+                let (arm, source) = self.urdf_arm(&urdf.value, files)?;
+                (arm, Some(source))
+            }
+            (Some(arm), None) => (self.arm(&arm.value, plain_base?)?, None),
+            (None, None) => (assemble::assemble(plain_base?, Pose::identity(), Vec::new(), Pose::identity()), None),
+        };
+        let base = self.base_overrides(raw, arm.base);
+        let (k_f, k_d, u_min, u_max, rotors) = rotors?;
+        let hash = match &urdf {
+            // Both texts, so that editing either makes a new model.
+            Some(u) => fnv1a(&format!("{text}\0{}", u.text)),
+            None => fnv1a(text),
         };
         let model = Model {
             name: raw.name.value.clone(),
-            hash: fnv1a(text),
+            hash,
             text: text.to_string(),
             source: self.file.to_string(),
+            urdf,
             gravity: Vec3(gravity),
-            base_mass,
-            base_inertia: base_inertia?,
+            base_mass: base.mass,
+            base_inertia: base.inertia,
+            base_com: base.com,
             base_damping,
             k_f,
             k_d,
             u_min,
             u_max,
             rotors,
-            mount,
-            tool,
-            joints: joints?,
+            mount: arm.mount,
+            tool: arm.tool,
+            joints: arm.joints,
         };
         if self.errors.is_empty() {
             self.actuation(&model, &raw.rotors);
         }
+        if self.errors.is_empty() {
+            self.moves_mass(&model, raw);
+        }
         Some(model)
+    }
+
+    /// The base and arm of a `urdf:` spec: the URDF's text, then the chain between its links.
+    fn urdf_arm(&mut self, u: &RawUrdf, files: &Files) -> Option<(Assembled, UrdfSource)> {
+        let (text, file) = match files.read(&u.file.value, self.file) {
+            Ok(read) => read,
+            Err(message) => {
+                self.error_at(u.file.referenced, "urdf.file", message);
+                return None;
+            }
+        };
+        let urdf = match crate::urdf::parse(&text, &file) {
+            Ok(urdf) => urdf,
+            Err(errors) => {
+                self.errors.extend(errors);
+                return None;
+            }
+        };
+        let mut link = |name: &Spanned<String>, field: &str| {
+            let found = urdf.link(&name.value);
+            if found.is_none() {
+                let some: Vec<&str> = urdf.links.iter().take(8).map(|l| l.name.as_str()).collect();
+                self.error_at(
+                    name.referenced,
+                    field,
+                    format!("{file} has no link named {:?} (its links: {})", name.value, some.join(", ")),
+                );
+            }
+            found
+        };
+        let (base, tip) = (link(&u.base_link, "urdf.base_link"), link(&u.tip_link, "urdf.tip_link"));
+        let chain = match urdf.chain(base?, tip?) {
+            Ok(chain) => chain,
+            Err(message) => {
+                self.error_at(u.tip_link.referenced, "urdf.tip_link", format!("{message} in {file}"));
+                return None;
+            }
+        };
+        let tool = self.pose(&u.tool, "urdf.tool");
+        let source = UrdfSource { path: u.file.value.clone(), file, text, held: chain.held };
+        Some((assemble::assemble(chain.base, Pose::identity(), chain.joints, tool), source))
+    }
+
+    /// The base of a spec without a URDF: `base.mass` and `base.inertia` are required.
+    fn base(&mut self, raw: &RawSpec) -> Option<Body> {
+        let Some(base) = &raw.base else {
+            self.error_at(
+                raw.name.referenced,
+                "base",
+                "missing field `base` (the platform's mass and inertia; only a spec with `urdf` may leave it out)".into(),
+            );
+            return None;
+        };
+        let b = &base.value;
+        let (Some(mass), Some(inertia)) = (&b.mass, &b.inertia) else {
+            let missing = if b.mass.is_none() { "mass" } else { "inertia" };
+            self.error_at(base.referenced, "base", format!("missing field `{missing}`"));
+            return None;
+        };
+        let mass = self.positive(mass, "base.mass");
+        let inertia = self.inertia(inertia, "base.inertia", false);
+        let com = b.com.as_ref().and_then(|c| self.array::<3>(c, "base.com")).unwrap_or([0.0; 3]);
+        Some(Body { mass, com: Vec3(com), inertia: inertia? })
+    }
+
+    /// With a URDF, `base.mass`, `base.inertia` and `base.com` override what it says; the
+    /// merged base must then be a body (positive mass, positive definite inertia).
+    fn base_overrides(&mut self, raw: &RawSpec, mut body: Body) -> Body {
+        if raw.urdf.is_none() {
+            return body;
+        }
+        let at = raw.base.as_ref().map_or(raw.urdf.as_ref().map_or(raw.name.referenced, |u| u.referenced), |b| b.referenced);
+        if let Some(b) = &raw.base {
+            if let Some(m) = &b.value.mass {
+                body.mass = self.positive(m, "base.mass");
+            }
+            if let Some(i) = &b.value.inertia
+                && let Some(i) = self.inertia(i, "base.inertia", false)
+            {
+                body.inertia = i;
+            }
+            if let Some(c) = &b.value.com
+                && let Some(c) = self.array::<3>(c, "base.com")
+            {
+                body.com = Vec3(c);
+            }
+        }
+        if !(body.mass > 0.0) {
+            self.error_at(at, "base", format!("the base link and the links fixed to it have no mass ({}): give `base.mass`", body.mass));
+        } else if let Some(fault) = inertia_fault(&body.inertia, false) {
+            self.error_at(at, "base", format!("the base link and the links fixed to it: {fault}; give `base.inertia`"));
+        }
+        body
+    }
+
+    /// Every joint moves something: the inertia matrix is positive definite at `q = 0` and at
+    /// a turned pose (a massless last link would leave a joint nothing to accelerate).
+    fn moves_mass(&mut self, model: &Model, raw: &RawSpec) {
+        let mut reference = crate::reference::Reference::new(model);
+        let nq = model.nq();
+        for q in [vec![0.0; nq], (0..nq).map(|k| if k >= 3 { 0.1 + 0.3 * k as f64 } else { 0.0 }).collect()] {
+            let mut m = reference.mass_matrix(&q);
+            let scale = m.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            // Round-off of M is ~1e-16 of its largest entry; a joint that moves a real body is
+            // many orders above 1e-12 of it.
+            let weakest = (6..nq).find(|&k| !(m[k * nq + k] > 1e-12 * scale));
+            let singular = crate::reference::cholesky_solve(&mut m, nq, &mut vec![1.0; nq]).is_err();
+            if singular || weakest.is_some() {
+                let name = weakest.map_or("a joint".to_string(), |k| format!("joint {:?}", model.joints[k - 6].name));
+                let at = raw.arm.as_ref().map(|a| a.referenced).or(raw.urdf.as_ref().map(|u| u.referenced)).unwrap_or(raw.name.referenced);
+                let field = if raw.urdf.is_some() { "urdf" } else { "arm" };
+                self.error_at(
+                    at,
+                    field,
+                    format!("{name} moves no mass: the inertia matrix is singular (give the links after it mass and inertia)"),
+                );
+                return;
+            }
+        }
     }
 
     fn damping_vector(&mut self, d: &Vector, field: &str) -> [f64; 6] {
@@ -351,7 +509,7 @@ impl Checker<'_> {
         }
     }
 
-    fn arm(&mut self, arm: &RawArm) -> (Pose<f64>, Pose<f64>, Option<Vec<Joint>>) {
+    fn arm(&mut self, arm: &RawArm, base: Body) -> Option<Assembled> {
         let mount = self.pose(&arm.mount, "arm.mount");
         let tool = self.pose(&arm.tool, "arm.tool");
         let mut joints = Vec::new();
@@ -367,18 +525,11 @@ impl Checker<'_> {
                 None => ok = false,
             }
         }
-        (mount, tool, ok.then_some(joints))
+        ok.then(|| assemble::assemble(base, mount, joints, tool))
     }
 
-    fn joint(&mut self, j: &RawJoint, field: &str) -> Option<Joint> {
-        let dh = &j.dh.value;
+    fn joint(&mut self, j: &RawJoint, field: &str) -> Option<FrameJoint> {
         let f = |k: &str| format!("{field}.{k}");
-        let (a, alpha, d, theta) = (
-            self.num(&dh.a, &f("dh.a")),
-            self.num(&dh.alpha, &f("dh.alpha")),
-            self.num(&dh.d, &f("dh.d")),
-            self.num(&dh.theta, &f("dh.theta")),
-        );
         let limits = match &j.limits {
             Some(l) => {
                 let lim = self.array::<2>(l, &f("limits"))?;
@@ -394,15 +545,129 @@ impl Checker<'_> {
             None => None,
         };
         let damping = j.damping.as_ref().map_or(0.0, |d| self.non_negative(d, &f("damping")));
-        let mass = self.positive(&j.mass, &f("mass"));
-        let com = self.array::<3>(&j.com, &f("com"));
-        let inertia = self.inertia(&j.inertia, &f("inertia"));
         let kind = match j.kind.value {
-            RawJointType::Revolute => JointKind::Revolute,
-            RawJointType::Prismatic => JointKind::Prismatic,
+            RawJointType::Revolute | RawJointType::Continuous => Some(JointKind::Revolute),
+            RawJointType::Prismatic => Some(JointKind::Prismatic),
+            RawJointType::Fixed => None,
         };
-        Some(Joint { name: j.name.value.clone(), kind, a, alpha, d, theta, limits, damping, mass, com: Vec3(com?), inertia: inertia? })
+        let limits = if j.kind.value == RawJointType::Continuous { None } else { limits };
+        let (origin, after, dh, body) = match &j.dh {
+            Some(dh) => self.dh_joint(j, &dh.value, field)?,
+            None => self.frame_joint(j, kind.is_some(), field)?,
+        };
+        Some(FrameJoint { name: j.name.value.clone(), kind, origin, after, dh, limits, damping, body })
     }
+
+    /// `dh`, `mass`, `com`, `inertia` (docs/spec.md, "Denavit-Hartenberg").
+    fn dh_joint(&mut self, j: &RawJoint, dh: &RawDh, field: &str) -> Option<(Pose<f64>, Pose<f64>, Option<Dh>, Body)> {
+        let f = |k: &str| format!("{field}.{k}");
+        for (given, name) in [
+            (j.origin.as_ref().map(|o| o.referenced), "origin"),
+            (j.axis.as_ref().map(|a| a.referenced), "axis"),
+            (j.inertial.as_ref().map(|i| i.referenced), "inertial"),
+        ] {
+            if let Some(at) = given {
+                self.error_at(
+                    at,
+                    &f(name),
+                    format!("`{name}` belongs to the URDF form of a joint; a joint with `dh` takes `mass`, `com` and `inertia`"),
+                );
+            }
+        }
+        let dh = Dh {
+            a: self.num(&dh.a, &f("dh.a")),
+            alpha: self.num(&dh.alpha, &f("dh.alpha")),
+            d: self.num(&dh.d, &f("dh.d")),
+            theta: self.num(&dh.theta, &f("dh.theta")),
+        };
+        let (Some(mass), Some(com), Some(inertia)) = (&j.mass, &j.com, &j.inertia) else {
+            let missing = ["mass", "com", "inertia"][[j.mass.is_none(), j.com.is_none(), true].iter().position(|m| *m).unwrap_or(2)];
+            self.error_at(
+                j.name.referenced,
+                field,
+                format!("missing field `{missing}` (a joint with `dh` takes `mass`, `com` and `inertia`)"),
+            );
+            return None;
+        };
+        let mass = self.positive(mass, &f("mass"));
+        let com = self.array::<3>(com, &f("com"));
+        let inertia = self.inertia(inertia, &f("inertia"), false);
+        Some((Pose::identity(), dh.transform(), Some(dh), Body { mass, com: Vec3(com?), inertia: inertia? }))
+    }
+
+    /// `origin`, `axis`, `inertial` (docs/spec.md, "Joint frames"): `origin * Q`, `Q^T`.
+    fn frame_joint(&mut self, j: &RawJoint, moves: bool, field: &str) -> Option<(Pose<f64>, Pose<f64>, Option<Dh>, Body)> {
+        let f = |k: &str| format!("{field}.{k}");
+        for (given, name) in [
+            (j.mass.as_ref().map(|m| m.referenced), "mass"),
+            (j.com.as_ref().map(|c| c.referenced), "com"),
+            (j.inertia.as_ref().map(|i| i.referenced), "inertia"),
+        ] {
+            if let Some(at) = given {
+                self.error_at(at, &f(name), format!("`{name}` belongs to a joint with `dh`; in the URDF form the link's mass goes in `inertial: {{origin, mass, inertia}}`"));
+            }
+        }
+        let origin = self.pose(&j.origin, &f("origin"));
+        let q = match (&j.axis, moves) {
+            (Some(a), true) => {
+                let axis = Vec3(self.array::<3>(a, &f("axis"))?);
+                let norm = axis.norm();
+                if !(norm > 1e-9) {
+                    self.error_at(a.referenced, &f("axis"), "joint axis must not be zero".into());
+                    return None;
+                }
+                axis_frame(axis.scale(1.0 / norm))
+            }
+            (None, true) => {
+                self.error_at(
+                    j.name.referenced,
+                    field,
+                    "missing field `axis` (the joint's axis in its frame, e.g. [0, 0, 1]), or give `dh`".into(),
+                );
+                return None;
+            }
+            (_, false) => Mat3::identity(),
+        };
+        let body = match &j.inertial {
+            Some(i) => self.inertial(&i.value, &f("inertial"))?,
+            None => Body::NONE,
+        };
+        let turn = Pose { rot: q, pos: Vec3::zero() };
+        Some((origin.compose(turn), turn.inverse(), None, body))
+    }
+
+    fn inertial(&mut self, i: &RawInertial, field: &str) -> Option<Body> {
+        let frame = self.pose(&i.origin, &format!("{field}.origin"));
+        let mass = self.non_negative(&i.mass, &format!("{field}.mass"));
+        let inertia = self.inertia(&i.inertia, &format!("{field}.inertia"), true)?;
+        Some(Body { mass, com: Vec3::zero(), inertia }.moved(frame))
+    }
+}
+
+/// What is wrong with an inertia tensor about the CoM, if anything: it must be symmetric
+/// positive definite (semi-definite, all zero allowed, for a `point_mass`), and its diagonal
+/// obey the triangle inequality `ixx + iyy >= izz` (and cyclic), as given in link axes.
+/// The diagonal form is the one URDF and CAD tools check; it admits the flat and rod-like
+/// bodies (equality) that real arms are made of.
+pub(crate) fn inertia_fault(m: &Mat3<f64>, point_mass: bool) -> Option<String> {
+    let mut a: Vec<f64> = m.0.iter().flatten().copied().collect();
+    let e = symmetric_eigenvalues(&mut a, 3);
+    let zero = m.0.iter().flatten().all(|x| *x == 0.0);
+    // Round-off of the eigen-solver is ~1e-16 of the largest moment.
+    let definite = e[0] > 1e-12 * e[2].abs();
+    let semi_definite = e[0] >= -1e-12 * e[2].abs();
+    if !(definite || (point_mass && (zero || semi_definite))) {
+        let kind = if point_mass { "positive semi-definite" } else { "positive definite" };
+        return Some(format!("inertia tensor must be {kind}; principal moments are {:.6e}, {:.6e}, {:.6e}", e[0], e[1], e[2]));
+    }
+    let [[xx, _, _], [_, yy, _], [_, _, zz]] = m.0;
+    for (p, q, r, names) in [(xx, yy, zz, "ixx + iyy >= izz"), (yy, zz, xx, "iyy + izz >= ixx"), (zz, xx, yy, "izz + ixx >= iyy")] {
+        // Equality (a plate, a thin rod) is physical; allow it to round-off of the sum.
+        if p + q < r * (1.0 - 1e-12) {
+            return Some(format!("breaks the triangle inequality {names}: {p:e} + {q:e} < {r:e} (no real body has this inertia)"));
+        }
+    }
+    None
 }
 
 /// Singular values of `G_w(0)`, ascending: square roots of the eigenvalues of `G G^T`.

@@ -81,6 +81,9 @@ pub struct Parameters<const NQ: usize, const NU: usize> {
     /// Gravity in W, m/s^2.
     pub gravity: [f64; 3],
     pub base_mass: f64,
+    /// The base's centre of mass in R, m (`base.com`: zero unless the spec moves it off R's
+    /// origin, which is the point `q[0..3]` places).
+    pub base_com: [f64; 3],
     /// Base and arm, kg.
     pub total_mass: f64,
     /// Viscous damping per generalized coordinate: `d(qd) = diag(damping) qd`.
@@ -93,7 +96,7 @@ pub struct Parameters<const NQ: usize, const NU: usize> {
     /// Bounds on each rotor input `u` (squared speed, rad^2/s^2); `u_max` may be infinite.
     pub u_min: f64,
     pub u_max: f64,
-    /// Each rotor's position in R (m), relative to the base's centre of mass, its unit thrust
+    /// Each rotor's position in R (m), from R's origin, its unit thrust
     /// axis in R, and its spin (+1 or -1).
     pub rotor_positions: [[f64; 3]; NU],
     pub rotor_axes: [[f64; 3]; NU],
@@ -168,7 +171,10 @@ pub trait Robot<const NQ: usize, const NU: usize>: Kernels<f64, NQ, NU> + Kernel
     /// The spec's whole text, so that a program can rebuild the full model (for a simulator's
     /// plant, say) from the binary alone.
     const SPEC: &'static str;
-    /// FNV-1a 64 of [`Robot::SPEC`].
+    /// The URDF the spec refers to (`urdf.file`), empty when it has none: with `SPEC` all a
+    /// program needs to rebuild the model (`skyarm_spec::parse_compiled`).
+    const URDF: &'static str;
+    /// FNV-1a 64 of [`Robot::SPEC`] (and of the URDF's text, when there is one).
     const SPEC_HASH: u64;
     const PARAMETERS: Parameters<NQ, NU>;
 }
@@ -193,6 +199,7 @@ macro_rules! compiled_model {
         impl $crate::Robot<NQ, NU> for Model {
             const NAME: &'static str = NAME;
             const SPEC: &'static str = SPEC;
+            const URDF: &'static str = URDF;
             const SPEC_HASH: u64 = SPEC_HASH;
             const PARAMETERS: $crate::Parameters<NQ, NU> = PARAMETERS;
         }

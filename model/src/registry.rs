@@ -111,6 +111,8 @@ pub struct ModelInfo {
     pub spec_hash: u64,
     /// The spec's text (compiled in: no command reads the file it came from).
     pub spec: &'static str,
+    /// The URDF the spec refers to, empty when none (`Robot::URDF`).
+    pub urdf: &'static str,
     pub f64: SliceKernels<f64>,
     pub f32: SliceKernels<f32>,
     /// The batched kernels by width (4 and 8 lanes of f64, 8 and 16 of f32); empty where

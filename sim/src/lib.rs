@@ -24,6 +24,6 @@ pub use skyarm_controller::{ControlFault, Settings};
 /// file is read: the binary runs wherever it is copied).
 pub fn compiled_model(info: &skyarm_model::registry::ModelInfo) -> skyarm_spec::Model {
     // The build validated this very text; failing here would be a build-system defect.
-    skyarm_spec::parse_str(info.spec, &format!("{}.yaml (compiled in)", info.name))
+    skyarm_spec::parse_compiled(info.spec, &format!("{}.yaml (compiled in)", info.name), info.urdf)
         .unwrap_or_else(|e| panic!("compiled-in spec of {}: {e}", info.name))
 }

@@ -192,8 +192,20 @@ pub fn perturb(model: &Model, errors: &ParameterErrors, k: f64, rng: &mut Rng) -
         j.mass *= d.factor(format!("mass.link{}", i + 1), errors.mass, rng);
         let f = d.inertia(format!("inertia.link{}", i + 1), j.mass, &j.inertia.0, rng);
         j.inertia = scale3(j.inertia.0, f);
-        j.a *= d.factor(format!("length.a{}", i + 1), errors.length, rng);
-        j.d *= d.factor(format!("length.d{}", i + 1), errors.length, rng);
+        let (fa, fd) =
+            (d.factor(format!("length.a{}", i + 1), errors.length, rng), d.factor(format!("length.d{}", i + 1), errors.length, rng));
+        match &mut j.dh {
+            Some(dh) => {
+                (dh.a, dh.d) = (dh.a * fa, dh.d * fd);
+                j.after = dh.transform();
+            }
+            // A joint in frame form: its origin's offset is the link length, `after` (a
+            // rotation unless the joint was merged with fixed ones) is scaled apart.
+            None => {
+                j.origin.pos = j.origin.pos.scale(fa);
+                j.after.pos = j.after.pos.scale(fd);
+            }
+        }
         for c in 0..3 {
             j.com.0[c] *= d.factor(format!("length.com{}.{c}", i + 1), errors.length, rng);
         }

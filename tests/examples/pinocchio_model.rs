@@ -1,18 +1,18 @@
 //! The chain of a spec as Pinocchio builds it (bench/pinocchio/harness.cpp reads it): the
 //! floating base as the one-DoF joints PX PY PZ RZ RY RX (the spec's coordinates, docs/spec.md;
 //! Pinocchio's joint order puts psi before theta before phi), the base body on the last, then
-//! one revolute-z or prismatic-z joint per DH row whose placement is the previous row's fixed
-//! part `Rz(theta) Tz(d) Tx(a) Rx(alpha)` (the mount for the first), each link's inertia moved
-//! into its joint's frame, and the end-effector frame. One line per item, numbers in full
-//! precision (`{:e}` round-trips f64):
+//! one revolute-z or prismatic-z joint per arm joint (`T(q) = origin * Z(q) * after`,
+//! docs/spec.md) whose placement is the previous joint's `after` times its own `origin` (the
+//! mount for the first), each link's inertia moved into its joint's frame, and the
+//! end-effector frame. One line per item, numbers in full precision (`{:e}` round-trips f64):
 //!
-//! `model NAME NQ` / `gravity gx gy gz` / `base m I(row-major 9)` /
+//! `model NAME NQ` / `gravity gx gy gz` / `base m c(3) I(row-major 9)` /
 //! `joint RZ|PZ R(9) p(3) m c(3) I(9)` / `tool R(9) p(3)`.
 //!
 //! Usage: `cargo run --release -p skyarm-tests --example pinocchio_model -- SPEC.yaml`.
 
 use skyarm_spec::linalg::{Mat3, Pose, Vec3};
-use skyarm_spec::model::{JointKind, dh_transform};
+use skyarm_spec::model::JointKind;
 
 fn numbers(values: impl IntoIterator<Item = f64>) -> String {
     values.into_iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(" ")
@@ -37,10 +37,11 @@ fn main() {
     });
     println!("model {} {}", model.name, model.nq());
     println!("gravity {}", numbers(model.gravity.0));
-    println!("base {} {}", numbers([model.base_mass]), matrix(&model.base_inertia));
+    println!("base {} {} {}", numbers([model.base_mass]), numbers(model.base_com.0), matrix(&model.base_inertia));
     let mut placement = model.mount;
     for joint in &model.joints {
-        let fixed = dh_transform(joint, 0.0);
+        placement = placement.compose(joint.origin);
+        let fixed = joint.after;
         let com: Vec3<f64> = fixed.pos + fixed.rot.mul_vec(joint.com);
         let inertia = fixed.rot.mul_mat(joint.inertia).mul_mat(fixed.rot.transpose());
         let kind = match joint.kind {

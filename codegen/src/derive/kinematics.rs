@@ -71,7 +71,7 @@ impl Kinematics {
             mass: model.base_mass,
             inertia: model.base_inertia,
             rotation: Mat3::identity(),
-            com: Vec3::zero(),
+            com: Vec3::from_f64(model.base_com.0),
             joint_rates: vec![Vec3::zero(); n],
             com_rates: vec![Vec3::zero(); n],
         }];
@@ -79,13 +79,17 @@ impl Kinematics {
         let mut frame = constant_pose(model.mount);
         for (i, joint) in model.joints.iter().enumerate() {
             let k = 6 + i;
+            // A DH joint's origin is the identity: composing it would be the same expressions.
+            if !joint.origin.is_identity() {
+                frame = frame.compose(constant_pose(joint.origin));
+            }
             axes.push(frame.rot.column(2));
-            // T_{i-1,i} = [Rz(q) | Tz(q)] * T_{i-1,i}(q = 0), both about z_{i-1}.
+            // T_{i-1,i} = origin * [Rz(q) | Tz(q)] * after, the motion about the joint frame's z.
             let motion = match joint.kind {
                 JointKind::Revolute => Pose { rot: Mat3::rotation(2, Sym::sin(k), Sym::cos(k)), pos: Vec3::zero() },
                 JointKind::Prismatic => Pose { rot: Mat3::identity(), pos: Vec3::new(Sym::zero(), Sym::zero(), Sym::coordinate(k)) },
             };
-            frame = frame.compose(motion).compose(constant_pose(skyarm_spec::model::dh_transform(joint, 0.0)));
+            frame = frame.compose(motion).compose(constant_pose(joint.after));
             let joint_rates = (0..n)
                 .map(|j| match model.joints[j].kind {
                     JointKind::Revolute if j <= i => frame.rot.tr_mul_vec(axes[j]),

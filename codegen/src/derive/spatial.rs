@@ -152,10 +152,10 @@ impl Chain {
                 JointKind::Revolute => Pose { rot: Mat3::rotation(2, Sym::sin(k), Sym::cos(k)), pos: Vec3::zero() },
                 JointKind::Prismatic => Pose { rot: Mat3::identity(), pos: Vec3::new(Sym::zero(), Sym::zero(), Sym::coordinate(k)) },
             };
-            let before: Pose<Sym> = if i == 0 { constant_pose(model.mount) } else { Pose::identity() };
-            let fixed = skyarm_spec::model::dh_transform(joint, 0.0);
-            let fixed: Pose<Sym> = constant_pose(fixed);
-            // S in link coordinates: the joint's z axis seen through the fixed DH part.
+            let before = if i == 0 { model.mount.compose(joint.origin) } else { joint.origin };
+            let before: Pose<Sym> = constant_pose(before);
+            let fixed: Pose<Sym> = constant_pose(joint.after);
+            // S in link coordinates: the joint's z axis seen through the fixed part after it.
             let along_z = match joint.kind {
                 JointKind::Revolute => Motion { w: Vec3::unit(2), v: Vec3::zero() },
                 JointKind::Prismatic => Motion { w: Vec3::zero(), v: Vec3::unit(2) },
@@ -164,6 +164,6 @@ impl Chain {
             transforms.push(Transform::from_poses(&[before, motion, fixed]));
             inertias.push(Inertia::new(joint.mass, joint.com, joint.inertia));
         }
-        Chain { transforms, subspaces, inertias, base_inertia: Inertia::new(model.base_mass, Vec3::zero(), model.base_inertia) }
+        Chain { transforms, subspaces, inertias, base_inertia: Inertia::new(model.base_mass, model.base_com, model.base_inertia) }
     }
 }

@@ -1,10 +1,11 @@
 //! The aerial manipulator as a serial chain of one-DoF joints (Featherstone's `jcalc`):
 //! the floating base as x, y, z translations, then yaw, pitch, roll rotations (so that
 //! `R_r = Rz(psi) Ry(theta) Rx(phi)` and the generalized forces are those of docs/spec.md),
-//! with the base body rigid to the roll joint; then the DH joints of the arm.
+//! with the base body rigid to the roll joint; then the arm's joints, each
+//! `T_{i-1,i}(q) = origin * Z(q) * after` (docs/spec.md, "Joint frames").
 
 use crate::linalg::{Mat3, Pose, Vec3};
-use crate::model::{JointKind, Model, dh_transform};
+use crate::model::{JointKind, Model};
 
 use super::spatial::{Motion, RigidInertia, Transform};
 
@@ -13,7 +14,7 @@ use super::spatial::{Motion, RigidInertia, Transform};
 pub enum Motor {
     /// Floating-base joint: rotate or slide about body axis `axis` (0 = x, 1 = y, 2 = z).
     Base { axis: usize, revolute: bool },
-    /// Arm joint: the DH transform of `Model::joints[index]`.
+    /// Arm joint: `Z(q) * after` of `Model::joints[index]` (its `origin` is in `Link::before`).
     Arm { index: usize },
 }
 
@@ -23,7 +24,8 @@ pub struct Link {
     pub motor: Motor,
     /// Index of the joint variable in `q = [x, y, z, phi, theta, psi, q_1..q_n]`.
     pub coordinate: usize,
-    /// Transform from the parent body frame to this joint's frame (the arm mount, else identity).
+    /// Transform from the parent body frame to this joint's frame (the arm mount and the
+    /// joint's origin; identity for the base's joints).
     pub before: Pose<f64>,
     /// Motion subspace `S` in this body's coordinates (constant).
     pub subspace: Motion,
@@ -51,12 +53,12 @@ impl Chain {
             let subspace = if revolute { Motion { angular: e, linear: Vec3::zero() } } else { Motion { angular: Vec3::zero(), linear: e } };
             links.push(Link { motor: Motor::Base { axis, revolute }, coordinate, before: Pose::identity(), subspace, inertia: zero });
         }
-        links[5].inertia = RigidInertia::new(model.base_mass, Vec3::zero(), model.base_inertia);
+        links[5].inertia = RigidInertia::new(model.base_mass, model.base_com, model.base_inertia);
         for (index, joint) in model.joints.iter().enumerate() {
-            let before = if index == 0 { model.mount } else { Pose::identity() };
-            // T_{i-1,i}(q) = [Rz(q) or Tz(q)] * T_{i-1,i}(0): the joint acts about z_{i-1},
-            // so in frame i its subspace is the fixed DH transform applied to e_z.
-            let after = Transform::from_pose(dh_transform(joint, 0.0));
+            let before = if index == 0 { model.mount.compose(joint.origin) } else { joint.origin };
+            // The joint acts about z of its joint frame, so in frame i its subspace is
+            // `after` applied to e_z.
+            let after = Transform::from_pose(joint.after);
             let along_z = match joint.kind {
                 JointKind::Revolute => Motion { angular: Vec3::unit(2), linear: Vec3::zero() },
                 JointKind::Prismatic => Motion { angular: Vec3::zero(), linear: Vec3::unit(2) },
@@ -79,7 +81,10 @@ impl Chain {
         let motion = match link.motor {
             Motor::Base { axis, revolute: true } => Pose { rot: Mat3::rotation(axis, q.sin(), q.cos()), pos: Vec3::zero() },
             Motor::Base { axis, revolute: false } => Pose { rot: Mat3::identity(), pos: Vec3::unit(axis).scale(q) },
-            Motor::Arm { index } => dh_transform(&self.model.joints[index], q),
+            Motor::Arm { index } => {
+                let joint = &self.model.joints[index];
+                joint.motion(q).compose(joint.after)
+            }
         };
         link.before.compose(motion)
     }

@@ -1,5 +1,5 @@
-# expect-field: arm.joints[1].inertial
-# expect-message: unknown field `inertial`
+# expect-field: arm.joints[1].inertias
+# expect-message: unknown field `inertias`
 name: bad_model
 gravity: [0.0, 0.0, -9.81]
 base:
@@ -28,4 +28,4 @@ arm:
       dh: {a: 0.15, alpha: 0.0, d: 0.0, theta: 0.0}
       mass: 0.1
       com: [-0.075, 0.0, 0.0]
-      inertial: [5.0e-6, 1.9e-4, 1.9e-4, 0.0, 0.0, 0.0]  # <-- here
+      inertias: [5.0e-6, 1.9e-4, 1.9e-4, 0.0, 0.0, 0.0]  # <-- here
