@@ -59,6 +59,10 @@ fn build(dir: &Path, out: &Path, taken: &[(String, PathBuf)]) -> Result<(), Stri
     for file in &files {
         println!("cargo:rerun-if-changed={}", file.display());
         let model = skyarm_spec::load(file).map_err(|e| e.to_string())?;
+        // The URDF is part of the model (its text is compiled in).
+        if let Some(urdf) = &model.urdf {
+            println!("cargo:rerun-if-changed={}", urdf.file);
+        }
         if let Some(i) = names.iter().position(|n| *n == model.name) {
             return Err(format!("error: name: two specs name the model {:?}: {} and {}", model.name, files[i].display(), file.display()));
         }

@@ -17,6 +17,22 @@ struct Args {
 enum Command {
     /// Validate a model spec and print a summary (DoF, mass, hover inputs, conditioning).
     Check { file: String },
+    /// Write a starting spec for a URDF robot: the URDF referred to, a rotor section to fill
+    /// in, and `skyarm check`'s summary as comments.
+    Import {
+        /// The URDF file (xacro expanded).
+        file: String,
+        /// The link that is the flying platform (it and every link fixed to it are the base).
+        #[arg(long)]
+        base_link: String,
+        /// The link whose frame is the end-effector (the arm is the chain down to it).
+        #[arg(long)]
+        tip_link: String,
+        /// Output file (standard output when absent; the URDF is then referred to from the
+        /// current directory).
+        #[arg(short, long)]
+        output: Option<String>,
+    },
     /// Evaluate M, c, g, J, Jdot, G_w, p_e, R_e at states and print JSON.
     Eval {
         /// Evaluate this spec with the numeric reference.
@@ -171,6 +187,17 @@ fn run(args: Args) -> Result<(), String> {
         Command::Check { file } => {
             let model = skyarm_spec::load(&file).map_err(|e| e.to_string())?;
             print!("{}", cli::check::summary(&model));
+            Ok(())
+        }
+        Command::Import { file, base_link, tip_link, output } => {
+            let spec = cli::import::import(&file, &base_link, &tip_link, output.as_deref())?;
+            match output {
+                Some(path) => {
+                    std::fs::write(&path, spec).map_err(|e| format!("{path}: cannot write: {e}"))?;
+                    eprintln!("wrote {path}: fill in its rotors, then `skyarm check {path}`");
+                }
+                None => print!("{spec}"),
+            }
             Ok(())
         }
         Command::Eval { spec, model, f32, states } => {

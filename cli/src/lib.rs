@@ -7,6 +7,7 @@ pub mod check;
 pub mod codegen;
 pub mod eval;
 pub mod header;
+pub mod import;
 pub mod run;
 pub mod scenario;
 pub mod states;

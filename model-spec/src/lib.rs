@@ -7,6 +7,7 @@
 
 pub mod assemble;
 pub mod error;
+pub mod export;
 pub mod linalg;
 pub mod model;
 pub mod raw;

@@ -96,27 +96,7 @@ pub fn random_spec_text(rng: &mut Rng, name: &str, joints: usize) -> String {
     let mut s = format!("name: {name}\ngravity: [0.0, 0.0, -9.81]\nbase:\n");
     let base_mass = rng.range(1.0, 3.0);
     s += &format!("  mass: {base_mass:.6}\n  inertia: {}\n", list(&random_inertia(rng, base_mass)));
-    s += &format!("rotors:\n  k_f: {:.6e}\n  k_d: {:.6e}\n", rng.range(2e-5, 4e-5), rng.range(3e-7, 7e-7));
-    if rng.uniform() < 0.5 {
-        s += &format!(
-            "  star: {{count: 6, radius: {:.6}, tilt: {:.6}, height: {:.6}, phase: {:.6}}}\n",
-            rng.range(0.2, 0.5),
-            rng.range(0.2, 0.6),
-            rng.range(-0.05, 0.05),
-            rng.range(-1.0, 1.0)
-        );
-    } else {
-        let count = 6 + (rng.next_u64() % 3) as usize;
-        s += "  list:\n";
-        for i in 0..count {
-            let beta = i as f64 * std::f64::consts::TAU / count as f64 + rng.range(-0.1, 0.1);
-            let r = rng.range(0.25, 0.45);
-            let tilt = if i % 2 == 0 { 0.4 } else { -0.4 } + rng.range(-0.1, 0.1);
-            let axis = [-tilt.sin() * beta.sin() * 0.9, tilt.sin() * beta.cos(), tilt.cos() * rng.range(0.8, 1.3)];
-            let pos = [r * beta.cos(), r * beta.sin(), rng.range(-0.03, 0.03)];
-            s += &format!("    - {{position: {}, axis: {}, spin: {}}}\n", list(&pos), list(&axis), if i % 2 == 0 { -1 } else { 1 });
-        }
-    }
+    s += &random_rotors(rng);
     s += "arm:\n";
     s += &format!(
         "  mount: {{xyz: {}, rpy: {}}}\n",
@@ -153,4 +133,172 @@ pub fn random_spec_text(rng: &mut Rng, name: &str, joints: usize) -> String {
         );
     }
     s
+}
+
+/// The `rotors:` section of a random spec: a phased star or 6 to 8 tilted rotors in a list.
+fn random_rotors(rng: &mut Rng) -> String {
+    let mut s = String::new();
+    s += &format!("rotors:\n  k_f: {:.6e}\n  k_d: {:.6e}\n", rng.range(2e-5, 4e-5), rng.range(3e-7, 7e-7));
+    if rng.uniform() < 0.5 {
+        s += &format!(
+            "  star: {{count: 6, radius: {:.6}, tilt: {:.6}, height: {:.6}, phase: {:.6}}}\n",
+            rng.range(0.2, 0.5),
+            rng.range(0.2, 0.6),
+            rng.range(-0.05, 0.05),
+            rng.range(-1.0, 1.0)
+        );
+    } else {
+        let count = 6 + (rng.next_u64() % 3) as usize;
+        s += "  list:\n";
+        for i in 0..count {
+            let beta = i as f64 * std::f64::consts::TAU / count as f64 + rng.range(-0.1, 0.1);
+            let r = rng.range(0.25, 0.45);
+            let tilt = if i % 2 == 0 { 0.4 } else { -0.4 } + rng.range(-0.1, 0.1);
+            let axis = [-tilt.sin() * beta.sin() * 0.9, tilt.sin() * beta.cos(), tilt.cos() * rng.range(0.8, 1.3)];
+            let pos = [r * beta.cos(), r * beta.sin(), rng.range(-0.03, 0.03)];
+            s += &format!("    - {{position: {}, axis: {}, spin: {}}}\n", list(&pos), list(&axis), if i % 2 == 0 { -1 } else { 1 });
+        }
+    }
+    s
+}
+
+/// One joint of a random robot in frame form (URDF's joint and the link after it).
+struct FrameDraw {
+    kind: &'static str,
+    xyz: [f64; 3],
+    rpy: [f64; 3],
+    axis: [f64; 3],
+    limits: Option<[f64; 2]>,
+    damping: f64,
+    /// `(xyz, rpy, mass, inertia)` of the link's `<inertial>`; `None`: a massless link.
+    inertial: Option<([f64; 3], [f64; 3], f64, [f64; 6])>,
+}
+
+fn random_rpy(rng: &mut Rng) -> [f64; 3] {
+    [rng.range(-3.1, 3.1), rng.range(-1.5, 1.5), rng.range(-3.1, 3.1)]
+}
+
+fn random_xyz(rng: &mut Rng, r: f64) -> [f64; 3] {
+    [rng.range(-r, r), rng.range(-r, r), rng.range(-r, r)]
+}
+
+/// A random robot in frame form: `moving` joints of every URDF kind that flies (revolute,
+/// continuous, prismatic) along coordinate or oblique axes, with rpy origins, fixed joints
+/// between them (some with mass of their own, some massless), rotated inertials with
+/// products of inertia, a base centre of mass off its frame and a massless tip link.
+fn random_frames(rng: &mut Rng, moving: usize) -> (f64, [f64; 3], [f64; 6], Vec<FrameDraw>, [f64; 3], [f64; 3]) {
+    let base_mass = rng.range(1.0, 3.0);
+    let base_com = random_xyz(rng, 0.03);
+    let base_inertia = random_inertia(rng, base_mass);
+    let mut joints = Vec::new();
+    let mut placed = 0;
+    while placed < moving || joints.is_empty() && moving > 0 {
+        let fixed = rng.uniform() < 0.25;
+        let kind = if fixed {
+            "fixed"
+        } else {
+            placed += 1;
+            ["revolute", "revolute", "continuous", "prismatic"][(rng.next_u64() % 4) as usize]
+        };
+        let axis = match rng.next_u64() % 8 {
+            k @ 0..6 => {
+                let mut a = [0.0; 3];
+                a[(k / 2) as usize] = if k % 2 == 0 { 1.0 } else { -1.0 };
+                a
+            }
+            _ => random_xyz(rng, 1.0),
+        };
+        let limits = match kind {
+            "revolute" => Some([rng.range(-3.0, -0.5), rng.range(0.5, 3.0)]),
+            "prismatic" => Some([-0.1, 0.2]),
+            _ => None,
+        };
+        // The last moving link must carry mass (it has nothing after it but the massless tip).
+        let massless = rng.uniform() < 0.15 && placed < moving;
+        let inertial = (!massless).then(|| {
+            let mass = rng.range(0.05, 0.3);
+            (random_xyz(rng, 0.1), random_rpy(rng), mass, random_inertia(rng, mass))
+        });
+        let (xyz, rpy) = (random_xyz(rng, 0.15), random_rpy(rng));
+        joints.push(FrameDraw { kind, xyz, rpy, axis, limits, damping: rng.range(0.0, 0.01), inertial });
+    }
+    let (tool_xyz, tool_rpy) = (random_xyz(rng, 0.1), random_rpy(rng));
+    (base_mass, base_com, base_inertia, joints, tool_xyz, tool_rpy)
+}
+
+fn words(v: &[f64]) -> String {
+    v.iter().map(|x| format!("{x:.6}")).collect::<Vec<_>>().join(" ")
+}
+
+/// The same random robot twice: a spec whose arm is the joint list in frame form, and a spec
+/// with its URDF (the spec refers to `NAME.urdf`), `(yaml_spec, urdf_spec, urdf)`. Both describe
+/// one robot, to round-off of the parsers.
+pub fn random_frame_specs(rng: &mut Rng, name: &str, moving: usize) -> (String, String, String) {
+    let rotors = random_rotors(rng);
+    let (base_mass, base_com, base_inertia, joints, tool_xyz, tool_rpy) = random_frames(rng, moving);
+    let inertia_attrs = |i: &[f64; 6]| {
+        format!("ixx=\"{:.9e}\" ixy=\"{:.9e}\" ixz=\"{:.9e}\" iyy=\"{:.9e}\" iyz=\"{:.9e}\" izz=\"{:.9e}\"", i[0], i[3], i[4], i[1], i[5], i[2])
+    };
+    let exact = |i: &[f64; 6]| i.map(|x| format!("{x:.9e}").parse::<f64>().unwrap_or(x));
+    let (base_inertia, joints_inertia): ([f64; 6], Vec<Option<[f64; 6]>>) =
+        (exact(&base_inertia), joints.iter().map(|j| j.inertial.map(|(_, _, _, i)| exact(&i))).collect());
+    let list6 = |v: &[f64; 6]| format!("[{}]", v.iter().map(|x| format!("{x:.9e}")).collect::<Vec<_>>().join(", "));
+    // YAML, frame form.
+    let mut yaml = format!("name: {name}\ngravity: [0.0, 0.0, -9.81]\nbase:\n  mass: {base_mass:.6}\n  com: {}\n  inertia: {}\n", list(&base_com), list6(&base_inertia));
+    yaml += &rotors;
+    yaml += &format!("arm:\n  tool: {{xyz: {}, rpy: {}}}\n  joints:{}\n", list(&tool_xyz), list(&tool_rpy), if joints.is_empty() { " []" } else { "" });
+    for (k, j) in joints.iter().enumerate() {
+        yaml += &format!("    - name: j{k}\n      type: {}\n      origin: {{xyz: {}, rpy: {}}}\n", j.kind, list(&j.xyz), list(&j.rpy));
+        if j.kind != "fixed" {
+            yaml += &format!("      axis: {}\n      damping: {:.6}\n", list(&j.axis), j.damping);
+        }
+        if let (Some(l), true) = (j.limits, j.kind != "fixed") {
+            yaml += &format!("      limits: {}\n", list(&l));
+        }
+        if let (Some((xyz, rpy, mass, _)), Some(i)) = (j.inertial, joints_inertia[k]) {
+            yaml += &format!("      inertial: {{origin: {{xyz: {}, rpy: {}}}, mass: {mass:.6}, inertia: {}}}\n", list(&xyz), list(&rpy), list6(&i));
+        }
+    }
+    // URDF.
+    let mut urdf = format!("<?xml version=\"1.0\"?>\n<robot name=\"{name}\">\n");
+    urdf += &format!(
+        "  <link name=\"base\">\n    <inertial>\n      <origin xyz=\"{}\" rpy=\"0 0 0\"/>\n      <mass value=\"{base_mass:.6}\"/>\n      <inertia {}/>\n    </inertial>\n    <visual><geometry><box size=\"0.5 0.5 0.1\"/></geometry></visual>\n  </link>\n",
+        words(&base_com),
+        inertia_attrs(&base_inertia)
+    );
+    let mut parent = "base".to_string();
+    for (k, j) in joints.iter().enumerate() {
+        let link = format!("l{k}");
+        urdf += &format!("  <link name=\"{link}\">\n");
+        if let (Some((xyz, rpy, mass, _)), Some(i)) = (j.inertial, joints_inertia[k]) {
+            urdf += &format!(
+                "    <inertial>\n      <origin xyz=\"{}\" rpy=\"{}\"/>\n      <mass value=\"{mass:.6}\"/>\n      <inertia {}/>\n    </inertial>\n",
+                words(&xyz),
+                words(&rpy),
+                inertia_attrs(&i)
+            );
+        }
+        urdf += "  </link>\n";
+        urdf += &format!(
+            "  <joint name=\"j{k}\" type=\"{}\">\n    <parent link=\"{parent}\"/>\n    <child link=\"{link}\"/>\n    <origin xyz=\"{}\" rpy=\"{}\"/>\n",
+            j.kind,
+            words(&j.xyz),
+            words(&j.rpy)
+        );
+        if j.kind != "fixed" {
+            urdf += &format!("    <axis xyz=\"{}\"/>\n    <dynamics damping=\"{:.6}\" friction=\"0\"/>\n", words(&j.axis), j.damping);
+        }
+        if let (Some([lo, hi]), true) = (j.limits, j.kind != "fixed") {
+            urdf += &format!("    <limit lower=\"{lo:.6}\" upper=\"{hi:.6}\" effort=\"1\" velocity=\"1\"/>\n");
+        }
+        urdf += "  </joint>\n";
+        parent = link;
+    }
+    urdf += &format!(
+        "  <link name=\"tip\"/>\n  <joint name=\"tip_frame\" type=\"fixed\">\n    <parent link=\"{parent}\"/>\n    <child link=\"tip\"/>\n    <origin xyz=\"{}\" rpy=\"{}\"/>\n  </joint>\n</robot>\n",
+        words(&tool_xyz),
+        words(&tool_rpy)
+    );
+    let urdf_spec = format!("name: {name}\ngravity: [0.0, 0.0, -9.81]\nurdf:\n  file: {name}.urdf\n  base_link: base\n  tip_link: tip\n{rotors}");
+    (yaml, urdf_spec, urdf)
 }
