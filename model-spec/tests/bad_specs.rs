@@ -48,6 +48,10 @@ fn shipped_models_are_valid() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("models");
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
+        // The URDFs beside the specs are read through the specs that refer to them.
+        if path.extension().is_none_or(|x| x != "yaml") {
+            continue;
+        }
         if let Err(e) = skyarm_spec::load(&path) {
             panic!("{e}");
         }

@@ -44,6 +44,7 @@ fn seeds() -> Vec<(String, String)> {
     let mut specs: Vec<(String, String)> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
         .map(|p| (p.display().to_string(), std::fs::read_to_string(&p).unwrap()))
         .collect();
     let mut rng = Rng::new(99);
@@ -147,4 +148,36 @@ fn mutated_specs_give_a_model_or_a_located_error() {
     }
     // Both outcomes must occur, or the mutations are not exercising anything.
     assert!(valid > 0 && refused > 0, "valid {valid}, refused {refused}");
+}
+
+/// The shipped URDF mutated the same ways (lines dropped, doubled, swapped, numbers changed,
+/// truncation, stray text): a robot or a fault located in the URDF, never a panic or a hang.
+#[test]
+fn mutated_urdfs_give_a_robot_or_a_located_error() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/models");
+    let spec = std::fs::read_to_string(format!("{dir}/tilthex_arm7_urdf.yaml")).unwrap();
+    let urdf = std::fs::read_to_string(format!("{dir}/tilthex_arm7_urdf.urdf")).unwrap();
+    let mut rng = Rng::new(404);
+    let (mut valid, mut refused) = (0, 0);
+    for i in 0..MUTANTS_PER_SPEC * 2 {
+        let mutant = mutate(&urdf, &mut rng);
+        let start = Instant::now();
+        let result = std::panic::catch_unwind(|| skyarm_spec::parse_compiled(&spec, "mutant.yaml", &mutant));
+        assert!(start.elapsed() < SLOW, "URDF mutant {i} took {:?}", start.elapsed());
+        match result {
+            Err(_) => panic!("URDF mutant {i} panicked:\n{mutant}"),
+            Ok(Ok(model)) => {
+                valid += 1;
+                let masses = std::iter::once(model.base_mass).chain(model.joints.iter().map(|j| j.mass));
+                assert!(model.base_mass > 0.0 && masses.into_iter().all(|m| m.is_finite() && m >= 0.0), "URDF mutant {i}: accepted a bad mass");
+            }
+            Ok(Err(errors)) => {
+                refused += 1;
+                for e in &errors.0 {
+                    assert!(e.line >= 1 && e.column >= 1, "URDF mutant {i}: error without a location: {e}");
+                }
+            }
+        }
+    }
+    assert!(valid > 0 && refused > 0, "valid {valid}, refused {refused}: the mutations do not exercise both paths");
 }
