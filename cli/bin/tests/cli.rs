@@ -119,32 +119,40 @@ fn shipped_scenarios_ablations_and_experiments_on_any_model_run() {
     let _ = std::fs::remove_dir_all(out);
 }
 
+/// `eval --spec` (the reference) and `eval --model` (the kernels) agree, for a DH model and
+/// for the model from a URDF (its file read by `--spec`, its compiled-in text by `--model`).
 #[test]
 fn eval_by_spec_and_by_model_agree() {
-    let spec = format!("{}/tilthex_arm4.yaml", models());
-    let states =
-        scratch("two.json", br#"[{"q": [0.1,0.2,1.0,0.1,-0.2,0.3,0.4,0.5,-0.6,0.7], "qd": [0.5,-0.4,0.3,0.2,-0.6,0.9,1.5,-0.3,0.2,0.1]}]"#);
-    let (c1, a, _) = skyarm(&["eval", "--spec", &spec, "--states", states.to_str().unwrap()]);
-    let (c2, b, _) = skyarm(&["eval", "--model", "tilthex_arm4", "--states", states.to_str().unwrap()]);
-    assert_eq!((c1, c2), (0, 0));
-    let (a, b): (serde_json::Value, serde_json::Value) = (serde_json::from_str(&a).unwrap(), serde_json::from_str(&b).unwrap());
-    for key in ["M", "c", "g", "J", "Jdot", "Gw", "pe", "Re"] {
-        let flat = |v: &serde_json::Value| -> Vec<f64> {
-            let mut out = Vec::new();
-            let mut stack = vec![v.clone()];
-            while let Some(x) = stack.pop() {
-                match x {
-                    serde_json::Value::Array(items) => stack.extend(items.into_iter().rev()),
-                    serde_json::Value::Number(n) => out.push(n.as_f64().unwrap()),
-                    _ => panic!(),
+    for name in ["tilthex_arm4", "tilthex_arm7_urdf"] {
+        let spec = format!("{}/{name}.yaml", models());
+        let nq = skyarm_spec::load(&spec).unwrap().nq();
+        let q: Vec<String> = (0..nq).map(|k| format!("{}", 0.1 + 0.13 * k as f64 - 0.5 * (k % 3) as f64)).collect();
+        let qd: Vec<String> = (0..nq).map(|k| format!("{}", 0.4 - 0.21 * k as f64 + 0.3 * (k % 2) as f64)).collect();
+        let text = format!("[{{\"q\": [{}], \"qd\": [{}]}}]", q.join(","), qd.join(","));
+        let states = scratch(&format!("{name}.json"), text.as_bytes());
+        let (c1, a, _) = skyarm(&["eval", "--spec", &spec, "--states", states.to_str().unwrap()]);
+        let (c2, b, _) = skyarm(&["eval", "--model", name, "--states", states.to_str().unwrap()]);
+        assert_eq!((c1, c2), (0, 0), "{name}");
+        let (a, b): (serde_json::Value, serde_json::Value) = (serde_json::from_str(&a).unwrap(), serde_json::from_str(&b).unwrap());
+        for key in ["M", "c", "g", "J", "Jdot", "Gw", "pe", "Re"] {
+            let flat = |v: &serde_json::Value| -> Vec<f64> {
+                let mut out = Vec::new();
+                let mut stack = vec![v.clone()];
+                while let Some(x) = stack.pop() {
+                    match x {
+                        serde_json::Value::Array(items) => stack.extend(items.into_iter().rev()),
+                        serde_json::Value::Number(n) => out.push(n.as_f64().unwrap()),
+                        _ => panic!(),
+                    }
                 }
-            }
-            out
-        };
-        let (x, y) = (flat(&a[0][key]), flat(&b[0][key]));
-        let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
-        let err = x.iter().zip(&y).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / scale;
-        assert!(err < 1e-12, "{key}: {err:e}");
+                out
+            };
+            let (x, y) = (flat(&a[0][key]), flat(&b[0][key]));
+            assert_eq!(x.len(), y.len(), "{name} {key}");
+            let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+            let err = x.iter().zip(&y).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / scale;
+            assert!(err < 1e-12, "{name} {key}: {err:e}");
+        }
     }
 }
 
