@@ -15,7 +15,13 @@ pub fn summary(model: &Model) -> String {
     push(&mut out, format!("  degrees of freedom: {} (6 base + {} arm joints), rotors: {nu}", model.nq(), model.joints.len()));
     push(&mut out, format!("  total mass: {:.4} kg", model.total_mass()));
     let c = model.base_com.0;
-    push(&mut out, format!("  base: {:.4} kg, centre of mass [{:.4}, {:.4}, {:.4}] m in R (q[0..3] places R's origin)", model.base_mass, c[0], c[1], c[2]));
+    push(
+        &mut out,
+        format!(
+            "  base: {:.4} kg, centre of mass [{:.4}, {:.4}, {:.4}] m in R (q[0..3] places R's origin)",
+            model.base_mass, c[0], c[1], c[2]
+        ),
+    );
     if let Some(urdf) = &model.urdf {
         push(&mut out, format!("  from URDF {}", urdf.file));
         if !urdf.held.is_empty() {

@@ -13,8 +13,10 @@ const TOLERANCE: f64 = 1e-11;
 
 fn models() -> Vec<Model> {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../model-spec/models");
-    let mut models: Vec<Model> =
-        ["tilthex_arm2.yaml", "tilthex_arm4.yaml", "tilthex_arm7_urdf.yaml"].iter().map(|f| skyarm_spec::load(format!("{dir}/{f}")).unwrap()).collect();
+    let mut models: Vec<Model> = ["tilthex_arm2.yaml", "tilthex_arm4.yaml", "tilthex_arm7_urdf.yaml"]
+        .iter()
+        .map(|f| skyarm_spec::load(format!("{dir}/{f}")).unwrap())
+        .collect();
     let mut rng = Rng::new(11);
     for joints in 0..6 {
         models.push(skyarm_spec::parse_str(&random_spec_text(&mut rng, &format!("random{joints}"), joints), "random").unwrap());

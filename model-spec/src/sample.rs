@@ -170,8 +170,25 @@ struct FrameDraw {
     axis: [f64; 3],
     limits: Option<[f64; 2]>,
     damping: f64,
-    /// `(xyz, rpy, mass, inertia)` of the link's `<inertial>`; `None`: a massless link.
-    inertial: Option<([f64; 3], [f64; 3], f64, [f64; 6])>,
+    /// The link's `<inertial>`; `None`: a massless link.
+    inertial: Option<InertialDraw>,
+}
+
+#[derive(Clone, Copy)]
+struct InertialDraw {
+    xyz: [f64; 3],
+    rpy: [f64; 3],
+    mass: f64,
+    inertia: [f64; 6],
+}
+
+struct RobotDraw {
+    base_mass: f64,
+    base_com: [f64; 3],
+    base_inertia: [f64; 6],
+    joints: Vec<FrameDraw>,
+    tool_xyz: [f64; 3],
+    tool_rpy: [f64; 3],
 }
 
 fn random_rpy(rng: &mut Rng) -> [f64; 3] {
@@ -186,7 +203,7 @@ fn random_xyz(rng: &mut Rng, r: f64) -> [f64; 3] {
 /// continuous, prismatic) along coordinate or oblique axes, with rpy origins, fixed joints
 /// between them (some with mass of their own, some massless), rotated inertials with
 /// products of inertia, a base centre of mass off its frame and a massless tip link.
-fn random_frames(rng: &mut Rng, moving: usize) -> (f64, [f64; 3], [f64; 6], Vec<FrameDraw>, [f64; 3], [f64; 3]) {
+fn random_frames(rng: &mut Rng, moving: usize) -> RobotDraw {
     let base_mass = rng.range(1.0, 3.0);
     let base_com = random_xyz(rng, 0.03);
     let base_inertia = random_inertia(rng, base_mass);
@@ -217,13 +234,13 @@ fn random_frames(rng: &mut Rng, moving: usize) -> (f64, [f64; 3], [f64; 6], Vec<
         let massless = rng.uniform() < 0.15 && placed < moving;
         let inertial = (!massless).then(|| {
             let mass = rng.range(0.05, 0.3);
-            (random_xyz(rng, 0.1), random_rpy(rng), mass, random_inertia(rng, mass))
+            InertialDraw { xyz: random_xyz(rng, 0.1), rpy: random_rpy(rng), mass, inertia: random_inertia(rng, mass) }
         });
         let (xyz, rpy) = (random_xyz(rng, 0.15), random_rpy(rng));
         joints.push(FrameDraw { kind, xyz, rpy, axis, limits, damping: rng.range(0.0, 0.01), inertial });
     }
     let (tool_xyz, tool_rpy) = (random_xyz(rng, 0.1), random_rpy(rng));
-    (base_mass, base_com, base_inertia, joints, tool_xyz, tool_rpy)
+    RobotDraw { base_mass, base_com, base_inertia, joints, tool_xyz, tool_rpy }
 }
 
 fn words(v: &[f64]) -> String {
@@ -235,18 +252,30 @@ fn words(v: &[f64]) -> String {
 /// one robot, to round-off of the parsers.
 pub fn random_frame_specs(rng: &mut Rng, name: &str, moving: usize) -> (String, String, String) {
     let rotors = random_rotors(rng);
-    let (base_mass, base_com, base_inertia, joints, tool_xyz, tool_rpy) = random_frames(rng, moving);
+    let RobotDraw { base_mass, base_com, base_inertia, joints, tool_xyz, tool_rpy } = random_frames(rng, moving);
     let inertia_attrs = |i: &[f64; 6]| {
-        format!("ixx=\"{:.9e}\" ixy=\"{:.9e}\" ixz=\"{:.9e}\" iyy=\"{:.9e}\" iyz=\"{:.9e}\" izz=\"{:.9e}\"", i[0], i[3], i[4], i[1], i[5], i[2])
+        format!(
+            "ixx=\"{:.9e}\" ixy=\"{:.9e}\" ixz=\"{:.9e}\" iyy=\"{:.9e}\" iyz=\"{:.9e}\" izz=\"{:.9e}\"",
+            i[0], i[3], i[4], i[1], i[5], i[2]
+        )
     };
     let exact = |i: &[f64; 6]| i.map(|x| format!("{x:.9e}").parse::<f64>().unwrap_or(x));
     let (base_inertia, joints_inertia): ([f64; 6], Vec<Option<[f64; 6]>>) =
-        (exact(&base_inertia), joints.iter().map(|j| j.inertial.map(|(_, _, _, i)| exact(&i))).collect());
+        (exact(&base_inertia), joints.iter().map(|j| j.inertial.map(|i| exact(&i.inertia))).collect());
     let list6 = |v: &[f64; 6]| format!("[{}]", v.iter().map(|x| format!("{x:.9e}")).collect::<Vec<_>>().join(", "));
     // YAML, frame form.
-    let mut yaml = format!("name: {name}\ngravity: [0.0, 0.0, -9.81]\nbase:\n  mass: {base_mass:.6}\n  com: {}\n  inertia: {}\n", list(&base_com), list6(&base_inertia));
+    let mut yaml = format!(
+        "name: {name}\ngravity: [0.0, 0.0, -9.81]\nbase:\n  mass: {base_mass:.6}\n  com: {}\n  inertia: {}\n",
+        list(&base_com),
+        list6(&base_inertia)
+    );
     yaml += &rotors;
-    yaml += &format!("arm:\n  tool: {{xyz: {}, rpy: {}}}\n  joints:{}\n", list(&tool_xyz), list(&tool_rpy), if joints.is_empty() { " []" } else { "" });
+    yaml += &format!(
+        "arm:\n  tool: {{xyz: {}, rpy: {}}}\n  joints:{}\n",
+        list(&tool_xyz),
+        list(&tool_rpy),
+        if joints.is_empty() { " []" } else { "" }
+    );
     for (k, j) in joints.iter().enumerate() {
         yaml += &format!("    - name: j{k}\n      type: {}\n      origin: {{xyz: {}, rpy: {}}}\n", j.kind, list(&j.xyz), list(&j.rpy));
         if j.kind != "fixed" {
@@ -255,8 +284,13 @@ pub fn random_frame_specs(rng: &mut Rng, name: &str, moving: usize) -> (String, 
         if let (Some(l), true) = (j.limits, j.kind != "fixed") {
             yaml += &format!("      limits: {}\n", list(&l));
         }
-        if let (Some((xyz, rpy, mass, _)), Some(i)) = (j.inertial, joints_inertia[k]) {
-            yaml += &format!("      inertial: {{origin: {{xyz: {}, rpy: {}}}, mass: {mass:.6}, inertia: {}}}\n", list(&xyz), list(&rpy), list6(&i));
+        if let (Some(InertialDraw { xyz, rpy, mass, .. }), Some(i)) = (j.inertial, joints_inertia[k]) {
+            yaml += &format!(
+                "      inertial: {{origin: {{xyz: {}, rpy: {}}}, mass: {mass:.6}, inertia: {}}}\n",
+                list(&xyz),
+                list(&rpy),
+                list6(&i)
+            );
         }
     }
     // URDF.
@@ -270,7 +304,7 @@ pub fn random_frame_specs(rng: &mut Rng, name: &str, moving: usize) -> (String, 
     for (k, j) in joints.iter().enumerate() {
         let link = format!("l{k}");
         urdf += &format!("  <link name=\"{link}\">\n");
-        if let (Some((xyz, rpy, mass, _)), Some(i)) = (j.inertial, joints_inertia[k]) {
+        if let (Some(InertialDraw { xyz, rpy, mass, .. }), Some(i)) = (j.inertial, joints_inertia[k]) {
             urdf += &format!(
                 "    <inertial>\n      <origin xyz=\"{}\" rpy=\"{}\"/>\n      <mass value=\"{mass:.6}\"/>\n      <inertia {}/>\n    </inertial>\n",
                 words(&xyz),
@@ -299,6 +333,7 @@ pub fn random_frame_specs(rng: &mut Rng, name: &str, moving: usize) -> (String, 
         words(&tool_xyz),
         words(&tool_rpy)
     );
-    let urdf_spec = format!("name: {name}\ngravity: [0.0, 0.0, -9.81]\nurdf:\n  file: {name}.urdf\n  base_link: base\n  tip_link: tip\n{rotors}");
+    let urdf_spec =
+        format!("name: {name}\ngravity: [0.0, 0.0, -9.81]\nurdf:\n  file: {name}.urdf\n  base_link: base\n  tip_link: tip\n{rotors}");
     (yaml, urdf_spec, urdf)
 }

@@ -551,7 +551,7 @@ impl Checker<'_> {
             RawJointType::Fixed => None,
         };
         let limits = if j.kind.value == RawJointType::Continuous { None } else { limits };
-        let (origin, after, dh, body) = match &j.dh {
+        let Geometry { origin, after, dh, body } = match &j.dh {
             Some(dh) => self.dh_joint(j, &dh.value, field)?,
             None => self.frame_joint(j, kind.is_some(), field)?,
         };
@@ -559,7 +559,7 @@ impl Checker<'_> {
     }
 
     /// `dh`, `mass`, `com`, `inertia` (docs/spec.md, "Denavit-Hartenberg").
-    fn dh_joint(&mut self, j: &RawJoint, dh: &RawDh, field: &str) -> Option<(Pose<f64>, Pose<f64>, Option<Dh>, Body)> {
+    fn dh_joint(&mut self, j: &RawJoint, dh: &RawDh, field: &str) -> Option<Geometry> {
         let f = |k: &str| format!("{field}.{k}");
         for (given, name) in [
             (j.origin.as_ref().map(|o| o.referenced), "origin"),
@@ -592,11 +592,16 @@ impl Checker<'_> {
         let mass = self.positive(mass, &f("mass"));
         let com = self.array::<3>(com, &f("com"));
         let inertia = self.inertia(inertia, &f("inertia"), false);
-        Some((Pose::identity(), dh.transform(), Some(dh), Body { mass, com: Vec3(com?), inertia: inertia? }))
+        Some(Geometry {
+            origin: Pose::identity(),
+            after: dh.transform(),
+            dh: Some(dh),
+            body: Body { mass, com: Vec3(com?), inertia: inertia? },
+        })
     }
 
     /// `origin`, `axis`, `inertial` (docs/spec.md, "Joint frames"): `origin * Q`, `Q^T`.
-    fn frame_joint(&mut self, j: &RawJoint, moves: bool, field: &str) -> Option<(Pose<f64>, Pose<f64>, Option<Dh>, Body)> {
+    fn frame_joint(&mut self, j: &RawJoint, moves: bool, field: &str) -> Option<Geometry> {
         let f = |k: &str| format!("{field}.{k}");
         for (given, name) in [
             (j.mass.as_ref().map(|m| m.referenced), "mass"),
@@ -633,7 +638,7 @@ impl Checker<'_> {
             None => Body::NONE,
         };
         let turn = Pose { rot: q, pos: Vec3::zero() };
-        Some((origin.compose(turn), turn.inverse(), None, body))
+        Some(Geometry { origin: origin.compose(turn), after: turn.inverse(), dh: None, body })
     }
 
     fn inertial(&mut self, i: &RawInertial, field: &str) -> Option<Body> {
@@ -642,6 +647,14 @@ impl Checker<'_> {
         let inertia = self.inertia(&i.inertia, &format!("{field}.inertia"), true)?;
         Some(Body { mass, com: Vec3::zero(), inertia }.moved(frame))
     }
+}
+
+/// A joint's frames (`origin * Z(q) * after`), its DH row if it was one, the link after it.
+struct Geometry {
+    origin: Pose<f64>,
+    after: Pose<f64>,
+    dh: Option<Dh>,
+    body: Body,
 }
 
 /// What is wrong with an inertia tensor about the CoM, if anything: it must be symmetric

@@ -169,7 +169,10 @@ fn mutated_urdfs_give_a_robot_or_a_located_error() {
             Ok(Ok(model)) => {
                 valid += 1;
                 let masses = std::iter::once(model.base_mass).chain(model.joints.iter().map(|j| j.mass));
-                assert!(model.base_mass > 0.0 && masses.into_iter().all(|m| m.is_finite() && m >= 0.0), "URDF mutant {i}: accepted a bad mass");
+                assert!(
+                    model.base_mass > 0.0 && masses.into_iter().all(|m| m.is_finite() && m >= 0.0),
+                    "URDF mutant {i}: accepted a bad mass"
+                );
             }
             Ok(Err(errors)) => {
                 refused += 1;

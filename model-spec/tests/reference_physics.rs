@@ -20,8 +20,10 @@ const STATES: usize = 60;
 
 fn models() -> Vec<Model> {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/models");
-    let mut models: Vec<Model> =
-        ["tilthex_arm2.yaml", "tilthex_arm4.yaml", "tilthex_arm7_urdf.yaml"].iter().map(|f| skyarm_spec::load(format!("{dir}/{f}")).unwrap()).collect();
+    let mut models: Vec<Model> = ["tilthex_arm2.yaml", "tilthex_arm4.yaml", "tilthex_arm7_urdf.yaml"]
+        .iter()
+        .map(|f| skyarm_spec::load(format!("{dir}/{f}")).unwrap())
+        .collect();
     let mut rng = Rng::new(7);
     for joints in 0..5 {
         let text = random_spec_text(&mut rng, &format!("random{joints}"), joints);

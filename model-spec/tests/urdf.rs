@@ -91,7 +91,8 @@ fn a_robot_in_frame_form_and_as_urdf_is_the_same_robot() {
         let frames = skyarm_spec::parse_str(&yaml, "frames.yaml").unwrap_or_else(|e| panic!("{e}\n{yaml}"));
         let dir = scratch(&name);
         std::fs::write(dir.join(format!("{name}.urdf")), &urdf).unwrap();
-        let from_urdf = skyarm_spec::parse_str(&urdf_spec, &dir.join("spec.yaml").display().to_string()).unwrap_or_else(|e| panic!("{e}\n{urdf}"));
+        let from_urdf =
+            skyarm_spec::parse_str(&urdf_spec, &dir.join("spec.yaml").display().to_string()).unwrap_or_else(|e| panic!("{e}\n{urdf}"));
         assert_eq!(frames.joints.len(), moving);
         assert!(frames.base_com.norm() > 0.0, "the base's centre of mass is off its frame");
         same_robot(&frames, &from_urdf, moving as u64);
@@ -120,7 +121,8 @@ fn the_compiled_in_text_rebuilds_the_model() {
 fn the_spec_overrides_what_the_urdf_says_of_the_base() {
     let model = shipped("tilthex_arm7_urdf");
     let urdf = &model.urdf.as_ref().unwrap().text;
-    let text = model.text.replace("rotors:", "base:\n  mass: 3.0\n  com: [0.0, 0.0, 0.01]\n  inertia: [0.02, 0.02, 0.03, 0.0, 0.0, 0.0]\nrotors:");
+    let text =
+        model.text.replace("rotors:", "base:\n  mass: 3.0\n  com: [0.0, 0.0, 0.01]\n  inertia: [0.02, 0.02, 0.03, 0.0, 0.0, 0.0]\nrotors:");
     let over = skyarm_spec::parse_compiled(&text, "over.yaml", urdf).unwrap();
     assert_eq!((over.base_mass, over.base_com.0), (3.0, [0.0, 0.0, 0.01]));
     assert_eq!(over.base_inertia.0[2][2], 0.03);
@@ -137,7 +139,8 @@ fn header<'a>(text: &'a str, key: &str) -> Option<&'a str> {
 #[test]
 fn every_broken_urdf_is_refused_at_its_file_line_and_field() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad_urdf");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|x| x == "urdf")).collect();
+    let mut files: Vec<PathBuf> =
+        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|x| x == "urdf")).collect();
     files.sort();
     assert!(files.len() >= 15, "the corpus has {} URDFs", files.len());
     let rotors = "rotors:\n  k_f: 3.29e-5\n  k_d: 5.06e-7\n  star: {count: 6, radius: 0.39, tilt: 0.349, height: 0.0, phase: 0.0}\n";
@@ -168,7 +171,11 @@ fn every_broken_urdf_is_refused_at_its_file_line_and_field() {
             let line = spec.lines().position(|l| l.contains(&format!(": {tip}")) || l.contains(&format!(": {base}"))).unwrap() as u64 + 1;
             assert!(first.line >= 2 && first.line <= line.max(5), "{name}: wrong spec line\n{rendered}");
         } else {
-            let line = text.lines().position(|l| l.contains("<!-- here")).map(|i| i as u64 + 1).unwrap_or_else(|| panic!("{name}: no here marker"));
+            let line = text
+                .lines()
+                .position(|l| l.contains("<!-- here"))
+                .map(|i| i as u64 + 1)
+                .unwrap_or_else(|| panic!("{name}: no here marker"));
             assert_eq!(first.file, path.display().to_string(), "{name}: wrong file\n{rendered}");
             assert_eq!(first.line, line, "{name}: wrong line\n{rendered}");
             assert!(rendered.contains(&format!("{name}:{line}:")), "{name}: rendering lacks file:line\n{rendered}");
