@@ -223,13 +223,12 @@ impl Checker<'_> {
         };
         let rotors = self.rotors(&raw.rotors);
         let (arm, urdf) = match (&raw.arm, &raw.urdf) {
-            (Some(arm), Some(urdf)) => {
+            (Some(_), Some(urdf)) => {
                 self.error_at(
                     urdf.referenced,
                     "urdf",
                     "give either `arm` (the joints in the spec) or `urdf` (the robot from a URDF file), not both".into(),
                 );
-                let _ = arm;
                 return None;
             }
             (_, Some(urdf)) => {
