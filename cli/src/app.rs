@@ -44,9 +44,14 @@ enum Command {
         /// With --model: use the f32 kernels.
         #[arg(long, requires = "model")]
         f32: bool,
-        /// STATES.json: [{"q": [...], "qd": [...]}, ...]
+        /// STATES.json: [{"q": [...], "qd": [...]}, ...] (with --derivatives also "qdd"
+        /// and "w": the rotor inputs, then the joint torques).
         #[arg(long)]
         states: String,
+        /// Also the derivatives of the inverse and forward dynamics (dtau_dq, dtau_dqd,
+        /// qdd_fd, dqdd_dq, dqdd_dqd, dqdd_dw; docs/spec.md).
+        #[arg(long)]
+        derivatives: bool,
     },
     /// Write the Rust module a spec becomes.
     Gen {
@@ -200,7 +205,19 @@ fn run(args: Args) -> Result<(), String> {
             }
             Ok(())
         }
-        Command::Eval { spec, model, f32, states } => {
+        Command::Eval { spec: Some(spec), derivatives: true, states, .. } => {
+            let model = skyarm_spec::load(&spec).map_err(|e| e.to_string())?;
+            let states = cli::states::read_derivative_states(&states, model.nq(), model.nu() + model.joints.len())?;
+            let out = cli::eval::evaluate_reference_derivatives(&mut skyarm_spec::reference::Reference::new(&model), &states)?;
+            println!("{}", serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?);
+            Ok(())
+        }
+        Command::Eval { model: Some(_), derivatives: true, .. } => {
+            Err("eval --derivatives --model: the generated derivative kernels are not built yet (issue #17); \
+             `--spec FILE` gives the numeric reference's derivatives"
+                .into())
+        }
+        Command::Eval { spec, model, f32, states, .. } => {
             let out = match (spec, model) {
                 (Some(spec), _) => {
                     let model = skyarm_spec::load(&spec).map_err(|e| e.to_string())?;

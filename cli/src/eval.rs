@@ -52,6 +52,44 @@ pub fn evaluate_reference(reference: &mut Reference, states: &[State]) -> Vec<Ev
         .collect()
 }
 
+/// One state's derivatives (`eval --derivatives`, docs/spec.md): `dtau_dq`, `dtau_dqd` at
+/// `(q, qd, qdd)`, `qdd_fd` and its partials at `(q, qd, w)`; matrices as rows.
+#[derive(Debug, Serialize)]
+pub struct DerivativeEvaluation {
+    #[serde(flatten)]
+    pub quantities: Evaluation,
+    pub dtau_dq: Vec<Vec<f64>>,
+    pub dtau_dqd: Vec<Vec<f64>>,
+    pub qdd_fd: Vec<f64>,
+    pub dqdd_dq: Vec<Vec<f64>>,
+    pub dqdd_dqd: Vec<Vec<f64>>,
+    pub dqdd_dw: Vec<Vec<f64>>,
+}
+
+/// The reference's quantities and derivatives at each state.
+pub fn evaluate_reference_derivatives(reference: &mut Reference, states: &[State]) -> Result<Vec<DerivativeEvaluation>, String> {
+    let quantities = evaluate_reference(reference, states);
+    let nq = reference.nq();
+    states
+        .iter()
+        .zip(quantities)
+        .enumerate()
+        .map(|(i, (s, quantities))| {
+            let id = reference.inverse_dynamics_derivatives(&s.q, &s.qd, &s.qdd);
+            let fd = reference.forward_dynamics_derivatives(&s.q, &s.qd, &s.w).map_err(|e| format!("state {i}: {e}"))?;
+            Ok(DerivativeEvaluation {
+                quantities,
+                dtau_dq: rows(&id.dtau_dq, nq),
+                dtau_dqd: rows(&id.dtau_dqd, nq),
+                qdd_fd: fd.qdd,
+                dqdd_dq: rows(&fd.dqdd_dq, nq),
+                dqdd_dqd: rows(&fd.dqdd_dqd, nq),
+                dqdd_dw: rows(&fd.dqdd_dw, s.w.len()),
+            })
+        })
+        .collect()
+}
+
 /// A compiled model by name, or the list of those that exist.
 pub fn compiled_model(name: &str) -> Result<&'static ModelInfo, String> {
     skyarm_sim::registry::find(name).map(|m| m.info())

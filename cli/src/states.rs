@@ -1,4 +1,5 @@
-//! STATES.json: `[{"q": [...], "qd": [...]}, ...]`, checked for shape before any evaluation.
+//! STATES.json: `[{"q": [...], "qd": [...]}, ...]`, checked for shape before any evaluation;
+//! with `--derivatives` each state also has `qdd` (nq) and `w` (nu + joints).
 
 use serde::Deserialize;
 
@@ -7,6 +8,10 @@ use serde::Deserialize;
 pub struct State {
     pub q: Vec<f64>,
     pub qd: Vec<f64>,
+    #[serde(default)]
+    pub qdd: Vec<f64>,
+    #[serde(default)]
+    pub w: Vec<f64>,
 }
 
 /// Reads the states file and checks that every `q` and `qd` has `nq` finite entries.
@@ -14,8 +19,26 @@ pub fn read_states(path: &str, nq: usize) -> Result<Vec<State>, String> {
     let text = super::read_text(path)?;
     let states: Vec<State> =
         serde_json::from_str(&text).map_err(|e| format!("{path}: not a list of {{\"q\": [...], \"qd\": [...]}} states: {e}"))?;
+    check(path, &states, &[("q", nq), ("qd", nq)])?;
+    Ok(states)
+}
+
+/// The states of `eval --derivatives`: `q`, `qd`, `qdd` (nq) and `w` (`nw` = nu + joints).
+pub fn read_derivative_states(path: &str, nq: usize, nw: usize) -> Result<Vec<State>, String> {
+    let states = read_states(path, nq)?;
+    check(path, &states, &[("qdd", nq), ("w", nw)])?;
+    Ok(states)
+}
+
+fn check(path: &str, states: &[State], keys: &[(&str, usize)]) -> Result<(), String> {
     for (i, s) in states.iter().enumerate() {
-        for (key, v) in [("q", &s.q), ("qd", &s.qd)] {
+        for &(key, nq) in keys {
+            let v = match key {
+                "q" => &s.q,
+                "qd" => &s.qd,
+                "qdd" => &s.qdd,
+                _ => &s.w,
+            };
             if v.len() != nq {
                 return Err(format!("{path}: state {i}: `{key}` has {} entries, the model has nq = {nq}", v.len()));
             }
@@ -24,5 +47,5 @@ pub fn read_states(path: &str, nq: usize) -> Result<Vec<State>, String> {
             }
         }
     }
-    Ok(states)
+    Ok(())
 }

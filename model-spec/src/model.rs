@@ -4,6 +4,7 @@
 //! [`crate::parse_str`]; the fields are public so that the simulator can perturb a copy.
 
 use crate::linalg::{Mat3, Pose, Vec3};
+use crate::reference::dual::Real;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum JointKind {
@@ -73,11 +74,11 @@ impl Joint {
         Joint { name, kind, origin: Pose::identity(), after: dh.transform(), dh: Some(dh), limits, damping, mass, com, inertia }
     }
 
-    /// `Z(q)`: the joint's own motion about or along z.
-    pub fn motion(&self, q: f64) -> Pose<f64> {
+    /// `Z(q)`: the joint's own motion about or along z (over `f64`, or dual numbers).
+    pub fn motion<T: Real>(&self, q: T) -> Pose<T> {
         match self.kind {
             JointKind::Revolute => Pose { rot: Mat3::rotation(2, q.sin(), q.cos()), pos: Vec3::zero() },
-            JointKind::Prismatic => Pose { rot: Mat3::identity(), pos: Vec3::new(0.0, 0.0, q) },
+            JointKind::Prismatic => Pose { rot: Mat3::identity(), pos: Vec3::new(T::zero(), T::zero(), q) },
         }
     }
 

@@ -196,3 +196,47 @@ fn bad_shards_and_merges_are_refused_in_one_line() {
     let bad = scratch("config.json", b"{\"hash\": 1}");
     refuses(&["merge", bad.parent().unwrap().to_str().unwrap()], "config.json");
 }
+
+/// `eval --derivatives --spec` keeps every key of `eval` and adds the derivatives, equal to
+/// Pinocchio's on the golden states (the reference's own test is in
+/// model-spec/tests/derivatives.rs); `--model` says why it cannot yet.
+#[test]
+fn eval_derivatives_by_spec_match_the_golden_values() {
+    let golden = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/golden");
+    let states = format!("{golden}/derivative_states.json");
+    let (code, out, err) = skyarm(&["eval", "--derivatives", "--spec", &format!("{golden}/golden_arm2.yaml"), "--states", &states]);
+    assert_eq!(code, 0, "{err}");
+    let got: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let want: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(format!("{golden}/derivative_expected.json")).unwrap()).unwrap();
+    let flat = |v: &serde_json::Value| -> Vec<f64> {
+        let mut out = Vec::new();
+        let mut stack = vec![v.clone()];
+        while let Some(x) = stack.pop() {
+            match x {
+                serde_json::Value::Array(items) => stack.extend(items.into_iter().rev()),
+                serde_json::Value::Number(n) => out.push(n.as_f64().unwrap()),
+                _ => panic!(),
+            }
+        }
+        out
+    };
+    for (i, expected) in want.as_array().unwrap().iter().enumerate() {
+        for key in ["M", "c", "g", "J", "Jdot", "Gw", "pe", "Re", "nle"] {
+            assert!(got[i].get(key).is_some(), "state {i}: {key} missing");
+        }
+        for (key, value) in expected.as_object().unwrap() {
+            let (x, y) = (flat(&got[i][key]), flat(value));
+            assert_eq!(x.len(), y.len(), "state {i}, {key}");
+            let scale = y.iter().fold(1e-300f64, |m, v| m.max(v.abs()));
+            let e = x.iter().zip(&y).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / scale;
+            assert!(e <= 1e-11, "state {i}, {key}: {e:e}");
+        }
+    }
+    refuses(&["eval", "--derivatives", "--model", "tilthex_arm2", "--states", &states], "not built yet");
+    let plain = scratch("plain.json", br#"[{"q": [0,0,0,0,0,0,0,0], "qd": [0,0,0,0,0,0,0,0]}]"#);
+    refuses(
+        &["eval", "--derivatives", "--spec", &format!("{golden}/golden_arm2.yaml"), "--states", plain.to_str().unwrap()],
+        "`qdd` has 0 entries",
+    );
+}

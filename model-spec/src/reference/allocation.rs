@@ -5,29 +5,32 @@
 use crate::linalg::{Mat3, Vec3};
 use crate::model::Model;
 
+use super::dual::Real;
 use super::forward_dynamics::{NotPositiveDefinite, cholesky_solve};
 
 /// `T(eta)` with `omega_r = T(eta) eta_dot` in W (docs/spec.md; `det T = cos theta`, eq. 16).
-pub fn euler_rate_matrix(phi_theta_psi: [f64; 3]) -> Mat3<f64> {
+pub fn euler_rate_matrix<T: Real>(phi_theta_psi: [T; 3]) -> Mat3<T> {
     let [_, theta, psi] = phi_theta_psi;
     let (st, ct, sp, cp) = (theta.sin(), theta.cos(), psi.sin(), psi.cos());
-    Mat3([[cp * ct, -sp, 0.0], [sp * ct, cp, 0.0], [-st, 0.0, 1.0]])
+    let (o, z) = (T::one(), T::zero());
+    Mat3([[cp * ct, -sp, z], [sp * ct, cp, z], [-st, z, o]])
 }
 
 /// `R_r = Rz(psi) Ry(theta) Rx(phi)`.
-pub fn base_rotation(eta: [f64; 3]) -> Mat3<f64> {
-    Mat3::from_rpy(eta)
+pub fn base_rotation<T: Real>(eta: [T; 3]) -> Mat3<T> {
+    let r = |k: usize, a: T| Mat3::rotation(k, a.sin(), a.cos());
+    r(2, eta[2]).mul_mat(r(1, eta[1])).mul_mat(r(0, eta[0]))
 }
 
-/// `G_w(eta)`, row-major `6 x nu`.
-pub fn allocation(model: &Model, eta: [f64; 3], out: &mut [f64]) {
+/// `G_w(eta)`, row-major `6 x nu` (over `f64`, or dual numbers for its derivative).
+pub fn allocation<T: Real>(model: &Model, eta: [T; 3], out: &mut [T]) {
     let r = base_rotation(eta);
     let t = euler_rate_matrix(eta);
     let nu = model.nu();
     for i in 0..nu {
         let (f, m) = model.body_wrench_per_input(i);
-        let force: Vec3<f64> = r.mul_vec(f);
-        let moment = t.tr_mul_vec(r.mul_vec(m));
+        let force = r.mul_vec(Vec3::from_f64(f.0));
+        let moment = t.tr_mul_vec(r.mul_vec(Vec3::from_f64(m.0)));
         for k in 0..3 {
             out[k * nu + i] = force.0[k];
             out[(k + 3) * nu + i] = moment.0[k];

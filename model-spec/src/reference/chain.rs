@@ -5,9 +5,24 @@
 //! `T_{i-1,i}(q) = origin * Z(q) * after` (docs/spec.md, "Joint frames").
 
 use crate::linalg::{Mat3, Pose, Vec3};
-use crate::model::{JointKind, Model};
+use crate::model::{Dh, JointKind, Model};
 
+use super::dual::Real;
 use super::spatial::{Motion, RigidInertia, Transform};
+
+/// A DH row as it reads, `Rz(theta + q) Tz(d) Tx(a) Rx(alpha)` (or `d + q`): equal to
+/// `Z(q) * after` but in the operation order the reference has always used, so that the
+/// simulator's plant of a DH spec is the same to the last bit as before the frame form.
+fn dh_pose<T: Real>(kind: JointKind, dh: &Dh, q: T) -> Pose<T> {
+    let c = T::constant;
+    let (theta, d) = match kind {
+        JointKind::Revolute => (c(dh.theta) + q, c(dh.d)),
+        JointKind::Prismatic => (c(dh.theta), c(dh.d) + q),
+    };
+    let rz = Mat3::rotation(2, theta.sin(), theta.cos());
+    let rx = Mat3::rotation(0, c(dh.alpha).sin(), c(dh.alpha).cos());
+    Pose { rot: rz.mul_mat(rx), pos: Vec3::new(c(dh.a) * theta.cos(), c(dh.a) * theta.sin(), d) }
+}
 
 /// What one chain joint does: rotate about or slide along an axis of its joint frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -76,16 +91,20 @@ impl Chain {
     }
 
     /// `T_parent_child(q)`: the pose of link `i`'s frame in its parent's at joint value `q`.
-    pub fn joint_pose(&self, i: usize, q: f64) -> Pose<f64> {
+    pub fn joint_pose<T: Real>(&self, i: usize, q: T) -> Pose<T> {
         let link = &self.links[i];
+        let lift = |p: Pose<f64>| Pose::<T>::from_f64(p.rot, p.pos);
         let motion = match link.motor {
             Motor::Base { axis, revolute: true } => Pose { rot: Mat3::rotation(axis, q.sin(), q.cos()), pos: Vec3::zero() },
             Motor::Base { axis, revolute: false } => Pose { rot: Mat3::identity(), pos: Vec3::unit(axis).scale(q) },
             Motor::Arm { index } => {
                 let joint = &self.model.joints[index];
-                joint.motion(q).compose(joint.after)
+                match &joint.dh {
+                    Some(dh) => dh_pose(joint.kind, dh, q),
+                    None => joint.motion(q).compose(lift(joint.after)),
+                }
             }
         };
-        link.before.compose(motion)
+        lift(link.before).compose(motion)
     }
 }

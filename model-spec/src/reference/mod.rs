@@ -8,6 +8,8 @@
 mod allocation;
 mod chain;
 mod crba;
+pub mod derivatives;
+pub mod dual;
 mod energy;
 pub mod forward_dynamics;
 mod kinematics;

@@ -5,8 +5,44 @@
 //! Damping `d(qd)` is not part of it (docs/spec.md keeps it separate).
 
 use super::Reference;
-use super::spatial::Motion;
+use super::chain::Link;
+use super::dual::Real;
+use super::spatial::{Force, Motion, Transform};
 use crate::linalg::Vec3;
+
+/// The two passes of RNEA over given parent-to-link transforms, on any scalar (`f64` for the
+/// reference, dual numbers for its derivatives, `derivatives.rs`), into caller-owned buffers.
+pub(super) struct Passes<'a, T> {
+    pub xup: &'a [Transform<T>],
+    pub velocity: &'a mut [Motion<T>],
+    pub acceleration: &'a mut [Motion<T>],
+    pub force: &'a mut [Force<T>],
+}
+
+impl<T: Real> Passes<'_, T> {
+    /// `tau = RNEA(q, qd, qdd)` with gravity `gravity` (zero: the Coriolis forces alone).
+    pub fn run(self, links: &[Link], gravity: Vec3<f64>, qd: &[T], qdd: &[T], tau: &mut [T]) {
+        let a_root = Motion { angular: Vec3::zero(), linear: -Vec3::<T>::from_f64(gravity.0) };
+        for (i, link) in links.iter().enumerate() {
+            let s = link.subspace.lift::<T>();
+            let vj = s.scale(qd[link.coordinate]);
+            let (v_parent, a_parent) = if i == 0 { (Motion::zero(), a_root) } else { (self.velocity[i - 1], self.acceleration[i - 1]) };
+            let x = &self.xup[i];
+            let v = x.apply_motion(v_parent) + vj;
+            let a = x.apply_motion(a_parent) + s.scale(qdd[link.coordinate]) + v.cross_motion(vj);
+            self.velocity[i] = v;
+            self.acceleration[i] = a;
+            self.force[i] = link.inertia.apply(a) + v.cross_force(link.inertia.apply(v));
+        }
+        for (i, link) in links.iter().enumerate().rev() {
+            tau[link.coordinate] = link.subspace.lift::<T>().dot(self.force[i]);
+            if i > 0 {
+                let to_parent = self.xup[i].transpose_apply_force(self.force[i]);
+                self.force[i - 1] = self.force[i - 1] + to_parent;
+            }
+        }
+    }
+}
 
 impl Reference {
     /// `tau = M qdd + c + g`, written into `tau` (length nq).
@@ -18,26 +54,9 @@ impl Reference {
     fn newton_euler(&mut self, tau: &mut [f64], q: &[f64], qd: &[f64], qdd: &[f64], with_gravity: bool) {
         self.update_transforms(q);
         let gravity = if with_gravity { self.chain.model.gravity } else { Vec3::zero() };
-        let a_root = Motion { angular: Vec3::zero(), linear: -gravity };
         let ws = &mut self.workspace;
-        for (i, link) in self.chain.links.iter().enumerate() {
-            let s = link.subspace;
-            let vj = s.scale(qd[link.coordinate]);
-            let (v_parent, a_parent) = if i == 0 { (Motion::ZERO, a_root) } else { (ws.velocity[i - 1], ws.acceleration[i - 1]) };
-            let x = &ws.xup[i];
-            let v = x.apply_motion(v_parent) + vj;
-            let a = x.apply_motion(a_parent) + s.scale(qdd[link.coordinate]) + v.cross_motion(vj);
-            ws.velocity[i] = v;
-            ws.acceleration[i] = a;
-            ws.force[i] = link.inertia.apply(a) + v.cross_force(link.inertia.apply(v));
-        }
-        for (i, link) in self.chain.links.iter().enumerate().rev() {
-            tau[link.coordinate] = link.subspace.dot(ws.force[i]);
-            if i > 0 {
-                let to_parent = ws.xup[i].transpose_apply_force(ws.force[i]);
-                ws.force[i - 1] = ws.force[i - 1] + to_parent;
-            }
-        }
+        let passes = Passes { xup: &ws.xup, velocity: &mut ws.velocity, acceleration: &mut ws.acceleration, force: &mut ws.force };
+        passes.run(&self.chain.links, gravity, qd, qdd, tau);
     }
 
     pub fn inverse_dynamics(&mut self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {

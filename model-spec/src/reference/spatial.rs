@@ -3,38 +3,49 @@
 
 use core::ops::Add;
 
-use crate::linalg::{Mat3, Pose, Vec3};
+use crate::linalg::{Mat3, Pose, Scalar, Vec3};
 
 /// A spatial motion vector `(omega, v)`: `v` is the velocity of the point at the frame origin.
+/// Over any [`Scalar`] (`f64`; dual numbers for derivatives, `dual.rs`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Motion {
-    pub angular: Vec3<f64>,
-    pub linear: Vec3<f64>,
+pub struct Motion<T = f64> {
+    pub angular: Vec3<T>,
+    pub linear: Vec3<T>,
 }
 
 /// A spatial force `(n, f)`: `n` is the moment about the frame origin.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Force {
-    pub moment: Vec3<f64>,
-    pub force: Vec3<f64>,
+pub struct Force<T = f64> {
+    pub moment: Vec3<T>,
+    pub force: Vec3<T>,
 }
 
 impl Motion {
     pub const ZERO: Motion = Motion { angular: Vec3([0.0; 3]), linear: Vec3([0.0; 3]) };
 
-    pub fn scale(self, s: f64) -> Motion {
+    /// The same motion over another scalar type.
+    pub fn lift<T: Scalar>(self) -> Motion<T> {
+        Motion { angular: Vec3::from_f64(self.angular.0), linear: Vec3::from_f64(self.linear.0) }
+    }
+}
+
+impl<T: Scalar> Motion<T> {
+    pub fn zero() -> Motion<T> {
+        Motion { angular: Vec3::zero(), linear: Vec3::zero() }
+    }
+    pub fn scale(self, s: T) -> Motion<T> {
         Motion { angular: self.angular.scale(s), linear: self.linear.scale(s) }
     }
     /// `crm(self) m` (eq. 2.31): the motion cross product `self x m`.
-    pub fn cross_motion(self, m: Motion) -> Motion {
+    pub fn cross_motion(self, m: Motion<T>) -> Motion<T> {
         Motion { angular: self.angular.cross(m.angular), linear: self.angular.cross(m.linear) + self.linear.cross(m.angular) }
     }
     /// `crf(self) f` (eq. 2.32): the force cross product `self x* f`.
-    pub fn cross_force(self, f: Force) -> Force {
+    pub fn cross_force(self, f: Force<T>) -> Force<T> {
         Force { moment: self.angular.cross(f.moment) + self.linear.cross(f.force), force: self.angular.cross(f.force) }
     }
     /// The power `self . f`.
-    pub fn dot(self, f: Force) -> f64 {
+    pub fn dot(self, f: Force<T>) -> T {
         self.angular.dot(f.moment) + self.linear.dot(f.force)
     }
 }
@@ -43,16 +54,22 @@ impl Force {
     pub const ZERO: Force = Force { moment: Vec3([0.0; 3]), force: Vec3([0.0; 3]) };
 }
 
-impl Add for Motion {
-    type Output = Motion;
-    fn add(self, o: Motion) -> Motion {
+impl<T: Scalar> Force<T> {
+    pub fn zero() -> Force<T> {
+        Force { moment: Vec3::zero(), force: Vec3::zero() }
+    }
+}
+
+impl<T: Scalar> Add for Motion<T> {
+    type Output = Motion<T>;
+    fn add(self, o: Motion<T>) -> Motion<T> {
         Motion { angular: self.angular + o.angular, linear: self.linear + o.linear }
     }
 }
 
-impl Add for Force {
-    type Output = Force;
-    fn add(self, o: Force) -> Force {
+impl<T: Scalar> Add for Force<T> {
+    type Output = Force<T>;
+    fn add(self, o: Force<T>) -> Force<T> {
         Force { moment: self.moment + o.moment, force: self.force + o.force }
     }
 }
@@ -71,25 +88,28 @@ impl Add for RigidInertia {
 /// A Plücker transform `X` from parent to child coordinates (eq. 2.24): `E` rotates parent
 /// coordinates into child ones, `r` is the child origin in parent coordinates.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Transform {
-    pub e: Mat3<f64>,
-    pub r: Vec3<f64>,
+pub struct Transform<T = f64> {
+    pub e: Mat3<T>,
+    pub r: Vec3<T>,
 }
 
-impl Transform {
+impl<T: Scalar> Transform<T> {
     /// From the homogeneous transform `T_parent_child` (child pose in the parent).
-    pub fn from_pose(p: Pose<f64>) -> Transform {
+    pub fn from_pose(p: Pose<T>) -> Transform<T> {
         Transform { e: p.rot.transpose(), r: p.pos }
     }
     /// `X m`: a motion in parent coordinates, in child coordinates.
-    pub fn apply_motion(&self, m: Motion) -> Motion {
+    pub fn apply_motion(&self, m: Motion<T>) -> Motion<T> {
         Motion { angular: self.e.mul_vec(m.angular), linear: self.e.mul_vec(m.linear - self.r.cross(m.angular)) }
     }
     /// `X^T f`: a force in child coordinates, in parent coordinates.
-    pub fn transpose_apply_force(&self, f: Force) -> Force {
+    pub fn transpose_apply_force(&self, f: Force<T>) -> Force<T> {
         let force = self.e.tr_mul_vec(f.force);
         Force { moment: self.e.tr_mul_vec(f.moment) + self.r.cross(force), force }
     }
+}
+
+impl Transform {
     /// `X^T I X`: a rigid-body inertia in child coordinates, in parent coordinates.
     pub fn transpose_apply_inertia(&self, i: &RigidInertia) -> RigidInertia {
         if i.mass == 0.0 {
@@ -132,10 +152,11 @@ impl RigidInertia {
         RigidInertia { mass, first_moment: com.scale(mass), rotational: about_com + shift(mass, com) }
     }
     /// `I m` = `(Ibar omega + h x v, m v - h x omega)`.
-    pub fn apply(&self, m: Motion) -> Force {
+    pub fn apply<T: Scalar>(&self, m: Motion<T>) -> Force<T> {
+        let (rotational, first_moment) = (Mat3::<T>::from_f64(self.rotational.0), Vec3::<T>::from_f64(self.first_moment.0));
         Force {
-            moment: self.rotational.mul_vec(m.angular) + self.first_moment.cross(m.linear),
-            force: m.linear.scale(self.mass) - self.first_moment.cross(m.angular),
+            moment: rotational.mul_vec(m.angular) + first_moment.cross(m.linear),
+            force: m.linear.scale(T::constant(self.mass)) - first_moment.cross(m.angular),
         }
     }
     pub fn add(&self, o: &RigidInertia) -> RigidInertia {
