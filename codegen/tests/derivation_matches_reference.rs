@@ -7,26 +7,12 @@ use skyarm_codegen::derive;
 use skyarm_model::Quantity;
 use skyarm_spec::Model;
 use skyarm_spec::reference::{Reference, allocation};
-use skyarm_spec::sample::{Rng, random_frame_specs, random_spec_text, random_state};
+use skyarm_spec::sample::{Rng, random_state, test_models};
 
 const TOLERANCE: f64 = 1e-11;
 
 fn models() -> Vec<Model> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../model-spec/models");
-    let mut models: Vec<Model> = ["tilthex_arm2.yaml", "tilthex_arm4.yaml", "tilthex_arm7_urdf.yaml"]
-        .iter()
-        .map(|f| skyarm_spec::load(format!("{dir}/{f}")).unwrap())
-        .collect();
-    let mut rng = Rng::new(11);
-    for joints in 0..6 {
-        models.push(skyarm_spec::parse_str(&random_spec_text(&mut rng, &format!("random{joints}"), joints), "random").unwrap());
-    }
-    // Frame-form joints (URDF's): rpy origins, oblique axes, fixed joints, base centre of mass.
-    for joints in [0, 2, 5] {
-        let (text, _, _) = random_frame_specs(&mut rng, &format!("frames{joints}"), joints);
-        models.push(skyarm_spec::parse_str(&text, "frames").unwrap_or_else(|e| panic!("{e}\n{text}")));
-    }
-    models
+    test_models(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../model-spec/models")), 11, &[0, 1, 2, 3, 4, 5], &[0, 2, 5])
 }
 
 fn check(name: &str, got: &[f64], want: &[f64]) {

@@ -135,6 +135,30 @@ pub fn random_spec_text(rng: &mut Rng, name: &str, joints: usize) -> String {
     s
 }
 
+/// The models the property tests run on: the shipped specs of `models_dir` (every `*.yaml`,
+/// sorted), random DH specs with `dh` joints each and random frame-form robots (rpy origins,
+/// oblique axes, fixed joints, massless links, the base's centre of mass off its frame) with
+/// `frames` moving joints each, drawn from `seed`.
+pub fn test_models(models_dir: &std::path::Path, seed: u64, dh: &[usize], frames: &[usize]) -> Vec<Model> {
+    let mut files: Vec<std::path::PathBuf> = std::fs::read_dir(models_dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", models_dir.display()))
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml"))
+        .collect();
+    files.sort();
+    let mut models: Vec<Model> = files.iter().map(|f| crate::load(f).unwrap_or_else(|e| panic!("{e}"))).collect();
+    let mut rng = Rng::new(seed);
+    for &joints in dh {
+        let text = random_spec_text(&mut rng, &format!("random{joints}"), joints);
+        models.push(crate::parse_str(&text, "random").unwrap_or_else(|e| panic!("{e}\n{text}")));
+    }
+    for &joints in frames {
+        let (text, _, _) = random_frame_specs(&mut rng, &format!("frames{joints}"), joints);
+        models.push(crate::parse_str(&text, "frames").unwrap_or_else(|e| panic!("{e}\n{text}")));
+    }
+    models
+}
+
 /// The `rotors:` section of a random spec: a phased star or 6 to 8 tilted rotors in a list.
 fn random_rotors(rng: &mut Rng) -> String {
     let mut s = String::new();

@@ -7,7 +7,7 @@
 
 use skyarm_spec::Model;
 use skyarm_spec::reference::{Reference, allocation};
-use skyarm_spec::sample::{Rng, random_frame_specs, random_spec_text, random_state};
+use skyarm_spec::sample::{Rng, random_state, test_models};
 
 /// Against Pinocchio: both sides exact to round-off (worst seen 3.2e-13, in `dqdd_dqd`,
 /// which goes through `M^-1`); the bound leaves two orders for other platforms' libm.
@@ -65,20 +65,7 @@ fn derivatives_match_pinocchio() {
 }
 
 fn models() -> Vec<Model> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/models");
-    let mut models: Vec<Model> = ["tilthex_arm2.yaml", "tilthex_arm4.yaml", "tilthex_arm7_urdf.yaml"]
-        .iter()
-        .map(|f| skyarm_spec::load(format!("{dir}/{f}")).unwrap())
-        .collect();
-    let mut rng = Rng::new(17);
-    for joints in [0, 2, 4] {
-        models.push(skyarm_spec::parse_str(&random_spec_text(&mut rng, &format!("random{joints}"), joints), "random").unwrap());
-    }
-    for joints in [1, 3] {
-        let (text, _, _) = random_frame_specs(&mut rng, &format!("frames{joints}"), joints);
-        models.push(skyarm_spec::parse_str(&text, "frames").unwrap());
-    }
-    models
+    test_models(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/models")), 17, &[0, 2, 4], &[1, 3])
 }
 
 /// Column `k` of `df/dx` by the fourth-order central difference, the step `H` relative to

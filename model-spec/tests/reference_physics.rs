@@ -11,7 +11,7 @@
 use skyarm_spec::Model;
 use skyarm_spec::linalg::Mat3;
 use skyarm_spec::reference::{Reference, allocation, cholesky_solve, minimum_norm_inputs};
-use skyarm_spec::sample::{Rng, random_frame_specs, random_spec_text, random_state};
+use skyarm_spec::sample::{Rng, random_spec_text, random_state, test_models};
 
 const EXACT: f64 = 1e-12;
 const FINITE_DIFFERENCE: f64 = 1e-9;
@@ -19,23 +19,7 @@ const H: f64 = 1e-3;
 const STATES: usize = 60;
 
 fn models() -> Vec<Model> {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/models");
-    let mut models: Vec<Model> = ["tilthex_arm2.yaml", "tilthex_arm4.yaml", "tilthex_arm7_urdf.yaml"]
-        .iter()
-        .map(|f| skyarm_spec::load(format!("{dir}/{f}")).unwrap())
-        .collect();
-    let mut rng = Rng::new(7);
-    for joints in 0..5 {
-        let text = random_spec_text(&mut rng, &format!("random{joints}"), joints);
-        models.push(skyarm_spec::parse_str(&text, "random").unwrap_or_else(|e| panic!("{e}\n{text}")));
-    }
-    // Frame-form joints: rpy origins, oblique axes, fixed joints, massless links, the base's
-    // centre of mass off its frame.
-    for joints in [1, 3, 6] {
-        let (text, _, _) = random_frame_specs(&mut rng, &format!("frames{joints}"), joints);
-        models.push(skyarm_spec::parse_str(&text, "frames").unwrap_or_else(|e| panic!("{e}\n{text}")));
-    }
-    models
+    test_models(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/models")), 7, &[0, 1, 2, 3, 4], &[1, 3, 6])
 }
 
 /// Fourth-order central difference of `f` along `direction` at `x`, stepping `H` along the

@@ -22,6 +22,14 @@ fn models() -> String {
     concat!(env!("CARGO_MANIFEST_DIR"), "/../../model-spec/models").to_string()
 }
 
+/// Every number of a JSON value, depth first (matrices row by row).
+fn numbers(v: &serde_json::Value) -> Vec<f64> {
+    match v {
+        serde_json::Value::Array(items) => items.iter().flat_map(numbers).collect(),
+        x => vec![x.as_f64().unwrap()],
+    }
+}
+
 fn refuses(args: &[&str], cause: &str) {
     let (code, _, err) = skyarm(args);
     assert_ne!(code, 0, "{args:?} succeeded");
@@ -135,19 +143,7 @@ fn eval_by_spec_and_by_model_agree() {
         assert_eq!((c1, c2), (0, 0), "{name}");
         let (a, b): (serde_json::Value, serde_json::Value) = (serde_json::from_str(&a).unwrap(), serde_json::from_str(&b).unwrap());
         for key in ["M", "c", "g", "J", "Jdot", "Gw", "pe", "Re"] {
-            let flat = |v: &serde_json::Value| -> Vec<f64> {
-                let mut out = Vec::new();
-                let mut stack = vec![v.clone()];
-                while let Some(x) = stack.pop() {
-                    match x {
-                        serde_json::Value::Array(items) => stack.extend(items.into_iter().rev()),
-                        serde_json::Value::Number(n) => out.push(n.as_f64().unwrap()),
-                        _ => panic!(),
-                    }
-                }
-                out
-            };
-            let (x, y) = (flat(&a[0][key]), flat(&b[0][key]));
+            let (x, y) = (numbers(&a[0][key]), numbers(&b[0][key]));
             assert_eq!(x.len(), y.len(), "{name} {key}");
             let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
             let err = x.iter().zip(&y).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / scale;
@@ -209,24 +205,12 @@ fn eval_derivatives_by_spec_match_the_golden_values() {
     let got: serde_json::Value = serde_json::from_str(&out).unwrap();
     let want: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(format!("{golden}/derivative_expected.json")).unwrap()).unwrap();
-    let flat = |v: &serde_json::Value| -> Vec<f64> {
-        let mut out = Vec::new();
-        let mut stack = vec![v.clone()];
-        while let Some(x) = stack.pop() {
-            match x {
-                serde_json::Value::Array(items) => stack.extend(items.into_iter().rev()),
-                serde_json::Value::Number(n) => out.push(n.as_f64().unwrap()),
-                _ => panic!(),
-            }
-        }
-        out
-    };
     for (i, expected) in want.as_array().unwrap().iter().enumerate() {
         for key in ["M", "c", "g", "J", "Jdot", "Gw", "pe", "Re", "nle"] {
             assert!(got[i].get(key).is_some(), "state {i}: {key} missing");
         }
         for (key, value) in expected.as_object().unwrap() {
-            let (x, y) = (flat(&got[i][key]), flat(value));
+            let (x, y) = (numbers(&got[i][key]), numbers(value));
             assert_eq!(x.len(), y.len(), "state {i}, {key}");
             let scale = y.iter().fold(1e-300f64, |m, v| m.max(v.abs()));
             let e = x.iter().zip(&y).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / scale;
