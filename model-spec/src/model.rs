@@ -59,21 +59,6 @@ pub struct Joint {
 }
 
 impl Joint {
-    /// A DH joint (docs/spec.md, "Denavit-Hartenberg").
-    #[allow(clippy::too_many_arguments)]
-    pub fn from_dh(
-        name: String,
-        kind: JointKind,
-        dh: Dh,
-        limits: Option<[f64; 2]>,
-        damping: f64,
-        mass: f64,
-        com: Vec3<f64>,
-        inertia: Mat3<f64>,
-    ) -> Joint {
-        Joint { name, kind, origin: Pose::identity(), after: dh.transform(), dh: Some(dh), limits, damping, mass, com, inertia }
-    }
-
     /// `Z(q)`: the joint's own motion about or along z (over `f64`, or dual numbers).
     pub fn motion<T: Real>(&self, q: T) -> Pose<T> {
         match self.kind {
@@ -245,7 +230,18 @@ mod tests {
     fn dh_joints_are_the_general_form() {
         let dh = Dh { a: 0.3, alpha: -0.7, d: 0.12, theta: 0.4 };
         for kind in [JointKind::Revolute, JointKind::Prismatic] {
-            let j = Joint::from_dh("j".into(), kind, dh, None, 0.0, 1.0, Vec3::zero(), Mat3::identity());
+            let j = Joint {
+                name: "j".into(),
+                kind,
+                origin: Pose::identity(),
+                after: dh.transform(),
+                dh: Some(dh),
+                limits: None,
+                damping: 0.0,
+                mass: 1.0,
+                com: Vec3::zero(),
+                inertia: Mat3::identity(),
+            };
             let q = 0.9;
             let (theta, d) = if kind == JointKind::Revolute { (dh.theta + q, dh.d) } else { (dh.theta, dh.d + q) };
             let direct = Dh { theta, d, ..dh }.transform();

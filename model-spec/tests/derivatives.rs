@@ -114,7 +114,7 @@ fn derivatives_match_finite_differences() {
             let w: Vec<f64> = (0..nu + nq - 6).map(|k| if k < nu { rng.range(1e4, 3e5) } else { rng.range(-0.5, 0.5) }).collect();
             let id = r.inverse_dynamics_derivatives(&q, &qd, &qdd);
             let fd = r.forward_dynamics_derivatives(&q, &qd, &w).unwrap();
-            let mut check = |name: &str, got: Vec<f64>, want: Vec<f64>| {
+            let check = |name: &str, got: Vec<f64>, want: Vec<f64>| {
                 let err = relative(&got, &want);
                 assert!(err <= FINITE_DIFFERENCE, "{} {name}: relative error {err:e}", model.name);
             };
@@ -140,9 +140,9 @@ fn derivatives_obey_their_identities() {
         // At rest the Coriolis forces have no slope in qd: what is left is the damping.
         let still = r.inverse_dynamics_derivatives(&q, &zero, &zero);
         let damping = model.damping();
-        for i in 0..nq {
+        for (i, d) in damping.iter().enumerate() {
             for k in 0..nq {
-                let want = if i == k { damping[i] } else { 0.0 };
+                let want = if i == k { *d } else { 0.0 };
                 assert!((still.dtau_dqd[i * nq + k] - want).abs() <= 1e-15 * (1.0 + want), "{}: dtau_dqd[{i}][{k}]", model.name);
             }
         }

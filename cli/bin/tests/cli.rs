@@ -62,7 +62,7 @@ fn malformed_states_are_refused_with_the_cause() {
         ("text.json", br#"[{"q": ["a",0,0,0,0,0,0,0], "qd": [0,0,0,0,0,0,0,0]}]"#, "not a list"),
         ("object.json", br#"{"q": []}"#, "not a list"),
         ("broken.json", b"[{", "not a list"),
-        ("extra.json", br#"[{"q": [0,0,0,0,0,0,0,0], "qd": [0,0,0,0,0,0,0,0], "qdd": []}]"#, "not a list"),
+        ("extra.json", br#"[{"q": [0,0,0,0,0,0,0,0], "qd": [0,0,0,0,0,0,0,0], "qddd": []}]"#, "not a list"),
     ];
     for (name, body, cause) in cases {
         let path = scratch(name, body);
