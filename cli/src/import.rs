@@ -66,7 +66,7 @@ fn module_name(robot: &str) -> String {
         name.insert_str(0, "robot_");
     }
     // A keyword would be refused as a module name; the suffix makes any name safe.
-    if matches!(name.as_str(), "self" | "super" | "crate" | "mod" | "fn" | "type" | "use" | "struct" | "impl" | "f32" | "f64") {
+    if skyarm_spec::RESERVED_NAMES.contains(&name.as_str()) {
         name += "_robot";
     }
     name

@@ -19,26 +19,25 @@ pub fn read_states(path: &str, nq: usize) -> Result<Vec<State>, String> {
     let text = super::read_text(path)?;
     let states: Vec<State> =
         serde_json::from_str(&text).map_err(|e| format!("{path}: not a list of {{\"q\": [...], \"qd\": [...]}} states: {e}"))?;
-    check(path, &states, &[("q", nq), ("qd", nq)])?;
+    check(path, &states, &[("q", |s| &s.q, nq), ("qd", |s| &s.qd, nq)])?;
     Ok(states)
 }
 
 /// The states of `eval --derivatives`: `q`, `qd`, `qdd` (nq) and `w` (`nw` = nu + joints).
 pub fn read_derivative_states(path: &str, nq: usize, nw: usize) -> Result<Vec<State>, String> {
     let states = read_states(path, nq)?;
-    check(path, &states, &[("qdd", nq), ("w", nw)])?;
+    check(path, &states, &[("qdd", |s| &s.qdd, nq), ("w", |s| &s.w, nw)])?;
     Ok(states)
 }
 
-fn check(path: &str, states: &[State], keys: &[(&str, usize)]) -> Result<(), String> {
+/// A state's field by name, its accessor and the entries it must have.
+type Key = (&'static str, fn(&State) -> &Vec<f64>, usize);
+
+/// Each state's `key` (read by its accessor) has `n` finite entries.
+fn check(path: &str, states: &[State], keys: &[Key]) -> Result<(), String> {
     for (i, s) in states.iter().enumerate() {
-        for &(key, nq) in keys {
-            let v = match key {
-                "q" => &s.q,
-                "qd" => &s.qd,
-                "qdd" => &s.qdd,
-                _ => &s.w,
-            };
+        for &(key, field, nq) in keys {
+            let v = field(s);
             if v.len() != nq {
                 return Err(format!("{path}: state {i}: `{key}` has {} entries, the model has nq = {nq}", v.len()));
             }

@@ -18,4 +18,4 @@ mod validate;
 
 pub use error::{SpecError, SpecErrors};
 pub use model::{Joint, JointKind, Model, Rotor};
-pub use validate::{allocation_singular_values, fnv1a, load, parse_compiled, parse_str};
+pub use validate::{RESERVED_NAMES, allocation_singular_values, fnv1a, load, parse_compiled, parse_str};

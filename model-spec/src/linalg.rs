@@ -58,6 +58,12 @@ impl<T: Scalar> Vec3<T> {
 }
 
 impl Vec3<f64> {
+    /// The unit vector along `self`, or `None` when it is shorter than 1e-9: an axis that
+    /// short is a typo, not a direction, and normalising it would amplify noise.
+    pub fn direction(self) -> Option<Vec3<f64>> {
+        let norm = self.norm();
+        (norm > 1e-9).then(|| self.scale(1.0 / norm))
+    }
     pub fn norm(self) -> f64 {
         self.dot(self).sqrt()
     }

@@ -26,9 +26,22 @@ pub struct Dh {
 impl Dh {
     /// `Rz(theta) Tz(d) Tx(a) Rx(alpha)`: the joint's transform at zero joint value.
     pub fn transform(&self) -> Pose<f64> {
-        let rz = Mat3::rotation(2, self.theta.sin(), self.theta.cos());
-        let rx = Mat3::rotation(0, self.alpha.sin(), self.alpha.cos());
-        Pose { rot: rz.mul_mat(rx), pos: Vec3::new(self.a * self.theta.cos(), self.a * self.theta.sin(), self.d) }
+        // At zero the two kinds are the same row.
+        self.pose(JointKind::Revolute, 0.0)
+    }
+
+    /// The row as it reads at joint value `q`, `Rz(theta + q) Tz(d) Tx(a) Rx(alpha)` (or
+    /// `d + q`): equal to `Z(q) * transform()` but in the operation order the reference has
+    /// always used, so that the simulator's plant of a DH spec stays the same to the last bit.
+    pub fn pose<T: Real>(&self, kind: JointKind, q: T) -> Pose<T> {
+        let c = T::constant;
+        let (theta, d) = match kind {
+            JointKind::Revolute => (c(self.theta) + q, c(self.d)),
+            JointKind::Prismatic => (c(self.theta), c(self.d) + q),
+        };
+        let rz = Mat3::rotation(2, theta.sin(), theta.cos());
+        let rx = Mat3::rotation(0, c(self.alpha).sin(), c(self.alpha).cos());
+        Pose { rot: rz.mul_mat(rx), pos: Vec3::new(c(self.a) * theta.cos(), c(self.a) * theta.sin(), d) }
     }
 }
 
@@ -70,6 +83,18 @@ impl Joint {
     /// `T_{i-1,i}(q) = origin * Z(q) * after`.
     pub fn transform(&self, q: f64) -> Pose<f64> {
         self.origin.compose(self.motion(q)).compose(self.after)
+    }
+}
+
+/// A frame-form (URDF) joint `T(q) = origin * Rot(axis, q)` in the stored form: `Rot(a, q) =
+/// Q Rz(q) Q^T`, so `(origin * Q, Q^T)`; a fixed joint (`axis: None`) is `(origin, 1)`.
+pub fn joint_frames(origin: Pose<f64>, axis: Option<Vec3<f64>>) -> (Pose<f64>, Pose<f64>) {
+    match axis {
+        Some(a) => {
+            let q = Pose { rot: axis_frame(a), pos: Vec3::zero() };
+            (origin.compose(q), q.inverse())
+        }
+        None => (origin, Pose::identity()),
     }
 }
 

@@ -9,12 +9,12 @@
 //! unexpanded file is refused as such. Meshes, visuals, collisions, materials,
 //! transmissions and gazebo tags are skipped without a word: they do not change the dynamics.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use crate::assemble::{Body, FrameJoint};
 use crate::error::SpecError;
 use crate::linalg::{Mat3, Pose, Vec3};
-use crate::model::{JointKind, axis_frame};
+use crate::model::{JointKind, joint_frames};
 use crate::validate::inertia_fault;
 
 /// The links and joints of one URDF.
@@ -43,11 +43,10 @@ pub struct Joint {
     pub child: usize,
     /// `T(xyz, rpy)` of `<origin>`.
     pub origin: Pose<f64>,
-    /// Unit, in the joint frame (URDF's default `1 0 0` when absent).
-    pub axis: Vec3<f64>,
+    /// Unit, in the joint frame (URDF's default `1 0 0` when absent); `None` for a fixed joint.
+    pub axis: Option<Vec3<f64>>,
     pub limits: Option<[f64; 2]>,
     pub damping: f64,
-    pub continuous: bool,
 }
 
 /// What the spec takes from a URDF: the base body in the base link's frame, the joints from
@@ -173,11 +172,11 @@ pub fn parse(text: &str, file: &str) -> Result<Urdf, Vec<SpecError>> {
     }
     let mut joints: Vec<Joint> = Vec::new();
     let mut parent: HashMap<usize, usize> = HashMap::new();
-    let mut joint_names: HashMap<String, ()> = HashMap::new();
+    let mut joint_names: HashSet<String> = HashSet::new();
     for node in root.children().filter(|c| c.is_element() && c.tag_name().name() == "joint") {
         let Some(name) = f.attr(node, "name", "joint") else { continue };
         let field = format!("joint[{name}]");
-        if joint_names.insert(name.to_string(), ()).is_some() {
+        if !joint_names.insert(name.to_string()) {
             f.at(node.range().start, &field, format!("two joints are named {name:?}"));
             continue;
         }
@@ -308,14 +307,16 @@ fn joint(f: &mut Faults, node: roxmltree::Node, field: &str, index: &HashMap<Str
     let axis = match child(node, "axis") {
         Some(a) => {
             let v = f.numbers::<3>(a, "xyz", &format!("{field}.axis"), Some([1.0, 0.0, 0.0]))?;
-            let norm = Vec3(v).norm();
-            if kind.is_some() && !(norm > 1e-9) {
-                f.at(a.range().start, &format!("{field}.axis"), "joint axis must not be zero");
-                return None;
+            match (kind, Vec3(v).direction()) {
+                (None, _) => None,
+                (Some(_), Some(axis)) => Some(axis),
+                (Some(_), None) => {
+                    f.at(a.range().start, &format!("{field}.axis"), "joint axis must not be zero");
+                    return None;
+                }
             }
-            if kind.is_some() { Vec3(v).scale(1.0 / norm) } else { Vec3::unit(0) }
         }
-        None => Vec3::unit(0),
+        None => kind.map(|_| Vec3::unit(0)),
     };
     let limits = match (child(node, "limit"), kind, continuous) {
         (Some(l), Some(_), false) => {
@@ -341,7 +342,7 @@ fn joint(f: &mut Faults, node: roxmltree::Node, field: &str, index: &HashMap<Str
         None => 0.0,
     };
     let name = node.attribute("name").unwrap_or_default().to_string();
-    Some(Joint { name, kind, parent: parent?, child: child_link?, origin: origin?, axis, limits, damping, continuous })
+    Some(Joint { name, kind, parent: parent?, child: child_link?, origin: origin?, axis, limits, damping })
 }
 
 impl Urdf {
@@ -379,11 +380,6 @@ impl Urdf {
         }
     }
 
-    /// `T_parent_child` of joint `j` at zero.
-    fn at_zero(&self, j: usize) -> Pose<f64> {
-        self.joints[j].origin
-    }
-
     /// Link `link` with everything below it except through the joint `except`, in its frame;
     /// the moving joints so held at zero go into `held`.
     fn subtree(&self, link: usize, except: Option<usize>, held: &mut Vec<String>) -> Body {
@@ -396,7 +392,8 @@ impl Urdf {
                     if joint.kind.is_some() {
                         held.push(joint.name.clone());
                     }
-                    stack.push((joint.child, pose.compose(self.at_zero(j))));
+                    // Held at zero: `Rot(axis, 0) = 1`, the child sits at the joint's origin.
+                    stack.push((joint.child, pose.compose(joint.origin)));
                 }
             }
         }
@@ -414,12 +411,7 @@ impl Urdf {
             .map(|(k, &j)| {
                 let joint = &self.joints[j];
                 let body = self.subtree(joint.child, path.get(k + 1).copied(), &mut held);
-                // Rot(axis, q) = Q Rz(q) Q^T: the motion about z of the frame `origin * Q`.
-                let q = Pose { rot: axis_frame(joint.axis), pos: Vec3::zero() };
-                let (origin, after) = match joint.kind {
-                    Some(_) => (joint.origin.compose(q), q.inverse()),
-                    None => (joint.origin, Pose::identity()),
-                };
+                let (origin, after) = joint_frames(joint.origin, joint.axis);
                 FrameJoint {
                     name: joint.name.clone(),
                     kind: joint.kind,

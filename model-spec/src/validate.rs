@@ -9,7 +9,7 @@ use serde_saphyr::{Location, Spanned};
 use crate::assemble::{self, Assembled, Body, FrameJoint};
 use crate::error::{SpecError, SpecErrors};
 use crate::linalg::{Mat3, Pose, Vec3, symmetric_eigenvalues};
-use crate::model::{Dh, JointKind, Model, Rotor, UrdfSource, axis_frame};
+use crate::model::{Dh, JointKind, Model, Rotor, UrdfSource, joint_frames};
 use crate::raw::*;
 
 /// Reads and validates the spec at `path`.
@@ -183,13 +183,7 @@ impl Checker<'_> {
     fn name(&mut self, v: &Spanned<String>, field: &str, allow_upper: bool) {
         let s = &v.value;
         // The model's name becomes a Rust module: it must not be a keyword.
-        const KEYWORDS: &[&str] = &[
-            "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern", "false", "fn", "for", "gen",
-            "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return", "self", "static", "struct", "super",
-            "trait", "true", "type", "unsafe", "use", "where", "while", "abstract", "become", "box", "do", "final", "macro", "override",
-            "priv", "try", "typeof", "unsized", "virtual", "yield", "f32", "f64",
-        ];
-        if !allow_upper && KEYWORDS.contains(&s.as_str()) {
+        if !allow_upper && RESERVED_NAMES.contains(&s.as_str()) {
             self.error_at(v.referenced, field, format!("name {s:?} is reserved in Rust and cannot name the generated module"));
             return;
         }
@@ -475,13 +469,11 @@ impl Checker<'_> {
                 self.error_at(r.value.spin.referenced, &format!("{field}.spin"), format!("spin must be +1 or -1, got {spin}"));
             }
             let (Some(position), Some(axis)) = (position, axis) else { continue };
-            let norm = Vec3(axis).norm();
-            // An axis this short is a typo, not a direction: normalising it would amplify noise.
-            if !(norm > 1e-9) {
+            let Some(axis) = Vec3(axis).direction() else {
                 self.error_at(r.value.axis.referenced, &format!("{field}.axis"), "thrust axis must not be zero".into());
                 continue;
-            }
-            rotors.push(Rotor { position: Vec3(position), axis: Vec3(axis).scale(1.0 / norm), spin, thrust_factor: 1.0, drag_factor: 1.0 });
+            };
+            rotors.push(Rotor { position: Vec3(position), axis, spin, thrust_factor: 1.0, drag_factor: 1.0 });
         }
         rotors
     }
@@ -580,7 +572,13 @@ impl Checker<'_> {
             theta: self.num(&dh.theta, &f("dh.theta")),
         };
         let (Some(mass), Some(com), Some(inertia)) = (&j.mass, &j.com, &j.inertia) else {
-            let missing = ["mass", "com", "inertia"][[j.mass.is_none(), j.com.is_none(), true].iter().position(|m| *m).unwrap_or(2)];
+            let missing = if j.mass.is_none() {
+                "mass"
+            } else if j.com.is_none() {
+                "com"
+            } else {
+                "inertia"
+            };
             self.error_at(
                 j.name.referenced,
                 field,
@@ -612,15 +610,13 @@ impl Checker<'_> {
             }
         }
         let origin = self.pose(&j.origin, &f("origin"));
-        let q = match (&j.axis, moves) {
+        let axis = match (&j.axis, moves) {
             (Some(a), true) => {
-                let axis = Vec3(self.array::<3>(a, &f("axis"))?);
-                let norm = axis.norm();
-                if !(norm > 1e-9) {
+                let Some(axis) = Vec3(self.array::<3>(a, &f("axis"))?).direction() else {
                     self.error_at(a.referenced, &f("axis"), "joint axis must not be zero".into());
                     return None;
-                }
-                axis_frame(axis.scale(1.0 / norm))
+                };
+                Some(axis)
             }
             (None, true) => {
                 self.error_at(
@@ -630,14 +626,14 @@ impl Checker<'_> {
                 );
                 return None;
             }
-            (_, false) => Mat3::identity(),
+            (_, false) => None,
         };
         let body = match &j.inertial {
             Some(i) => self.inertial(&i.value, &f("inertial"))?,
             None => Body::NONE,
         };
-        let turn = Pose { rot: q, pos: Vec3::zero() };
-        Some(Geometry { origin: origin.compose(turn), after: turn.inverse(), dh: None, body })
+        let (origin, after) = joint_frames(origin, axis);
+        Some(Geometry { origin, after, dh: None, body })
     }
 
     fn inertial(&mut self, i: &RawInertial, field: &str) -> Option<Body> {
@@ -647,6 +643,14 @@ impl Checker<'_> {
         Some(Body { mass, com: Vec3::zero(), inertia }.moved(frame))
     }
 }
+
+/// Names a model may not take: Rust keywords (its module) and the precision submodules.
+pub const RESERVED_NAMES: &[&str] = &[
+    "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern", "false", "fn", "for", "gen", "if",
+    "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub", "ref", "return", "self", "static", "struct", "super", "trait",
+    "true", "type", "unsafe", "use", "where", "while", "abstract", "become", "box", "do", "final", "macro", "override", "priv", "try",
+    "typeof", "unsized", "virtual", "yield", "f32", "f64",
+];
 
 /// A joint's frames (`origin * Z(q) * after`), its DH row if it was one, the link after it.
 struct Geometry {
@@ -664,11 +668,11 @@ struct Geometry {
 pub(crate) fn inertia_fault(m: &Mat3<f64>, point_mass: bool) -> Option<String> {
     let mut a: Vec<f64> = m.0.iter().flatten().copied().collect();
     let e = symmetric_eigenvalues(&mut a, 3);
-    let zero = m.0.iter().flatten().all(|x| *x == 0.0);
-    // Round-off of the eigen-solver is ~1e-16 of the largest moment.
+    // Round-off of the eigen-solver is ~1e-16 of the largest moment (all zero passes as
+    // semi-definite: a point mass).
     let definite = e[0] > 1e-12 * e[2].abs();
     let semi_definite = e[0] >= -1e-12 * e[2].abs();
-    if !(definite || (point_mass && (zero || semi_definite))) {
+    if !(definite || (point_mass && semi_definite)) {
         let kind = if point_mass { "positive semi-definite" } else { "positive definite" };
         return Some(format!("inertia tensor must be {kind}; principal moments are {:.6e}, {:.6e}, {:.6e}", e[0], e[1], e[2]));
     }

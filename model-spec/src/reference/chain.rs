@@ -5,24 +5,10 @@
 //! `T_{i-1,i}(q) = origin * Z(q) * after` (docs/spec.md, "Joint frames").
 
 use crate::linalg::{Mat3, Pose, Vec3};
-use crate::model::{Dh, JointKind, Model};
+use crate::model::{JointKind, Model};
 
 use super::dual::Real;
 use super::spatial::{Motion, RigidInertia, Transform};
-
-/// A DH row as it reads, `Rz(theta + q) Tz(d) Tx(a) Rx(alpha)` (or `d + q`): equal to
-/// `Z(q) * after` but in the operation order the reference has always used, so that the
-/// simulator's plant of a DH spec is the same to the last bit as before the frame form.
-fn dh_pose<T: Real>(kind: JointKind, dh: &Dh, q: T) -> Pose<T> {
-    let c = T::constant;
-    let (theta, d) = match kind {
-        JointKind::Revolute => (c(dh.theta) + q, c(dh.d)),
-        JointKind::Prismatic => (c(dh.theta), c(dh.d) + q),
-    };
-    let rz = Mat3::rotation(2, theta.sin(), theta.cos());
-    let rx = Mat3::rotation(0, c(dh.alpha).sin(), c(dh.alpha).cos());
-    Pose { rot: rz.mul_mat(rx), pos: Vec3::new(c(dh.a) * theta.cos(), c(dh.a) * theta.sin(), d) }
-}
 
 /// What one chain joint does: rotate about or slide along an axis of its joint frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -100,7 +86,7 @@ impl Chain {
             Motor::Arm { index } => {
                 let joint = &self.model.joints[index];
                 match &joint.dh {
-                    Some(dh) => dh_pose(joint.kind, dh, q),
+                    Some(dh) => dh.pose(joint.kind, q),
                     None => joint.motion(q).compose(lift(joint.after)),
                 }
             }

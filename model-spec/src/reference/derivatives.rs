@@ -92,21 +92,6 @@ impl Reference {
         b
     }
 
-    /// `M^-1 X` for the `cols` columns of row-major `x` (`nq x cols`).
-    fn solve_columns(&mut self, q: &[f64], x: &[f64], cols: usize) -> Result<Vec<f64>, NotPositiveDefinite> {
-        let nq = self.nq();
-        let m = self.mass_matrix(q);
-        let mut out = vec![0.0; nq * cols];
-        for c in 0..cols {
-            let mut column: Vec<f64> = (0..nq).map(|r| x[r * cols + c]).collect();
-            cholesky_solve(&mut m.clone(), nq, &mut column)?;
-            for r in 0..nq {
-                out[r * cols + c] = column[r];
-            }
-        }
-        Ok(out)
-    }
-
     /// `qdd = M^-1 (B w - c - g - D qd)` and its partials at `(q, qd, w)`.
     pub fn forward_dynamics_derivatives(
         &mut self,
@@ -122,19 +107,19 @@ impl Reference {
         let d = self.inverse_dynamics_derivatives(q, qd, &qdd);
         // d(B w)/dq: only the attitude moves G_w (columns 3..6, rows 0..6).
         let mut rhs_q: Vec<f64> = d.dtau_dq.iter().map(|x| -x).collect();
-        let model = self.model().clone();
         for k in 3..6 {
             let eta = seeded(&q[3..6], Some(k - 3));
             let mut gw = vec![Dual::zero(); 6 * nu];
-            allocation(&model, [eta[0], eta[1], eta[2]], &mut gw);
+            allocation(self.model(), [eta[0], eta[1], eta[2]], &mut gw);
             for r in 0..6 {
                 rhs_q[r * nq + k] += (0..nu).map(|i| gw[r * nu + i].du * w[i]).sum::<f64>();
             }
         }
-        let dqdd_dq = self.solve_columns(q, &rhs_q, nq)?;
+        let m = self.mass_matrix(q);
+        let dqdd_dq = solve_columns(&m, &rhs_q, nq)?;
         let minus_dqd: Vec<f64> = d.dtau_dqd.iter().map(|x| -x).collect();
-        let dqdd_dqd = self.solve_columns(q, &minus_dqd, nq)?;
-        let dqdd_dw = self.solve_columns(q, &b, cols)?;
+        let dqdd_dqd = solve_columns(&m, &minus_dqd, nq)?;
+        let dqdd_dw = solve_columns(&m, &b, cols)?;
         Ok(ForwardDynamicsDerivatives { qdd, dqdd_dq, dqdd_dqd, dqdd_dw })
     }
 
@@ -156,4 +141,18 @@ impl Reference {
         }
         Ok(Linearization { a, b })
     }
+}
+
+/// `M^-1 X` for the `cols` columns of row-major `x` (`nq x cols`), `m` row-major `nq x nq`.
+fn solve_columns(m: &[f64], x: &[f64], cols: usize) -> Result<Vec<f64>, NotPositiveDefinite> {
+    let nq = x.len() / cols;
+    let mut out = vec![0.0; nq * cols];
+    for c in 0..cols {
+        let mut column: Vec<f64> = (0..nq).map(|r| x[r * cols + c]).collect();
+        cholesky_solve(&mut m.to_vec(), nq, &mut column)?;
+        for r in 0..nq {
+            out[r * cols + c] = column[r];
+        }
+    }
+    Ok(out)
 }
