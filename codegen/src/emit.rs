@@ -79,6 +79,30 @@ enum Inputs {
     State,
     /// `eta = [phi, theta, psi]` only (the allocation matrix).
     Attitude,
+    /// `q`, `qd` and `qdd` (the inverse dynamics' derivatives).
+    Accelerated,
+}
+
+impl Inputs {
+    /// A single-state kernel's parameters.
+    fn params(self) -> TokenStream {
+        match self {
+            Inputs::Position => quote!(q: &[Real; NQ]),
+            Inputs::State => quote!(q: &[Real; NQ], qd: &[Real; NQ]),
+            Inputs::Attitude => quote!(eta: &[Real; 3]),
+            Inputs::Accelerated => quote!(q: &[Real; NQ], qd: &[Real; NQ], qdd: &[Real; NQ]),
+        }
+    }
+
+    /// The same as arguments.
+    fn args(self) -> TokenStream {
+        match self {
+            Inputs::Position => quote!(q),
+            Inputs::State => quote!(q, qd),
+            Inputs::Attitude => quote!(eta),
+            Inputs::Accelerated => quote!(q, qd, qdd),
+        }
+    }
 }
 
 struct Kernel<'a> {
@@ -86,6 +110,9 @@ struct Kernel<'a> {
     doc: String,
     inputs: Inputs,
     outputs: Vec<&'a Quantity>,
+    /// The struct several outputs are returned in (its fields named as the quantities),
+    /// `None` for one output, a pair or `Quantities`.
+    aggregate: Option<TokenStream>,
 }
 
 /// The module a spec becomes, as formatted Rust source.
@@ -127,22 +154,51 @@ pub fn emit_module(model: &Model, derivation: &Derivation, options: EmitOptions)
             vec![q(Kind::Position), q(Kind::Rotation)],
         ),
     ];
-    let mut kernels: Vec<Kernel> =
-        kernels.into_iter().map(|(name, doc, inputs, outputs)| Kernel { name, doc: doc.to_string(), inputs, outputs }).collect();
+    let mut kernels: Vec<Kernel> = kernels
+        .into_iter()
+        .map(|(name, doc, inputs, outputs)| Kernel { name, doc: doc.to_string(), inputs, outputs, aggregate: None })
+        .collect();
     kernels.push(Kernel {
         name: "evaluate",
         doc: "Every quantity at one state, sharing trigonometry and common subexpressions.".into(),
         inputs: Inputs::State,
         outputs: derivation.quantities.iter().collect(),
+        aggregate: None,
     });
+    let n_plain = kernels.len();
+    if let Some(d) = &derivation.derivatives {
+        kernels.push(Kernel {
+            name: "rnea_derivatives",
+            doc: "The partials of the inverse dynamics `tau = M(q) qdd + c(q, qd) + g(q) + D qd` at `(q, qd, qdd)`: `dtau_dq[i][k] = d tau_i / d q_k`, `dtau_dqd[i][k] = d tau_i / d qd_k` (docs/spec.md, \"Derivatives\").".into(),
+            inputs: Inputs::Accelerated,
+            outputs: vec![&d.dtau_dq, &d.dtau_dqd],
+            aggregate: Some(quote!(::skyarm_model::derivatives::InverseDynamicsDerivatives)),
+        });
+        kernels.push(Kernel {
+            name: "allocation_derivative",
+            doc: "`dG_w / d eta_j` for `j = phi, theta, psi`, stacked: row `6 j + r` is row `r` of `dG_w / d eta_j`.".into(),
+            inputs: Inputs::Attitude,
+            outputs: vec![&d.allocation],
+            aggregate: None,
+        });
+    }
     let items = kernels.iter().map(|k| emit_kernel(graph, k, options, Mode::Single));
+    let dynamics = match derivation.derivatives {
+        Some(_) => {
+            let kernels = forward_dynamics_tokens(model);
+            quote!(#kernels ::skyarm_model::derivative_kernels!(some);)
+        }
+        None => quote!(::skyarm_model::derivative_kernels!(none);),
+    };
     let single = quote! {
         use super::{NQ, NU};
         use ::skyarm_model::trig::Trig;
         /// Everything `evaluate` computes at one state.
         pub type Quantities = ::skyarm_model::Quantities<Real, NQ, NU>;
         #(#items)*
+        #dynamics
     };
+    kernels.truncate(n_plain);
     let batched: Vec<&Kernel> =
         BATCHED.iter().map(|n| kernels.iter().find(|k| k.name == *n).expect("a batched kernel is a kernel")).collect();
     let items = batched.iter().map(|k| emit_kernel(graph, k, options, Mode::Batched));
@@ -166,6 +222,84 @@ pub fn emit_module(model: &Model, derivation: &Derivation, options: EmitOptions)
         module = module.replacen("__BATCHED__", &body, 1);
     }
     format!("{}{}", header(model), module)
+}
+
+/// The forward dynamics' derivatives and the linearization: the closed-form kernels of one
+/// state assembled by `skyarm_model::derivatives` (a Cholesky of `M` and products).
+fn forward_dynamics_tokens(model: &Model) -> TokenStream {
+    let damping = floats(&model.damping());
+    quote! {
+        /// The viscous damping `D` (diagonal), per coordinate.
+        const DAMPING: [Real; NQ] = #damping;
+
+        /// `qdd = M^-1 (B(q) w - c - g - D qd)` at `(q, qd, w)`, `w = [u; tau_m]`, and its
+        /// partials `dqdd_dq` (with the turn of the thrust with the attitude), `dqdd_dqd`,
+        /// `dqdd_dw` (docs/spec.md, "Derivatives"). `false` when `M` is not positive definite.
+        pub fn forward_dynamics_derivatives_into(
+            q: &[Real; NQ],
+            qd: &[Real; NQ],
+            w: &[Real; super::NW],
+            out: &mut ::skyarm_model::derivatives::ForwardDynamicsDerivatives<Real, NQ, { super::NW }>,
+        ) -> bool {
+            let eta = [q[3], q[4], q[5]];
+            let mut m = [[0.0; NQ]; NQ];
+            mass_matrix_into(q, &mut m);
+            let mut nle = [0.0; NQ];
+            nonlinear_effects_into(q, qd, &mut nle);
+            let mut gw = [[0.0; NU]; 6];
+            allocation_into(&eta, &mut gw);
+            let mut dgw = [[0.0; NU]; 18];
+            allocation_derivative_into(&eta, &mut dgw);
+            let terms = ::skyarm_model::derivatives::DynamicsTerms {
+                mass_matrix: &m,
+                nonlinear_effects: &nle,
+                damping: &DAMPING,
+                qd,
+                allocation: &gw,
+                allocation_derivative: &dgw,
+            };
+            ::skyarm_model::derivatives::forward_dynamics_derivatives(&terms, w, |qdd, d| rnea_derivatives_into(q, qd, qdd, d), out)
+        }
+
+        /// [`forward_dynamics_derivatives_into`] by value; `None` when `M` is not positive definite.
+        #[inline]
+        pub fn forward_dynamics_derivatives(
+            q: &[Real; NQ],
+            qd: &[Real; NQ],
+            w: &[Real; super::NW],
+        ) -> Option<::skyarm_model::derivatives::ForwardDynamicsDerivatives<Real, NQ, { super::NW }>> {
+            let mut out = ::skyarm_model::derivatives::ForwardDynamicsDerivatives::zeros();
+            forward_dynamics_derivatives_into(q, qd, w, &mut out).then_some(out)
+        }
+
+        /// `xdot = A x + B w` about `(q, qd, w)` in continuous time, `x = [q; qd]`
+        /// (`skyarm_model::derivatives::discretize` for a step). `false` when `M` is not
+        /// positive definite.
+        pub fn linearize_into(
+            q: &[Real; NQ],
+            qd: &[Real; NQ],
+            w: &[Real; super::NW],
+            out: &mut ::skyarm_model::derivatives::Linearization<Real, { super::NX }, { super::NW }>,
+        ) -> bool {
+            let mut f = ::skyarm_model::derivatives::ForwardDynamicsDerivatives::zeros();
+            if !forward_dynamics_derivatives_into(q, qd, w, &mut f) {
+                return false;
+            }
+            ::skyarm_model::derivatives::linearization(&f, out);
+            true
+        }
+
+        /// [`linearize_into`] by value.
+        #[inline]
+        pub fn linearize(
+            q: &[Real; NQ],
+            qd: &[Real; NQ],
+            w: &[Real; super::NW],
+        ) -> Option<::skyarm_model::derivatives::Linearization<Real, { super::NX }, { super::NW }>> {
+            let mut out = ::skyarm_model::derivatives::Linearization::zeros();
+            linearize_into(q, qd, w, &mut out).then_some(out)
+        }
+    }
 }
 
 /// Items formatted for the inside of a macro (prettyplease prints a macro's body as raw
@@ -246,6 +380,10 @@ fn module_tokens(model: &Model, derivation: &Derivation, batched: Option<Vec<&Ke
         pub const N_JOINTS: usize = #n_joints;
         /// Rotors.
         pub const NU: usize = #nu;
+        /// Inputs `w = [u; tau_m]` of the forward dynamics: rotors, then arm joints.
+        pub const NW: usize = #nu + #n_joints;
+        /// The state `x = [q; qd]` of the linearization.
+        pub const NX: usize = 2 * #nq;
         /// FNV-1a 64 of the spec's text (and of its URDF's).
         pub const SPEC_HASH: u64 = #hash;
         /// The spec's text, so that a binary rebuilds the model without the file.
@@ -442,6 +580,10 @@ impl Renderer<'_> {
                 let i = Literal::usize_unsuffixed(k as usize);
                 quote!(qd[#i])
             }
+            Node::Acceleration(k) => {
+                let i = Literal::usize_unsuffixed(k as usize);
+                quote!(qdd[#i])
+            }
             Node::Neg(x) => {
                 let inner = self.operand(x, part);
                 quote!(-#inner)
@@ -609,27 +751,25 @@ fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions, mode: Mode)
     }
     let renderer = Renderer { graph, inputs: kernel.inputs, slot, part_of: part_of.clone(), mode };
 
-    let params = match kernel.inputs {
-        Inputs::Position => quote!(q: &[Real; NQ]),
-        Inputs::State => quote!(q: &[Real; NQ], qd: &[Real; NQ]),
-        Inputs::Attitude => quote!(eta: &[Real; 3]),
-    };
+    let params = kernel.inputs.params();
     let qd_unused =
         kernel.inputs == Inputs::State && !reachable(graph, &roots).iter().any(|&id| matches!(graph.node(id), Node::Velocity(_)));
     let params = if qd_unused { quote!(q: &[Real; NQ], _qd: &[Real; NQ]) } else { params };
     let name = format_ident!("{}", kernel.name);
     let doc = format!(" {}", kernel.doc);
-    let ret_ty = match kernel.outputs.as_slice() {
-        [one] => return_type(one),
-        [position, rotation] => {
+    let ret_ty = match (kernel.outputs.as_slice(), &kernel.aggregate) {
+        (_, Some(ty)) => quote!(#ty<Real, NQ>),
+        ([one], None) => return_type(one),
+        ([position, rotation], None) => {
             let (p, r) = (return_type(position), return_type(rotation));
             quote!((#p, #r))
         }
         _ => quote!(Quantities),
     };
-    let zeros = match kernel.outputs.as_slice() {
-        [one] => zero_value(one),
-        [position, rotation] => {
+    let zeros = match (kernel.outputs.as_slice(), &kernel.aggregate) {
+        (_, Some(ty)) => quote!(#ty::zeros()),
+        ([one], None) => zero_value(one),
+        ([position, rotation], None) => {
             let (p, r) = (zero_value(position), zero_value(rotation));
             quote!((#p, #r))
         }
@@ -642,12 +782,7 @@ fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions, mode: Mode)
         }
         Mode::Batched => format!(" `{}` on every lane, written into `out`.", kernel.name),
     };
-    let call_args = match (kernel.inputs, qd_unused) {
-        (Inputs::Position, _) => quote!(q),
-        (Inputs::State, false) => quote!(q, qd),
-        (Inputs::State, true) => quote!(q, _qd),
-        (Inputs::Attitude, _) => quote!(eta),
-    };
+    let call_args = if qd_unused { quote!(q, _qd) } else { kernel.inputs.args() };
     let wrapper = quote! {
         #[doc = #doc]
         #[inline]
@@ -660,7 +795,10 @@ fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions, mode: Mode)
     let last = parts.len() - 1;
     let result = |part: usize| -> TokenStream {
         let values: Vec<TokenStream> = kernel.outputs.iter().map(|q| output_value(q, &renderer, part)).collect();
-        if kernel.outputs.len() == 1 {
+        if let Some(ty) = &kernel.aggregate {
+            let fields = kernel.outputs.iter().map(|q| format_ident!("{}", q.name));
+            quote!(#ty { #(#fields: #values),* })
+        } else if kernel.outputs.len() == 1 {
             values[0].clone()
         } else if kernel.outputs.len() == 2 {
             let (p, r) = (&values[0], &values[1]);
@@ -730,16 +868,8 @@ fn emit_kernel(graph: &Graph, kernel: &Kernel, options: EmitOptions, mode: Mode)
     }
     let mut part_fns = Vec::new();
     let mut calls = Vec::new();
-    let args = match kernel.inputs {
-        Inputs::Position => quote!(q),
-        Inputs::State => quote!(q, qd),
-        Inputs::Attitude => quote!(eta),
-    };
-    let part_params = match kernel.inputs {
-        Inputs::Position => quote!(q: &[Real; NQ]),
-        Inputs::State => quote!(q: &[Real; NQ], qd: &[Real; NQ]),
-        Inputs::Attitude => quote!(eta: &[Real; 3]),
-    };
+    let args = kernel.inputs.args();
+    let part_params = kernel.inputs.params();
     let slots_lit = Literal::usize_unsuffixed(slots);
     for (p, ids) in parts.iter().enumerate() {
         let part_name = format_ident!("{}_part{}", kernel.name, p);

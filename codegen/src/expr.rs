@@ -15,7 +15,7 @@ use std::hash::{BuildHasherDefault, Hasher};
 pub struct Id(pub u32);
 
 /// One operation. Leaves stand for the inputs of a kernel: generalized coordinate `k`,
-/// its velocity, and the sine and cosine of an angular coordinate (shared leaves, so each
+/// its velocity, its acceleration (the inverse dynamics' input), and the sine and cosine of an angular coordinate (shared leaves, so each
 /// angle's trigonometry is computed once).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Node {
@@ -25,6 +25,8 @@ pub enum Node {
     Coordinate(u16),
     /// `qd[k]`.
     Velocity(u16),
+    /// `qdd[k]`.
+    Acceleration(u16),
     /// `sin(q[k])`.
     Sin(u16),
     /// `cos(q[k])`.
@@ -85,6 +87,10 @@ impl Graph {
 
     pub fn velocity(&mut self, k: usize) -> Id {
         self.intern(Node::Velocity(k as u16))
+    }
+
+    pub fn acceleration(&mut self, k: usize) -> Id {
+        self.intern(Node::Acceleration(k as u16))
     }
 
     pub fn sin(&mut self, k: usize) -> Id {
@@ -254,7 +260,7 @@ impl Graph {
             }
             let d = match node {
                 Node::Const(_) => self.constant(0.0),
-                Node::Coordinate(_) | Node::Velocity(_) => seed(self, node),
+                Node::Coordinate(_) | Node::Velocity(_) | Node::Acceleration(_) => seed(self, node),
                 Node::Sin(k) => {
                     let dq = seed(self, Node::Coordinate(k));
                     let c = self.cos(k as usize);
@@ -282,15 +288,21 @@ impl Graph {
 }
 
 impl Graph {
-    /// Every node's value at `(q, qd)`: an interpreter for tests and for checking a
-    /// derivation before any code is emitted.
+    /// Every node's value at `(q, qd)` and zero acceleration: an interpreter for tests and
+    /// for checking a derivation before any code is emitted.
     pub fn evaluate(&self, q: &[f64], qd: &[f64]) -> Vec<f64> {
+        self.evaluate_accelerated(q, qd, &vec![0.0; q.len()])
+    }
+
+    /// Every node's value at `(q, qd, qdd)`.
+    pub fn evaluate_accelerated(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
         let mut v: Vec<f64> = Vec::with_capacity(self.nodes.len());
         for node in &self.nodes {
             let x = match *node {
                 Node::Const(bits) => f64::from_bits(bits),
                 Node::Coordinate(k) => q[k as usize],
                 Node::Velocity(k) => qd[k as usize],
+                Node::Acceleration(k) => qdd[k as usize],
                 Node::Sin(k) => q[k as usize].sin(),
                 Node::Cos(k) => q[k as usize].cos(),
                 Node::Add(a, b) => v[a.0 as usize] + v[b.0 as usize],

@@ -20,10 +20,11 @@ pub struct Generated {
     pub seconds: f64,
 }
 
-/// Derives and emits the module of `model`.
+/// Derives and emits the module of `model` (with the derivative kernels when its spec asks,
+/// `kernels: {derivatives: true}`).
 pub fn generate(model: &skyarm_spec::Model, options: EmitOptions) -> Generated {
     let start = std::time::Instant::now();
-    let derivation = derive(model);
+    let derivation = derive(model, model.derivative_kernels);
     let source = emit_module(model, &derivation, options);
     Generated { source, derivation, seconds: start.elapsed().as_secs_f64() }
 }

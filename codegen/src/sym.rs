@@ -43,6 +43,9 @@ impl Sym {
     pub fn velocity(k: usize) -> Sym {
         Sym(graph(|g| g.velocity(k)))
     }
+    pub fn acceleration(k: usize) -> Sym {
+        Sym(graph(|g| g.acceleration(k)))
+    }
     pub fn sin(k: usize) -> Sym {
         Sym(graph(|g| g.sin(k)))
     }

@@ -25,7 +25,7 @@ fn check(name: &str, got: &[f64], want: &[f64]) {
 #[test]
 fn every_quantity_matches_the_reference() {
     for model in models() {
-        let derivation = derive(&model);
+        let derivation = derive(&model, true);
         let mut reference = Reference::new(&model);
         let mut rng = Rng::new(model.hash);
         for _ in 0..50 {

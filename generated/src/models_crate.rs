@@ -3,7 +3,9 @@
 
 pub use skyarm_model::Quantity;
 
-pub use skyarm_model::registry::{BatchKernel, BatchKernels, FlatKernel, Layout, LengthMismatch, ModelInfo, SliceKernels};
+pub use skyarm_model::registry::{
+    BatchKernel, BatchKernels, DerivativeError, DerivativeKernels, FlatKernel, Layout, LengthMismatch, ModelInfo, SliceKernels,
+};
 
 /// Finds a compiled model by its spec's name.
 pub fn find(name: &str) -> Option<&'static ModelInfo> {
@@ -180,6 +182,8 @@ macro_rules! registry {
             f32: kernels!($model, f32, f32),
             batched_f64: batched!($model, f64),
             batched_f32: batched!($model, f32),
+            derivatives_f64: $model::f64::DERIVATIVE_KERNELS,
+            derivatives_f32: $model::f32::DERIVATIVE_KERNELS,
         }),*];
 
         /// Calls `visitor` with the compiled model `name`'s type, for code generic over

@@ -44,3 +44,7 @@ arm:
       mass: 0.1
       com: [0.0, 0.0, -0.04]
       inertia: [5.5e-5, 5.5e-5, 3.0e-6, 0.0, 0.0, 0.0]
+# The derivative kernels (rnea_derivatives, forward_dynamics_derivatives, linearize) for MPC
+# and the LQR example (README, "Linearization for MPC").
+kernels:
+  derivatives: true

@@ -172,6 +172,10 @@ pub struct Model {
     /// End-effector frame E in the last frame.
     pub tool: Pose<f64>,
     pub joints: Vec<Joint>,
+    /// `kernels.derivatives`: generate the derivative kernels (`rnea_derivatives`,
+    /// `forward_dynamics_derivatives`, `linearize`) too. Off by default: they multiply a
+    /// model's code several times over, and with it the edit-rebuild time.
+    pub derivative_kernels: bool,
 }
 
 /// A URDF a spec refers to (`urdf.file`), as read when the spec was.

@@ -18,6 +18,15 @@ pub struct RawSpec {
     pub rotors: Spanned<RawRotors>,
     pub arm: Option<Spanned<RawArm>>,
     pub urdf: Option<Spanned<RawUrdf>>,
+    pub kernels: Option<Spanned<RawKernels>>,
+}
+
+/// `kernels: {derivatives: true}`: the kernel families a spec opts into (docs/spec.md,
+/// "Kernels").
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawKernels {
+    pub derivatives: Option<bool>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -258,6 +258,7 @@ impl Checker<'_> {
             mount: arm.mount,
             tool: arm.tool,
             joints: arm.joints,
+            derivative_kernels: raw.kernels.as_ref().and_then(|k| k.value.derivatives).unwrap_or(false),
         };
         if self.errors.is_empty() {
             self.actuation(&model, &raw.rotors);

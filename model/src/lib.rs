@@ -15,6 +15,7 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod derivatives;
 pub mod lanes;
 pub mod quantity;
 mod real;

@@ -18,6 +18,13 @@ pub enum Quantity {
     /// `c(q, qd) + g(q)`, the bias of eq. 8, in one pass (a kernel of its own, not in
     /// `evaluate`).
     NonlinearEffects,
+    /// `d tau / d q` of `tau = M qdd + c + g + D qd`, `nq x nq` (`rnea_derivatives`).
+    InverseDynamicsPosition,
+    /// `d tau / d qd`, `nq x nq` (`rnea_derivatives`).
+    InverseDynamicsVelocity,
+    /// `dG_w / d eta_j` stacked for `j = phi, theta, psi`, `18 x nu` (inside
+    /// `forward_dynamics_derivatives`).
+    AllocationDerivative,
 }
 
 impl Quantity {
@@ -45,6 +52,9 @@ impl Quantity {
             Quantity::Position => "position",
             Quantity::Rotation => "rotation",
             Quantity::NonlinearEffects => "nonlinear_effects",
+            Quantity::InverseDynamicsPosition => "dtau_dq",
+            Quantity::InverseDynamicsVelocity => "dtau_dqd",
+            Quantity::AllocationDerivative => "allocation_derivative",
         }
     }
 
@@ -60,6 +70,9 @@ impl Quantity {
             Quantity::Position => "pe",
             Quantity::Rotation => "Re",
             Quantity::NonlinearEffects => "nle",
+            Quantity::InverseDynamicsPosition => "dtau_dq",
+            Quantity::InverseDynamicsVelocity => "dtau_dqd",
+            Quantity::AllocationDerivative => "dGw_deta",
         }
     }
 
@@ -67,7 +80,8 @@ impl Quantity {
     /// column).
     pub const fn shape(self, nq: usize, nu: usize) -> (usize, usize) {
         match self {
-            Quantity::MassMatrix => (nq, nq),
+            Quantity::MassMatrix | Quantity::InverseDynamicsPosition | Quantity::InverseDynamicsVelocity => (nq, nq),
+            Quantity::AllocationDerivative => (18, nu),
             Quantity::Coriolis | Quantity::Gravity | Quantity::NonlinearEffects => (nq, 1),
             Quantity::Jacobian | Quantity::JacobianDot => (6, nq),
             Quantity::Allocation => (6, nu),
@@ -84,7 +98,14 @@ impl Quantity {
 
     /// Whether it depends on the velocities `qd`.
     pub const fn needs_velocity(self) -> bool {
-        matches!(self, Quantity::Coriolis | Quantity::JacobianDot | Quantity::NonlinearEffects)
+        matches!(
+            self,
+            Quantity::Coriolis
+                | Quantity::JacobianDot
+                | Quantity::NonlinearEffects
+                | Quantity::InverseDynamicsPosition
+                | Quantity::InverseDynamicsVelocity
+        )
     }
 }
 

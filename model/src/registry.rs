@@ -119,10 +119,84 @@ pub struct ModelInfo {
     /// the crate was built without its `batched` feature.
     pub batched_f64: &'static [BatchKernels<f64>],
     pub batched_f32: &'static [BatchKernels<f32>],
+    /// The derivative kernels, `None` where the spec does not ask for them.
+    pub derivatives_f64: Option<DerivativeKernels<f64>>,
+    pub derivatives_f32: Option<DerivativeKernels<f32>>,
 }
 
 impl ModelInfo {
     pub const fn layout(&self) -> Layout {
         Layout { nq: self.nq, nu: self.nu }
     }
+}
+
+/// Why a derivative kernel on slices wrote nothing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DerivativeError {
+    /// An input or the output has the wrong length.
+    LengthMismatch,
+    /// `M(q)` is not positive definite (in this precision): no forward dynamics.
+    NotPositiveDefinite,
+}
+
+/// A derivative kernel on slices: `(q, qd, qdd or w, out)`, `out` row-major in the order of
+/// the kernel's struct (`skyarm_model::derivatives`).
+pub type DerivativeKernel<T> = fn(&[T], &[T], &[T], &mut [T]) -> Result<(), DerivativeError>;
+
+/// One precision's derivative kernels of a model whose spec asks for them
+/// (`kernels: {derivatives: true}`), on slices.
+#[derive(Clone, Copy, Debug)]
+pub struct DerivativeKernels<T> {
+    /// `(q, qd, qdd)` -> `[dtau_dq; dtau_dqd]`, `2 nq^2` values.
+    pub rnea_derivatives: DerivativeKernel<T>,
+    /// `(q, qd, w)` -> `[qdd; dqdd_dq; dqdd_dqd; dqdd_dw]`, `nq (1 + 2 nq + nw)` values.
+    pub forward_dynamics_derivatives: DerivativeKernel<T>,
+    /// `(q, qd, w)` -> `[A; B]`, `2 nq (2 nq + nw)` values.
+    pub linearize: DerivativeKernel<T>,
+}
+
+/// `DERIVATIVE_KERNELS` of one precision's module of a generated model, expanded inside it
+/// (`Some` when the model has derivative kernels: the slice adapters over its `*_into`).
+#[macro_export]
+macro_rules! derivative_kernels {
+    (none) => {
+        /// This model was generated without derivative kernels (its spec does not ask for
+        /// them: `kernels: {derivatives: true}`).
+        pub const DERIVATIVE_KERNELS: Option<$crate::registry::DerivativeKernels<Real>> = None;
+    };
+    (some) => {
+        /// The derivative kernels on slices (the registry's).
+        pub const DERIVATIVE_KERNELS: Option<$crate::registry::DerivativeKernels<Real>> = {
+            use $crate::derivatives::{ForwardDynamicsDerivatives, InverseDynamicsDerivatives, Linearization};
+            use $crate::registry::DerivativeError::{LengthMismatch, NotPositiveDefinite};
+            Some($crate::registry::DerivativeKernels {
+                rnea_derivatives: |q, qd, qdd, out| {
+                    let (Ok(q), Ok(qd), Ok(qdd)) = (<&[Real; NQ]>::try_from(q), <&[Real; NQ]>::try_from(qd), <&[Real; NQ]>::try_from(qdd))
+                    else {
+                        return Err(LengthMismatch);
+                    };
+                    rnea_derivatives_into(q, qd, qdd, InverseDynamicsDerivatives::from_flat_mut(out).ok_or(LengthMismatch)?);
+                    Ok(())
+                },
+                forward_dynamics_derivatives: |q, qd, w, out| {
+                    let (Ok(q), Ok(qd), Ok(w)) =
+                        (<&[Real; NQ]>::try_from(q), <&[Real; NQ]>::try_from(qd), <&[Real; super::NW]>::try_from(w))
+                    else {
+                        return Err(LengthMismatch);
+                    };
+                    let out = ForwardDynamicsDerivatives::from_flat_mut(out).ok_or(LengthMismatch)?;
+                    if forward_dynamics_derivatives_into(q, qd, w, out) { Ok(()) } else { Err(NotPositiveDefinite) }
+                },
+                linearize: |q, qd, w, out| {
+                    let (Ok(q), Ok(qd), Ok(w)) =
+                        (<&[Real; NQ]>::try_from(q), <&[Real; NQ]>::try_from(qd), <&[Real; super::NW]>::try_from(w))
+                    else {
+                        return Err(LengthMismatch);
+                    };
+                    let out = Linearization::from_flat_mut(out).ok_or(LengthMismatch)?;
+                    if linearize_into(q, qd, w, out) { Ok(()) } else { Err(NotPositiveDefinite) }
+                },
+            })
+        };
+    };
 }

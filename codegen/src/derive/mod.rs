@@ -13,6 +13,7 @@
 mod allocation;
 mod composite_inertia;
 mod coriolis;
+mod derivatives;
 mod gravity;
 mod jacobian;
 mod kinematics;
@@ -40,6 +41,17 @@ pub struct Derivation {
     /// `c + g` for its kernel: one recursion with gravity as a base acceleration when that
     /// emits fewer operations than the sum of `c` and `g`.
     pub fused_nonlinear_effects: Quantity,
+    /// The derivative kernels' symbolic parts (derivatives.rs), when asked for.
+    pub derivatives: Option<Derivatives>,
+}
+
+/// What the derivative kernels compute in closed form: `dtau_dq` and `dtau_dqd` (in terms
+/// of the acceleration leaves) and `dG_w / d eta`.
+#[derive(Debug, Clone)]
+pub struct Derivatives {
+    pub dtau_dq: Quantity,
+    pub dtau_dqd: Quantity,
+    pub allocation: Quantity,
 }
 
 /// One output of the generated code, e.g. `M` with its `nq x nq` entries.
@@ -59,9 +71,10 @@ impl Derivation {
     }
 }
 
-/// Derives M, c, g, J, Jdot, G_w, p_e and R_e of `model`.
-pub fn derive(model: &Model) -> Derivation {
-    let ((quantities, fused_nonlinear_effects), graph) = with_graph(|| {
+/// Derives M, c, g, J, Jdot, G_w, p_e and R_e of `model`, and with `with_derivatives` the
+/// symbolic parts of the derivative kernels.
+pub fn derive(model: &Model, with_derivatives: bool) -> Derivation {
+    let ((quantities, fused_nonlinear_effects, derivatives), graph) = with_graph(|| {
         let kin = Kinematics::new(model);
         let (nq, nu) = (model.nq(), model.nu());
         let quantity = |kind: Kind, entries: Vec<Sym>| {
@@ -89,7 +102,9 @@ pub fn derive(model: &Model) -> Derivation {
                     }
                     Kind::Coriolis => coriolis.take().unwrap_or_default(),
                     Kind::Gravity => gravity.take().unwrap_or_default(),
-                    Kind::NonlinearEffects => unreachable!("c + g is not in evaluate's layout (Quantity::ALL)"),
+                    Kind::NonlinearEffects | Kind::InverseDynamicsPosition | Kind::InverseDynamicsVelocity | Kind::AllocationDerivative => {
+                        unreachable!("not in evaluate's layout (Quantity::ALL)")
+                    }
                     Kind::Jacobian => entries[0].take().unwrap_or_default(),
                     Kind::JacobianDot => entries[1].take().unwrap_or_default(),
                     Kind::Allocation => allocation::allocation(&kin, model),
@@ -99,9 +114,20 @@ pub fn derive(model: &Model) -> Derivation {
                 quantity(kind, derived)
             })
             .to_vec();
-        (quantities, fused)
+        let derivatives = with_derivatives.then(|| {
+            let sym = |q: &Quantity| q.entries.iter().map(|&id| Sym(id)).collect::<Vec<_>>();
+            let m = sym(&quantities[Kind::MassMatrix as usize]);
+            let (dtau_dq, dtau_dqd) = derivatives::rnea_derivatives(&kin, model, &m, &sym(&fused));
+            let dgw = derivatives::allocation_derivative(&sym(&quantities[Kind::Allocation as usize]), nu);
+            Derivatives {
+                dtau_dq: quantity(Kind::InverseDynamicsPosition, dtau_dq),
+                dtau_dqd: quantity(Kind::InverseDynamicsVelocity, dtau_dqd),
+                allocation: quantity(Kind::AllocationDerivative, dgw),
+            }
+        });
+        (quantities, fused, derivatives)
     });
-    Derivation { graph, nq: model.nq(), nu: model.nu(), quantities, fused_nonlinear_effects }
+    Derivation { graph, nq: model.nq(), nu: model.nu(), quantities, fused_nonlinear_effects, derivatives }
 }
 
 /// Of two derivations of the same quantity, the one whose emitted code is shorter.
@@ -117,6 +143,20 @@ pub(crate) fn partial(e: Sym, k: usize, memo: &mut HashMap<Id, Id>) -> Sym {
             e.0,
             &mut |g, leaf| match leaf {
                 Node::Coordinate(j) if j as usize == k => g.constant(1.0),
+                _ => g.constant(0.0),
+            },
+            memo,
+        )
+    }))
+}
+
+/// `de/dqd_k`, sharing work with earlier calls through `memo` (one memo per `k`).
+pub(crate) fn partial_velocity(e: Sym, k: usize, memo: &mut HashMap<Id, Id>) -> Sym {
+    Sym(graph(|g| {
+        g.derivative(
+            e.0,
+            &mut |g, leaf| match leaf {
+                Node::Velocity(j) if j as usize == k => g.constant(1.0),
                 _ => g.constant(0.0),
             },
             memo,
