@@ -8,7 +8,7 @@
 use std::hint::black_box;
 
 use serde::Serialize;
-use skyarm_model::registry::{FlatKernel, ModelInfo, SliceKernels};
+use skyarm_model::registry::{DerivativeKernel, DerivativeKernels, FlatKernel, ModelInfo, SliceKernels};
 use skyarm_sim::timing::{interleaved, median, time};
 use skyarm_spec::Model;
 use skyarm_spec::reference::{Reference, allocation};
@@ -29,6 +29,11 @@ pub struct Times {
     pub Jdot: f64,
     pub Gw: f64,
     pub all: f64,
+    /// The derivative kernels (README, "Linearization for MPC"); null for a model whose
+    /// spec does not ask for them.
+    pub rnea_derivatives: Option<f64>,
+    pub forward_dynamics_derivatives: Option<f64>,
+    pub linearize: Option<f64>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -100,6 +105,9 @@ fn ops_rate(stats: &super::codegen::Stats, times: &Times, ghz: f64) -> Times {
         Jdot: per_cycle("jacobian_dot", times.Jdot),
         Gw: per_cycle("allocation", times.Gw),
         all: per_cycle("all (evaluate)", times.all),
+        rnea_derivatives: times.rnea_derivatives.map(|t| per_cycle("rnea_derivatives", t)),
+        forward_dynamics_derivatives: times.forward_dynamics_derivatives.map(|t| per_cycle("forward_dynamics_derivatives", t)),
+        linearize: times.linearize.map(|t| per_cycle("linearize", t)),
     }
 }
 
@@ -114,7 +122,13 @@ pub(crate) enum Quantity {
     JacobianDot,
     Allocation,
     All,
+    RneaDerivatives,
+    ForwardDynamicsDerivatives,
+    Linearize,
 }
+
+/// The derivative kernels, timed where the model has them.
+const DERIVATIVES: [Quantity; 3] = [Quantity::RneaDerivatives, Quantity::ForwardDynamicsDerivatives, Quantity::Linearize];
 
 const QUANTITIES: [Quantity; 8] = [
     Quantity::MassMatrix,
@@ -138,6 +152,9 @@ impl Times {
             Quantity::JacobianDot => &mut self.Jdot,
             Quantity::Allocation => &mut self.Gw,
             Quantity::All => &mut self.all,
+            Quantity::RneaDerivatives => return self.rnea_derivatives = Some(value),
+            Quantity::ForwardDynamicsDerivatives => return self.forward_dynamics_derivatives = Some(value),
+            Quantity::Linearize => return self.linearize = Some(value),
         };
         *field = value;
     }
@@ -155,6 +172,20 @@ pub(crate) fn kernel<T>(k: &SliceKernels<T>, info: &ModelInfo, quantity: Quantit
         Quantity::JacobianDot => (k.jacobian_dot, layout.jacobian_dot().len()),
         Quantity::Allocation => (k.allocation, layout.allocation().len()),
         Quantity::All => (k.evaluate, layout.len()),
+        Quantity::RneaDerivatives | Quantity::ForwardDynamicsDerivatives | Quantity::Linearize => {
+            unreachable!("a derivative kernel is not a slice kernel of evaluate's family")
+        }
+    }
+}
+
+/// The derivative kernel of `quantity` on slices and its output length.
+fn derivative_kernel<T>(k: &DerivativeKernels<T>, info: &ModelInfo, quantity: Quantity) -> (DerivativeKernel<T>, usize) {
+    let (nq, nw) = (info.nq, info.nu + info.nq - 6);
+    match quantity {
+        Quantity::RneaDerivatives => (k.rnea_derivatives, 2 * nq * nq),
+        Quantity::ForwardDynamicsDerivatives => (k.forward_dynamics_derivatives, nq * (1 + 2 * nq + nw)),
+        Quantity::Linearize => (k.linearize, 2 * nq * (2 * nq + nw)),
+        _ => unreachable!("not a derivative kernel"),
     }
 }
 
@@ -166,6 +197,9 @@ struct Numeric<'a> {
     v: Vec<f64>,
     j: Vec<f64>,
     gw: Vec<f64>,
+    /// The acceleration and inputs the derivative kernels are timed at.
+    qdd: Vec<f64>,
+    w: Vec<f64>,
 }
 
 impl Numeric<'_> {
@@ -180,6 +214,15 @@ impl Numeric<'_> {
             Quantity::Jacobian => r.jacobian_into(&mut self.j, q),
             Quantity::JacobianDot => r.jacobian_dot_into(&mut self.j, q, qd),
             Quantity::Allocation => allocation(self.model, [q[3], q[4], q[5]], &mut self.gw),
+            Quantity::RneaDerivatives => {
+                black_box(r.inverse_dynamics_derivatives(q, qd, black_box(&self.qdd)));
+            }
+            Quantity::ForwardDynamicsDerivatives => {
+                black_box(r.forward_dynamics_derivatives(q, qd, black_box(&self.w)).ok());
+            }
+            Quantity::Linearize => {
+                black_box(r.linearize(q, qd, black_box(&self.w)).ok());
+            }
             // Everything the kernels' `evaluate` returns, each by the reference's own algorithm.
             Quantity::All => {
                 r.mass_matrix_into(&mut self.m, q);
@@ -211,6 +254,8 @@ fn compare(info: &ModelInfo, model: &Model, states: &States, rounds: usize) -> [
         v: vec![0.0; model.nq()],
         j: vec![0.0; 6 * model.nq()],
         gw: vec![0.0; 6 * model.nu()],
+        qdd: states.qdd.clone(),
+        w: states.w.clone(),
     };
     let mut out64 = vec![0.0f64; info.layout().len()];
     let mut out32 = vec![0.0f32; info.layout().len()];
@@ -232,6 +277,31 @@ fn compare(info: &ModelInfo, model: &Model, states: &States, rounds: usize) -> [
         let ratios: Vec<f64> = t[2].iter().zip(&t[0]).map(|(n, g)| n / g).collect();
         speedup.set(quantity, median(&ratios));
     }
+    if let (Some(d64), Some(d32)) = (&info.derivatives_f64, &info.derivatives_f32) {
+        let (w32, qdd32): (Vec<f32>, Vec<f32>) = (states.w.iter().map(|&x| x as f32).collect(), states.qdd.iter().map(|&x| x as f32).collect());
+        let longest = derivative_kernel(d64, info, Quantity::ForwardDynamicsDerivatives).1.max(derivative_kernel(d64, info, Quantity::Linearize).1);
+        let (mut out64, mut out32) = (vec![0.0f64; longest], vec![0.0f32; longest]);
+        for quantity in DERIVATIVES {
+            let ((k64, len), (k32, _)) = (derivative_kernel(d64, info, quantity), derivative_kernel(d32, info, quantity));
+            // The inverse dynamics' at the benchmark's acceleration, the others at its inputs.
+            let (third64, third32) = if quantity == Quantity::RneaDerivatives { (&states.qdd, &qdd32) } else { (&states.w, &w32) };
+            let mut f64_kernel = |i: usize| {
+                let r = k64(black_box(&states.q[i]), black_box(&states.qd[i]), black_box(third64), &mut out64[..len]);
+                black_box((&r, &out64));
+            };
+            let mut f32_kernel = |i: usize| {
+                let r = k32(black_box(&states.q32[i]), black_box(&states.qd32[i]), black_box(third32), &mut out32[..len]);
+                black_box((&r, &out32));
+            };
+            let mut reference = |i: usize| numeric.run(quantity, &states.q[i], &states.qd[i]);
+            let t = interleaved(rounds, states.q.len(), &mut [&mut f64_kernel, &mut f32_kernel, &mut reference]);
+            g64.set(quantity, median(&t[0]));
+            g32.set(quantity, median(&t[1]));
+            num.set(quantity, median(&t[2]));
+            let ratios: Vec<f64> = t[2].iter().zip(&t[0]).map(|(n, g)| n / g).collect();
+            speedup.set(quantity, median(&ratios));
+        }
+    }
     [g64, g32, num, speedup]
 }
 
@@ -241,6 +311,10 @@ struct States {
     qd: Vec<Vec<f64>>,
     q32: Vec<Vec<f32>>,
     qd32: Vec<Vec<f32>>,
+    /// One acceleration and one input `w = [u; tau_m]` (hover thrust, no joint torque) for
+    /// the derivative kernels.
+    qdd: Vec<f64>,
+    w: Vec<f64>,
 }
 
 /// The whole benchmark on `states` random states of `info`.
@@ -249,7 +323,10 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
     let mut rng = Rng::new(1000);
     let (q, qd): (Vec<Vec<f64>>, Vec<Vec<f64>>) = (0..states).map(|_| random_state(&model, &mut rng, 80f64.to_radians(), 3.0)).unzip();
     let narrow = |v: &[Vec<f64>]| v.iter().map(|x| x.iter().map(|&y| y as f32).collect()).collect::<Vec<Vec<f32>>>();
-    let random = States { q32: narrow(&q), qd32: narrow(&qd), q: q.clone(), qd: qd.clone() };
+    let hover_input = model.total_mass() * model.gravity.norm() / (model.k_f * model.nu() as f64);
+    let w = (0..model.nu() + model.joints.len()).map(|k| if k < model.nu() { hover_input } else { 0.0 }).collect();
+    let qdd = (0..model.nq()).map(|_| rng.range(-3.0, 3.0)).collect();
+    let random = States { q32: narrow(&q), qd32: narrow(&qd), q: q.clone(), qd: qd.clone(), qdd, w };
     let [g64, g32, num, speedup] = compare(info, &model, &random, rounds);
     // Near hover: roll and pitch of the random states scaled down.
     let hover: Vec<Vec<f64>> =
@@ -305,6 +382,16 @@ pub fn render(r: &Report) -> String {
     ];
     for (name, a, b, c) in rows {
         out += &format!("{name:<6} {a:>12.1} {b:>12.1} {c:>12.1} {:>8.1}x\n", c / a);
+    }
+    let derivatives = [
+        ("dtau", r.generated_f64.rnea_derivatives, r.generated_f32.rnea_derivatives, r.numeric.rnea_derivatives),
+        ("dqdd", r.generated_f64.forward_dynamics_derivatives, r.generated_f32.forward_dynamics_derivatives, r.numeric.forward_dynamics_derivatives),
+        ("A, B", r.generated_f64.linearize, r.generated_f32.linearize, r.numeric.linearize),
+    ];
+    for (name, a, b, c) in derivatives {
+        if let (Some(a), Some(b), Some(c)) = (a, b, c) {
+            out += &format!("{name:<6} {a:>12.1} {b:>12.1} {c:>12.1} {:>8.1}x\n", c / a);
+        }
     }
     out += &format!(
         "controller step {:.0} ns (f32: {:.0} ns), simulation step (RK4) {:.0} ns, code generation {:.1} ms\n",

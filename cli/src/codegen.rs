@@ -33,6 +33,26 @@ pub fn stats(model: &Model) -> (Stats, Generated) {
         .collect();
     let all: Vec<_> = d.quantities.iter().flat_map(|q| q.entries.iter().copied()).collect();
     quantities.push(QuantityStats { quantity: "all (evaluate)".into(), before: before(&d.graph, &all), after: after(&d.graph, &all) });
+    if let Some(derivatives) = &d.derivatives {
+        let count = |name: &str, entries: &[skyarm_codegen::expr::Id]| QuantityStats {
+            quantity: name.to_string(),
+            before: before(&d.graph, entries),
+            after: after(&d.graph, entries),
+        };
+        let rnea: Vec<_> = derivatives.dtau_dq.entries.iter().chain(&derivatives.dtau_dqd.entries).copied().collect();
+        let rnea = count("rnea_derivatives", &rnea);
+        let dgw = count("allocation_derivative", &derivatives.allocation.entries);
+        // The forward dynamics' kernel calls M, c + g, G_w, dG_w/d eta and rnea_derivatives
+        // (each its own kernel, so their counts add) and solves with M.
+        let kernels = [d.quantity(skyarm_model::Quantity::MassMatrix), &d.fused_nonlinear_effects, d.quantity(skyarm_model::Quantity::Allocation)]
+            .map(|q| count(q.name, &q.entries));
+        let solve = skyarm_codegen::stats::forward_dynamics_solve(d.nq, d.nu);
+        let sum = |f: fn(&QuantityStats) -> OpCount| kernels.iter().chain([&rnea, &dgw]).map(f).fold(solve, |a, b| a + b);
+        let forward = QuantityStats { quantity: "forward_dynamics_derivatives".into(), before: sum(|q| q.before), after: sum(|q| q.after) };
+        // linearize copies the forward dynamics' partials into A and B: no arithmetic more.
+        let linearize = QuantityStats { quantity: "linearize".into(), ..forward.clone() };
+        quantities.extend([rnea, dgw, forward, linearize]);
+    }
     (Stats { model: model.name.clone(), generation_ms: generated.seconds * 1e3, quantities }, generated)
 }
 

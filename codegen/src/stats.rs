@@ -97,3 +97,38 @@ pub fn before(graph: &Graph, roots: &[Id]) -> OpCount {
     }
     roots.iter().fold(OpCount::default(), |acc, r| acc + tree[r.0 as usize])
 }
+
+/// The operations `skyarm_model::derivatives::forward_dynamics_derivatives` adds to the
+/// closed-form kernels it calls, counted from its loops for `nq` coordinates and `nu`
+/// rotors: the Cholesky factor of `M`, `L^-1` and `M^-1` (square roots counted as
+/// divisions), `B w - c - g - D qd`, `qdd`, the turn of the thrust and the three products
+/// with `M^-1`. (Sums start from zero, so each dot product of length `k` is `k` multiplies
+/// and `k` additions.)
+pub fn forward_dynamics_solve(nq: usize, nu: usize) -> OpCount {
+    let n = nq;
+    let (mut add, mut mul, mut div, mut neg) = (0usize, 0usize, 0usize, 0usize);
+    for j in 0..n {
+        // The pivot, its square root and reciprocal, the column below it.
+        (add, mul, div) = (add + j, mul + j, div + 2);
+        (add, mul) = (add + (n - 1 - j) * j, mul + (n - 1 - j) * (j + 1));
+        // L^-1, column j.
+        for i in j + 1..n {
+            (add, mul) = (add + (i - j), mul + (i - j) + 1);
+        }
+        // M^-1 = L^-T L^-1, row j up to the diagonal.
+        (add, mul) = (add + (j + 1) * (n - j), mul + (j + 1) * (n - j));
+    }
+    // B w - c - g - D qd.
+    neg += n;
+    (add, mul) = (add + n + 6 * nu + (n - 6), mul + n + 6 * nu);
+    // qdd = M^-1 (...).
+    (add, mul) = (add + n * n, mul + n * n);
+    // -dtau_dq (its last nq - 3 columns), plus (dG_w / d eta_j) u in the attitude columns.
+    neg += n * (n - 3);
+    (add, mul) = (add + 18 * nu + 18, mul + 18 * nu);
+    // M^-1 times d(B w)/dq - dtau_dq (its last nq - 3 columns), -dtau_dqd, and B
+    // (M^-1[:, 0..6] G_w; the joint columns are copied).
+    (add, mul) = (add + n * n * (n - 3) + n * n * n + n * 6 * nu, mul + n * n * (n - 3) + n * n * n + n * 6 * nu);
+    neg += n * n;
+    OpCount { add: add as f64, mul: mul as f64, div: div as f64, neg: neg as f64, trig: 0.0 }
+}

@@ -84,7 +84,10 @@ pub struct DynamicsTerms<'a, T, const NQ: usize, const NU: usize> {
 /// `M^-1` of a symmetric positive definite `M` by Cholesky (`M = L L^T`, then
 /// `M^-1 = L^-T L^-1`); `None` when a pivot is not positive and finite.
 pub fn inverse_spd<T: Real, const N: usize>(m: &[[T; N]; N]) -> Option<[[T; N]; N]> {
+    // L and the reciprocals of its diagonal (one division per column: a division's latency
+    // is that of a dozen multiplications, and each column waits on the last).
     let mut l = [[T::ZERO; N]; N];
+    let mut reciprocal = [T::ZERO; N];
     for j in 0..N {
         let mut d = m[j][j];
         for k in 0..j {
@@ -96,24 +99,25 @@ pub fn inverse_spd<T: Real, const N: usize>(m: &[[T; N]; N]) -> Option<[[T; N]; 
         }
         let ljj = d.sqrt();
         l[j][j] = ljj;
+        reciprocal[j] = T::ONE / ljj;
         for i in j + 1..N {
             let mut s = m[i][j];
             for k in 0..j {
                 s -= l[i][k] * l[j][k];
             }
-            l[i][j] = s / ljj;
+            l[i][j] = s * reciprocal[j];
         }
     }
     // L^-1, lower triangular, by forward substitution of the identity's columns.
     let mut li = [[T::ZERO; N]; N];
     for c in 0..N {
-        li[c][c] = T::ONE / l[c][c];
+        li[c][c] = reciprocal[c];
         for i in c + 1..N {
             let mut s = T::ZERO;
             for k in c..i {
                 s -= l[i][k] * li[k][c];
             }
-            li[i][c] = s / l[i][i];
+            li[i][c] = s * reciprocal[i];
         }
     }
     // M^-1 = L^-T L^-1, symmetric: (M^-1)_ij = sum_{k >= max(i, j)} li[k][i] li[k][j].
@@ -155,19 +159,16 @@ pub fn forward_dynamics_derivatives<T: Real, const NQ: usize, const NU: usize, c
 ) -> bool {
     const { assert!(NQ >= 6 && NW == NU + NQ - 6, "w = [u; tau_m]") };
     let Some(inverse) = inverse_spd(terms.mass_matrix) else { return false };
-    // B w - c - g - D qd, and B itself.
+    // B w - c - g - D qd.
     let mut rhs = [T::ZERO; NQ];
-    let mut b = [[T::ZERO; NW]; NQ];
     for r in 0..NQ {
         let mut s = -terms.nonlinear_effects[r] - terms.damping[r] * terms.qd[r];
         if r < 6 {
             for i in 0..NU {
                 s += terms.allocation[r][i] * w[i];
-                b[r][i] = terms.allocation[r][i];
             }
         } else {
             s += w[NU + r - 6];
-            b[r][NU + r - 6] = T::ONE;
         }
         rhs[r] = s;
     }
@@ -176,11 +177,12 @@ pub fn forward_dynamics_derivatives<T: Real, const NQ: usize, const NU: usize, c
     }
     let mut dtau = InverseDynamicsDerivatives::zeros();
     rnea_derivatives(&out.qdd, &mut dtau);
-    // d(B w)/dq - dtau_dq: the thrust turns with the attitude (columns 3..6, rows 0..6).
-    let mut by_q = dtau.dtau_dq;
-    for row in by_q.iter_mut() {
-        for x in row.iter_mut() {
-            *x = -*x;
+    // d(B w)/dq - dtau_dq, whose first three columns are zero: neither tau nor G_w depends on
+    // the base's position (the closed form has no such leaf), so only the rest is multiplied.
+    let mut by_q = [[T::ZERO; NQ]; NQ];
+    for (row, d) in by_q.iter_mut().zip(&dtau.dtau_dq) {
+        for k in 3..NQ {
+            row[k] = -d[k];
         }
     }
     for j in 0..3 {
@@ -189,14 +191,31 @@ pub fn forward_dynamics_derivatives<T: Real, const NQ: usize, const NU: usize, c
             by_q[r][3 + j] += turn;
         }
     }
-    multiply(&inverse, &by_q, &mut out.dqdd_dq);
+    for (out_row, m_row) in out.dqdd_dq.iter_mut().zip(&inverse) {
+        *out_row = [T::ZERO; NQ];
+        for (&m, b_row) in m_row.iter().zip(&by_q) {
+            for k in 3..NQ {
+                out_row[k] += m * b_row[k];
+            }
+        }
+    }
     multiply(&inverse, &dtau.dtau_dqd, &mut out.dqdd_dqd);
     for row in out.dqdd_dqd.iter_mut() {
         for x in row.iter_mut() {
             *x = -*x;
         }
     }
-    multiply(&inverse, &b, &mut out.dqdd_dw);
+    // M^-1 B = [M^-1[:, 0..6] G_w, M^-1[:, 6..]]: B's joint block is the identity.
+    for (out_row, m_row) in out.dqdd_dw.iter_mut().zip(&inverse) {
+        let mut base = [T::ZERO; NU];
+        for (&m, g_row) in m_row[..6].iter().zip(terms.allocation) {
+            for (b, &g) in base.iter_mut().zip(g_row) {
+                *b += m * g;
+            }
+        }
+        out_row[..NU].copy_from_slice(&base);
+        out_row[NU..].copy_from_slice(&m_row[6..]);
+    }
     true
 }
 
