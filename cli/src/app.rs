@@ -212,10 +212,12 @@ fn run(args: Args) -> Result<(), String> {
             println!("{}", serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?);
             Ok(())
         }
-        Command::Eval { model: Some(_), derivatives: true, .. } => {
-            Err("eval --derivatives --model: the generated derivative kernels are not built yet (issue #17); \
-             `--spec FILE` gives the numeric reference's derivatives"
-                .into())
+        Command::Eval { model: Some(name), derivatives: true, f32, states, .. } => {
+            let info = cli::eval::compiled_model(&name)?;
+            let states = cli::states::read_derivative_states(&states, info.nq, info.nu + info.nq - 6)?;
+            let out = cli::eval::evaluate_generated_derivatives(info, &states, f32)?;
+            println!("{}", serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?);
+            Ok(())
         }
         Command::Eval { spec, model, f32, states, .. } => {
             let out = match (spec, model) {

@@ -278,8 +278,10 @@ fn compare(info: &ModelInfo, model: &Model, states: &States, rounds: usize) -> [
         speedup.set(quantity, median(&ratios));
     }
     if let (Some(d64), Some(d32)) = (&info.derivatives_f64, &info.derivatives_f32) {
-        let (w32, qdd32): (Vec<f32>, Vec<f32>) = (states.w.iter().map(|&x| x as f32).collect(), states.qdd.iter().map(|&x| x as f32).collect());
-        let longest = derivative_kernel(d64, info, Quantity::ForwardDynamicsDerivatives).1.max(derivative_kernel(d64, info, Quantity::Linearize).1);
+        let (w32, qdd32): (Vec<f32>, Vec<f32>) =
+            (states.w.iter().map(|&x| x as f32).collect(), states.qdd.iter().map(|&x| x as f32).collect());
+        let longest =
+            derivative_kernel(d64, info, Quantity::ForwardDynamicsDerivatives).1.max(derivative_kernel(d64, info, Quantity::Linearize).1);
         let (mut out64, mut out32) = (vec![0.0f64; longest], vec![0.0f32; longest]);
         for quantity in DERIVATIVES {
             let ((k64, len), (k32, _)) = (derivative_kernel(d64, info, quantity), derivative_kernel(d32, info, quantity));
@@ -385,7 +387,12 @@ pub fn render(r: &Report) -> String {
     }
     let derivatives = [
         ("dtau", r.generated_f64.rnea_derivatives, r.generated_f32.rnea_derivatives, r.numeric.rnea_derivatives),
-        ("dqdd", r.generated_f64.forward_dynamics_derivatives, r.generated_f32.forward_dynamics_derivatives, r.numeric.forward_dynamics_derivatives),
+        (
+            "dqdd",
+            r.generated_f64.forward_dynamics_derivatives,
+            r.generated_f32.forward_dynamics_derivatives,
+            r.numeric.forward_dynamics_derivatives,
+        ),
         ("A, B", r.generated_f64.linearize, r.generated_f32.linearize, r.numeric.linearize),
     ];
     for (name, a, b, c) in derivatives {

@@ -44,8 +44,9 @@ pub fn stats(model: &Model) -> (Stats, Generated) {
         let dgw = count("allocation_derivative", &derivatives.allocation.entries);
         // The forward dynamics' kernel calls M, c + g, G_w, dG_w/d eta and rnea_derivatives
         // (each its own kernel, so their counts add) and solves with M.
-        let kernels = [d.quantity(skyarm_model::Quantity::MassMatrix), &d.fused_nonlinear_effects, d.quantity(skyarm_model::Quantity::Allocation)]
-            .map(|q| count(q.name, &q.entries));
+        let kernels =
+            [d.quantity(skyarm_model::Quantity::MassMatrix), &d.fused_nonlinear_effects, d.quantity(skyarm_model::Quantity::Allocation)]
+                .map(|q| count(q.name, &q.entries));
         let solve = skyarm_codegen::stats::forward_dynamics_solve(d.nq, d.nu);
         let sum = |f: fn(&QuantityStats) -> OpCount| kernels.iter().chain([&rnea, &dgw]).map(f).fold(solve, |a, b| a + b);
         let forward = QuantityStats { quantity: "forward_dynamics_derivatives".into(), before: sum(|q| q.before), after: sum(|q| q.after) };

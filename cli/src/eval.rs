@@ -130,3 +130,51 @@ pub fn evaluate_generated(info: &ModelInfo, states: &[State], single: bool) -> V
         })
         .collect()
 }
+
+/// The generated kernels' quantities and derivatives at each state (f64, or f32 when
+/// `single` is set); an error for a model compiled without derivative kernels.
+pub fn evaluate_generated_derivatives(info: &ModelInfo, states: &[State], single: bool) -> Result<Vec<DerivativeEvaluation>, String> {
+    if info.derivatives_f64.is_none() {
+        return Err(format!(
+            "eval --derivatives: model {} was compiled without derivative kernels; add `kernels: {{derivatives: true}}` to its spec and rebuild (or use --spec for the numeric reference's)",
+            info.name
+        ));
+    }
+    let quantities = evaluate_generated(info, states, single);
+    let (nq, nw) = (info.nq, info.nu + info.nq - 6);
+    let (nn, fd_len) = (nq * nq, nq * (1 + 2 * nq + nw));
+    states
+        .iter()
+        .zip(quantities)
+        .enumerate()
+        .map(|(i, (s, quantities))| {
+            let (mut id, mut fd) = (vec![0.0f64; 2 * nn], vec![0.0f64; fd_len]);
+            let result = match (single, &info.derivatives_f64, &info.derivatives_f32) {
+                (false, Some(k), _) => {
+                    (k.rnea_derivatives)(&s.q, &s.qd, &s.qdd, &mut id).and((k.forward_dynamics_derivatives)(&s.q, &s.qd, &s.w, &mut fd))
+                }
+                (true, _, Some(k)) => {
+                    let narrow = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
+                    let (q, qd, qdd, w) = (narrow(&s.q), narrow(&s.qd), narrow(&s.qdd), narrow(&s.w));
+                    let (mut id32, mut fd32) = (vec![0.0f32; 2 * nn], vec![0.0f32; fd_len]);
+                    let r = (k.rnea_derivatives)(&q, &qd, &qdd, &mut id32).and((k.forward_dynamics_derivatives)(&q, &qd, &w, &mut fd32));
+                    for (o, x) in id.iter_mut().zip(&id32).chain(fd.iter_mut().zip(&fd32)) {
+                        *o = f64::from(*x);
+                    }
+                    r
+                }
+                _ => unreachable!("both precisions have derivative kernels or neither"),
+            };
+            result.map_err(|e| format!("state {i}: {e}"))?;
+            Ok(DerivativeEvaluation {
+                quantities,
+                dtau_dq: rows(&id[..nn], nq),
+                dtau_dqd: rows(&id[nn..], nq),
+                qdd_fd: fd[..nq].to_vec(),
+                dqdd_dq: rows(&fd[nq..nq + nn], nq),
+                dqdd_dqd: rows(&fd[nq + nn..nq + 2 * nn], nq),
+                dqdd_dw: rows(&fd[nq + 2 * nn..], nw),
+            })
+        })
+        .collect()
+}

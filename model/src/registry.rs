@@ -139,6 +139,15 @@ pub enum DerivativeError {
     NotPositiveDefinite,
 }
 
+impl core::fmt::Display for DerivativeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            DerivativeError::LengthMismatch => "an input or the output has the wrong length for this model",
+            DerivativeError::NotPositiveDefinite => "M(q) is not positive definite at this state",
+        })
+    }
+}
+
 /// A derivative kernel on slices: `(q, qd, qdd or w, out)`, `out` row-major in the order of
 /// the kernel's struct (`skyarm_model::derivatives`).
 pub type DerivativeKernel<T> = fn(&[T], &[T], &[T], &mut [T]) -> Result<(), DerivativeError>;

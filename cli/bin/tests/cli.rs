@@ -152,6 +152,38 @@ fn eval_by_spec_and_by_model_agree() {
     }
 }
 
+/// `eval --derivatives --model` (the generated kernels) equals `--spec` (the reference's dual
+/// numbers) to 1e-9, as issue #17 asks (round-off through M^-1; tests/tests/derivatives.rs
+/// has 1,000 states per model).
+#[test]
+fn eval_derivatives_by_spec_and_by_model_agree() {
+    let name = "tilthex_arm4";
+    let spec = format!("{}/{name}.yaml", models());
+    let model = skyarm_spec::load(&spec).unwrap();
+    let (nq, nw) = (model.nq(), model.nu() + model.joints.len());
+    let list = |n: usize, f: &dyn Fn(usize) -> f64| (0..n).map(|k| format!("{}", f(k))).collect::<Vec<_>>().join(",");
+    let hover = model.total_mass() * model.gravity.norm() / (model.k_f * model.nu() as f64);
+    let text = format!(
+        "[{{\"q\": [{}], \"qd\": [{}], \"qdd\": [{}], \"w\": [{}]}}]",
+        list(nq, &|k| 0.1 + 0.13 * k as f64 - 0.5 * (k % 3) as f64),
+        list(nq, &|k| 0.4 - 0.21 * k as f64 + 0.3 * (k % 2) as f64),
+        list(nq, &|k| 1.5 - 0.4 * k as f64),
+        list(nw, &|k| if k < model.nu() { hover * (0.7 + 0.1 * k as f64) } else { 0.2 - 0.1 * k as f64 }),
+    );
+    let states = scratch("derivative_state.json", text.as_bytes());
+    let (c1, a, e1) = skyarm(&["eval", "--derivatives", "--spec", &spec, "--states", states.to_str().unwrap()]);
+    let (c2, b, e2) = skyarm(&["eval", "--derivatives", "--model", name, "--states", states.to_str().unwrap()]);
+    assert_eq!((c1, c2), (0, 0), "{e1}{e2}");
+    let (a, b): (serde_json::Value, serde_json::Value) = (serde_json::from_str(&a).unwrap(), serde_json::from_str(&b).unwrap());
+    for key in ["M", "nle", "dtau_dq", "dtau_dqd", "qdd_fd", "dqdd_dq", "dqdd_dqd", "dqdd_dw"] {
+        let (x, y) = (numbers(&a[0][key]), numbers(&b[0][key]));
+        assert_eq!(x.len(), y.len(), "{key}");
+        let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+        let err = x.iter().zip(&y).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / scale;
+        assert!(err < 1e-9, "{key}: {err:e}");
+    }
+}
+
 #[test]
 fn bench_json_has_the_documented_keys() {
     let (code, out, err) = skyarm(&["bench", "--model", "tilthex_arm2", "--json", "--states", "20", "--rounds", "1"]);
@@ -169,6 +201,8 @@ fn bench_json_has_the_documented_keys() {
         }
     }
     assert!(v["ops"]["mass_matrix"]["after"]["mul"].as_f64().unwrap() > 0.0);
+    // tilthex_arm2 has no derivative kernels: their figures are null.
+    assert!(v["generated_f64"]["rnea_derivatives"].is_null());
     // The batched figures (a binary with `--features batched`, as `cargo test --workspace`
     // builds it), or the note saying why there are none.
     if v["batched_f64"].is_null() {
@@ -184,6 +218,23 @@ fn bench_json_has_the_documented_keys() {
     }
 }
 
+/// A model with derivative kernels times them against the reference's and counts them.
+#[test]
+fn bench_json_has_the_derivative_kernels() {
+    let (code, out, err) = skyarm(&["bench", "--model", "tilthex_arm4", "--json", "--states", "20", "--rounds", "1"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for group in ["generated_f64", "generated_f32", "numeric"] {
+        for q in ["rnea_derivatives", "forward_dynamics_derivatives", "linearize"] {
+            let t = v[group][q].as_f64().unwrap();
+            assert!(t.is_finite() && t > 0.0, "{group}.{q} = {t}");
+        }
+    }
+    for q in ["rnea_derivatives", "forward_dynamics_derivatives", "linearize"] {
+        assert!(v["ops"][q]["after"]["mul"].as_f64().unwrap() > 0.0, "ops.{q}");
+    }
+}
+
 #[test]
 fn bad_shards_and_merges_are_refused_in_one_line() {
     refuses(&["montecarlo", "--trials", "1", "--k", "1", "--shard", "0/3"], "1 <= I <= N");
@@ -195,7 +246,8 @@ fn bad_shards_and_merges_are_refused_in_one_line() {
 
 /// `eval --derivatives --spec` keeps every key of `eval` and adds the derivatives, equal to
 /// Pinocchio's on the golden states (the reference's own test is in
-/// model-spec/tests/derivatives.rs); `--model` says why it cannot yet.
+/// model-spec/tests/derivatives.rs); `--model` of a model without derivative kernels says
+/// how to get them.
 #[test]
 fn eval_derivatives_by_spec_match_the_golden_values() {
     let golden = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/golden");
@@ -217,7 +269,7 @@ fn eval_derivatives_by_spec_match_the_golden_values() {
             assert!(e <= 1e-11, "state {i}, {key}: {e:e}");
         }
     }
-    refuses(&["eval", "--derivatives", "--model", "tilthex_arm2", "--states", &states], "not built yet");
+    refuses(&["eval", "--derivatives", "--model", "tilthex_arm2", "--states", &states], "kernels: {derivatives: true}");
     let plain = scratch("plain.json", br#"[{"q": [0,0,0,0,0,0,0,0], "qd": [0,0,0,0,0,0,0,0]}]"#);
     refuses(
         &["eval", "--derivatives", "--spec", &format!("{golden}/golden_arm2.yaml"), "--states", plain.to_str().unwrap()],
