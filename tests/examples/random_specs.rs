@@ -3,6 +3,8 @@
 //! `SKYARM_MODELS=DIR cargo test`: the generator is checked on models nobody tuned it to.
 //! Every other spec beyond COUNT / 2 is a robot from a URDF written beside it (rpy origins,
 //! oblique axes, fixed joints, massless links, the base's centre of mass off its frame).
+//! Every other DH spec, and every other URDF one, asks for the derivative kernels
+//! (`kernels: {derivatives: true}`), which tests/tests/derivatives.rs then checks.
 //!
 //! Usage: `cargo run -p skyarm-tests --example random_specs -- DIR [COUNT] [SEED]`
 
@@ -22,18 +24,25 @@ fn main() {
         std::fs::write(&path, text).unwrap_or_else(|e| panic!("{path}: {e}"));
         println!("{path}");
     };
+    const DERIVATIVES: &str = "kernels:\n  derivatives: true\n";
     for i in 0..count {
         let joints = i % 6;
         let name = format!("random_{seed}_{i}");
         if i >= count / 2 && i % 2 == 1 {
-            let (_, spec, urdf) = random_frame_specs(&mut rng, &name, joints + 1);
+            let (_, mut spec, urdf) = random_frame_specs(&mut rng, &name, joints + 1);
+            if i % 4 == 3 {
+                spec += DERIVATIVES;
+            }
             write(format!("{dir}/{name}.urdf"), &urdf);
             let path = format!("{dir}/{name}.yaml");
             skyarm_spec::parse_str(&spec, &path).unwrap_or_else(|e| panic!("generated an invalid spec: {e}"));
             write(path, &spec);
             continue;
         }
-        let text = random_spec_text(&mut rng, &name, joints);
+        let mut text = random_spec_text(&mut rng, &name, joints);
+        if i % 2 == 0 {
+            text += DERIVATIVES;
+        }
         skyarm_spec::parse_str(&text, &name).unwrap_or_else(|e| panic!("generated an invalid spec: {e}"));
         write(format!("{dir}/{name}.yaml"), &text);
     }

@@ -14,7 +14,7 @@
 
 use skyarm_generated::{MODELS, ModelInfo};
 use skyarm_spec::Model;
-use skyarm_spec::reference::{Reference, allocation};
+use skyarm_spec::reference::Reference;
 use skyarm_spec::sample::{Rng, random_state};
 use skyarm_tests::relative_error;
 
@@ -146,5 +146,145 @@ fn derivative_kernels_match_the_reference() {
     for info in models {
         let (w64, w32) = check_model(info);
         println!("{}: worst relative error f64 {w64:.2e}, f32 {w32:.2e} over {STATES} states", info.name);
+    }
+}
+
+/// Column `k` of `df/dx` by the fourth-order central difference, the step `H` relative to
+/// `x_k` where it is larger than 1 (rotor inputs are ~1e5).
+fn difference(x: &[f64], k: usize, f: &mut dyn FnMut(&[f64]) -> Vec<f64>) -> Vec<f64> {
+    const H: f64 = 1e-3;
+    let h = H * x[k].abs().max(1.0);
+    let mut at = |s: f64| {
+        let mut y = x.to_vec();
+        y[k] += s * h;
+        f(&y)
+    };
+    let (p1, m1, p2, m2) = (at(1.0), at(-1.0), at(2.0), at(-2.0));
+    (0..p1.len()).map(|i| (8.0 * (p1[i] - m1[i]) - (p2[i] - m2[i])) / (12.0 * h)).collect()
+}
+
+/// `df/dx`, row-major, by [`difference`].
+fn differences(x: &[f64], f: &mut dyn FnMut(&[f64]) -> Vec<f64>) -> Vec<f64> {
+    let columns: Vec<Vec<f64>> = (0..x.len()).map(|k| difference(x, k, f)).collect();
+    (0..columns[0].len()).flat_map(|r| columns.iter().map(move |c| c[r])).collect()
+}
+
+/// The generated f64 kernels `M`, `c + g` and `G_w` of one model, on slices.
+struct Generated<'a> {
+    info: &'a ModelInfo,
+    damping: Vec<f64>,
+}
+
+impl Generated<'_> {
+    fn mass_matrix(&self, q: &[f64]) -> Vec<f64> {
+        let mut m = vec![0.0; self.info.nq * self.info.nq];
+        (self.info.f64.mass_matrix)(q, q, &mut m).unwrap();
+        m
+    }
+    /// `tau = M qdd + c + g + D qd`.
+    fn torque(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
+        let nq = self.info.nq;
+        let (m, mut nle) = (self.mass_matrix(q), vec![0.0; nq]);
+        (self.info.f64.nonlinear_effects)(q, qd, &mut nle).unwrap();
+        (0..nq).map(|i| nle[i] + self.damping[i] * qd[i] + (0..nq).map(|j| m[i * nq + j] * qdd[j]).sum::<f64>()).collect()
+    }
+    /// `B(q) w`, row by row.
+    fn inputs(&self, q: &[f64], w: &[f64]) -> Vec<f64> {
+        let nu = self.info.nu;
+        let mut gw = vec![0.0; 6 * nu];
+        (self.info.f64.allocation)(q, q, &mut gw).unwrap();
+        (0..6).map(|r| (0..nu).map(|i| gw[r * nu + i] * w[i]).sum::<f64>()).chain(w[nu..].iter().copied()).collect()
+    }
+    /// The forward dynamics kernel's `qdd` and partials, flat.
+    fn forward(&self, q: &[f64], qd: &[f64], w: &[f64]) -> Vec<f64> {
+        let (nq, nw) = (self.info.nq, w.len());
+        let mut out = vec![0.0; nq * (1 + 2 * nq + nw)];
+        (self.info.derivatives_f64.as_ref().unwrap().forward_dynamics_derivatives)(q, qd, w, &mut out).unwrap();
+        out
+    }
+    fn inverse(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; 2 * self.info.nq * self.info.nq];
+        (self.info.derivatives_f64.as_ref().unwrap().rnea_derivatives)(q, qd, qdd, &mut out).unwrap();
+        out
+    }
+}
+
+/// The kernels against central differences of the generated `M`, `c + g` (`dtau`) and of
+/// their own `qdd` (`dqdd`): truncation `~H^4` and round-off `~cond(M) eps / H`; the
+/// reference's own test (model-spec/tests/derivatives.rs) saw 1e-9 at worst.
+#[test]
+fn derivative_kernels_match_finite_differences() {
+    const FINITE_DIFFERENCE: f64 = 1e-8;
+    for info in with_derivatives() {
+        let model = skyarm_sim::compiled_model(info);
+        let kernels = Generated { info, damping: model.damping() };
+        let nq = info.nq;
+        let nn = nq * nq;
+        let mut rng = Rng::new(info.spec_hash ^ 0xfd);
+        for _ in 0..10 {
+            let (q, qd) = random_state(&model, &mut rng, 70f64.to_radians(), 3.0);
+            let (qdd, w) = random_inputs(&model, &mut rng);
+            let (id, fd) = (kernels.inverse(&q, &qd, &qdd), kernels.forward(&q, &qd, &w));
+            let qdd_of = |f: Vec<f64>| f[..nq].to_vec();
+            let checks = [
+                ("dtau_dq", &id[..nn], differences(&q, &mut |x| kernels.torque(x, &qd, &qdd))),
+                ("dtau_dqd", &id[nn..], differences(&qd, &mut |x| kernels.torque(&q, x, &qdd))),
+                ("dqdd_dq", &fd[nq..nq + nn], differences(&q, &mut |x| qdd_of(kernels.forward(x, &qd, &w)))),
+                ("dqdd_dqd", &fd[nq + nn..nq + 2 * nn], differences(&qd, &mut |x| qdd_of(kernels.forward(&q, x, &w)))),
+                ("dqdd_dw", &fd[nq + 2 * nn..], differences(&w, &mut |x| qdd_of(kernels.forward(&q, &qd, x)))),
+            ];
+            for (name, got, want) in checks {
+                let err = relative_error(got, &want);
+                assert!(err <= FINITE_DIFFERENCE, "{} {name}: relative error {err:e}", info.name);
+            }
+            // The forward dynamics' qdd solves tau(q, qd, qdd) = B w.
+            let residual = relative_error(&kernels.torque(&q, &qd, &fd[..nq]), &kernels.inputs(&q, &w));
+            assert!(residual <= 1e-12, "{}: tau(qdd_fd) = B w to {residual:e}", info.name);
+        }
+    }
+}
+
+/// Identities, with the separate kernels: at rest `dtau_dqd = D` (the Coriolis terms have
+/// no slope) and `dtau_dq = dg/dq` (differences of the gravity kernel); `M dqdd_dw = B`.
+#[test]
+fn derivative_kernels_obey_their_identities() {
+    for info in with_derivatives() {
+        let model = skyarm_sim::compiled_model(info);
+        let kernels = Generated { info, damping: model.damping() };
+        let (nq, nw) = (info.nq, info.nu + info.nq - 6);
+        let nn = nq * nq;
+        let mut rng = Rng::new(info.spec_hash ^ 0x1d);
+        for _ in 0..20 {
+            let (q, _) = random_state(&model, &mut rng, 70f64.to_radians(), 3.0);
+            let zero = vec![0.0; nq];
+            let id = kernels.inverse(&q, &zero, &zero);
+            for i in 0..nq {
+                for k in 0..nq {
+                    let want = if i == k { kernels.damping[i] } else { 0.0 };
+                    // Exactly: the closed form's velocity partials vanish at qd = 0 (each
+                    // term keeps a velocity factor), leaving the constant D.
+                    assert_eq!(id[nn + i * nq + k], want, "{}: dtau_dqd[{i}][{k}] at rest", info.name);
+                }
+            }
+            let gravity = |x: &[f64]| {
+                let mut g = vec![0.0; nq];
+                (info.f64.gravity)(x, x, &mut g).unwrap();
+                g
+            };
+            let dg_dq = differences(&q, &mut |x| gravity(x));
+            let scale = model.total_mass() * model.gravity.norm();
+            let err = id[..nn].iter().zip(&dg_dq).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())) / scale;
+            assert!(err <= 1e-9, "{}: dtau_dq = dg/dq at rest: {err:e}", info.name);
+            let (_, w) = random_inputs(&model, &mut rng);
+            let fd = kernels.forward(&q, &zero, &w);
+            let m = kernels.mass_matrix(&q);
+            for c in 0..nw {
+                let e: Vec<f64> = (0..nw).map(|k| f64::from(k == c)).collect();
+                let b = kernels.inputs(&q, &e);
+                let mb: Vec<f64> = (0..nq).map(|i| (0..nq).map(|j| m[i * nq + j] * fd[nq + 2 * nn + j * nw + c]).sum()).collect();
+                let err = relative_error(&mb, &b);
+                assert!(err <= 1e-12, "{}: M dqdd_dw = B, column {c}: {err:e}", info.name);
+            }
+        }
     }
 }
