@@ -240,24 +240,35 @@ pub fn linearization<T: Real, const NQ: usize, const NX: usize, const NW: usize>
 /// `A_d = [[I + h^2 A_q, h (I + h A_qd)], [h A_q, I + h A_qd]]`, `B_d = [[h^2 B_w], [h B_w]]`
 /// (exact for that integrator, first order in `h` against the flow).
 pub fn discretize<T: Real, const NX: usize, const NW: usize>(continuous: &Linearization<T, NX, NW>, h: T) -> Linearization<T, NX, NW> {
-    let nq = NX / 2;
     let mut d = Linearization::zeros();
+    discretize_flat(continuous.a.as_flattened(), continuous.b.as_flattened(), NX / 2, h, d.a.as_flattened_mut(), d.b.as_flattened_mut());
+    d
+}
+
+/// [`discretize`] on row-major slices (`a`: `2 nq x 2 nq`, `b`: `2 nq x nw`, `nw` from
+/// `b`'s length), for callers whose sizes are known at run time. Writes `a_out`, `b_out`;
+/// slices of other lengths leave them untouched.
+pub fn discretize_flat<T: Real>(a: &[T], b: &[T], nq: usize, h: T, a_out: &mut [T], b_out: &mut [T]) {
+    let nx = 2 * nq;
+    if nx == 0 || a.len() != nx * nx || a_out.len() != a.len() || b.len() % nx != 0 || b_out.len() != b.len() {
+        return;
+    }
+    let nw = b.len() / nx;
     for i in 0..nq {
         let (lower, upper) = (nq + i, i);
-        for k in 0..NX {
+        for k in 0..nx {
             let identity = if k == lower { T::ONE } else { T::ZERO };
             // Lower rows: qd+ = qd + h qdd.
-            d.a[lower][k] = identity + h * continuous.a[lower][k];
+            a_out[lower * nx + k] = identity + h * a[lower * nx + k];
             // Upper rows: q+ = q + h qd+.
             let q_identity = if k == upper { T::ONE } else { T::ZERO };
-            d.a[upper][k] = q_identity + h * d.a[lower][k];
+            a_out[upper * nx + k] = q_identity + h * a_out[lower * nx + k];
         }
-        for c in 0..NW {
-            d.b[lower][c] = h * continuous.b[lower][c];
-            d.b[upper][c] = h * d.b[lower][c];
+        for c in 0..nw {
+            b_out[lower * nw + c] = h * b[lower * nw + c];
+            b_out[upper * nw + c] = h * b_out[lower * nw + c];
         }
     }
-    d
 }
 
 /// A `repr(C)` struct of `T`s alone viewed over a flat slice of exactly its size.

@@ -6,6 +6,7 @@ pub mod controller_config;
 pub mod experiments;
 pub mod flight;
 pub mod hover;
+pub mod lqr;
 pub mod perturb;
 pub mod registry;
 pub mod sensors;
