@@ -17,6 +17,9 @@
 //! `A = [[0, I], [dqdd_dq, dqdd_dqd]]`, `B = [[0], [dqdd_dw]]`; [`discretize`] gives the
 //! map of one semi-implicit Euler step of length `h` (`qd+ = qd + h qdd`, `q+ = q + h qd+`).
 
+// Index loops read like the sums they implement (as in the controller).
+#![allow(clippy::needless_range_loop)]
+
 use crate::Real;
 
 /// `dtau_dq`, `dtau_dqd`: entry `[i][k]` is `d tau_i / d q_k` (`d qd_k`).
@@ -250,7 +253,7 @@ pub fn discretize<T: Real, const NX: usize, const NW: usize>(continuous: &Linear
 /// slices of other lengths leave them untouched.
 pub fn discretize_flat<T: Real>(a: &[T], b: &[T], nq: usize, h: T, a_out: &mut [T], b_out: &mut [T]) {
     let nx = 2 * nq;
-    if nx == 0 || a.len() != nx * nx || a_out.len() != a.len() || b.len() % nx != 0 || b_out.len() != b.len() {
+    if nx == 0 || a.len() != nx * nx || a_out.len() != a.len() || !b.len().is_multiple_of(nx) || b_out.len() != b.len() {
         return;
     }
     let nw = b.len() / nx;

@@ -122,7 +122,7 @@ fn solve_spd(s: &[f64], rhs: &[f64], n: usize, c: usize) -> Option<Vec<f64>> {
     let mut l = vec![0.0; n * n];
     for j in 0..n {
         let d = s[j * n + j] - (0..j).map(|k| l[j * n + k] * l[j * n + k]).sum::<f64>();
-        if !(d > 0.0) {
+        if d.is_nan() || d <= 0.0 {
             return None;
         }
         l[j * n + j] = d.sqrt();
