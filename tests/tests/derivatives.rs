@@ -209,9 +209,39 @@ impl Generated<'_> {
     }
 }
 
+/// `||M||_max ||M^-1||_max` (an estimate of the condition number, within a factor `nq^2`),
+/// `M^-1` by Gauss-Jordan elimination.
+fn condition(m: &[f64], n: usize) -> f64 {
+    let mut a = m.to_vec();
+    let mut inv: Vec<f64> = (0..n * n).map(|i| f64::from(i % (n + 1) == 0)).collect();
+    for c in 0..n {
+        let p = (c..n).max_by(|&i, &j| a[i * n + c].abs().total_cmp(&a[j * n + c].abs())).unwrap();
+        for k in 0..n {
+            a.swap(c * n + k, p * n + k);
+            inv.swap(c * n + k, p * n + k);
+        }
+        let d = a[c * n + c];
+        for k in 0..n {
+            a[c * n + k] /= d;
+            inv[c * n + k] /= d;
+        }
+        for r in (0..n).filter(|&r| r != c) {
+            let f = a[r * n + c];
+            for k in 0..n {
+                a[r * n + k] -= f * a[c * n + k];
+                inv[r * n + k] -= f * inv[c * n + k];
+            }
+        }
+    }
+    let norm = |v: &[f64]| v.iter().fold(0.0f64, |acc, x| acc.max(x.abs()));
+    norm(m) * norm(&inv)
+}
+
 /// The kernels against central differences of the generated `M`, `c + g` (`dtau`) and of
-/// their own `qdd` (`dqdd`): truncation `~H^4` and round-off `~cond(M) eps / H`; the
-/// reference's own test (model-spec/tests/derivatives.rs) saw 1e-9 at worst.
+/// their own `qdd` (`dqdd`): truncation `~H^4` and round-off `~eps |f| / H`, which for what
+/// goes through `M^-1` is `~cond(M) eps / H` = 2.2e-13 cond(M) at `H = 1e-3`: the bound is
+/// 1e-8, or ten times that where `M` is worse conditioned (a 7-DoF arm's `dqdd_dq` differs
+/// from its differences by 2.2e-8 while equal to the reference's dual numbers to 1e-12).
 #[test]
 fn derivative_kernels_match_finite_differences() {
     const FINITE_DIFFERENCE: f64 = 1e-8;
@@ -233,9 +263,11 @@ fn derivative_kernels_match_finite_differences() {
                 ("dqdd_dqd", &fd[nq + nn..nq + 2 * nn], differences(&qd, &mut |x| qdd_of(kernels.forward(&q, x, &w)))),
                 ("dqdd_dw", &fd[nq + 2 * nn..], differences(&w, &mut |x| qdd_of(kernels.forward(&q, &qd, x)))),
             ];
+            let through_inverse = FINITE_DIFFERENCE.max(2.2e-12 * condition(&kernels.mass_matrix(&q), nq));
             for (name, got, want) in checks {
                 let err = relative_error(got, &want);
-                assert!(err <= FINITE_DIFFERENCE, "{} {name}: relative error {err:e}", info.name);
+                let bound = if name.starts_with("dqdd") { through_inverse } else { FINITE_DIFFERENCE };
+                assert!(err <= bound, "{} {name}: relative error {err:e} (bound {bound:e})", info.name);
             }
             // The forward dynamics' qdd solves tau(q, qd, qdd) = B w.
             let residual = relative_error(&kernels.torque(&q, &qd, &fd[..nq]), &kernels.inputs(&q, &w));
