@@ -28,6 +28,13 @@ pub fn summary(model: &Model) -> String {
             push(&mut out, format!("  URDF joints off the chain, held at zero: {}", urdf.held.join(", ")));
         }
     }
+    push(
+        &mut out,
+        format!(
+            "  derivative kernels: {}",
+            if model.derivative_kernels { "yes (kernels: {derivatives: true})" } else { "no (add kernels: {derivatives: true} for MPC)" }
+        ),
+    );
     for (i, j) in model.joints.iter().enumerate() {
         let limits = j.limits.map_or("unlimited".to_string(), |[lo, hi]| format!("[{lo}, {hi}]"));
         push(&mut out, format!("  joint {} {:?} {:?}, limits {limits}", i + 1, j.name, j.kind));
