@@ -49,6 +49,34 @@ impl Default for Weights {
     }
 }
 
+impl Weights {
+    /// The diagonal of `Q` for the augmented state `[q - q*; qd; z; commands in flight]`
+    /// (`n` entries): each the inverse square of its accepted deviation.
+    fn state_costs(&self, nq: usize, n: usize) -> Vec<f64> {
+        let deviation = |k: usize| match k {
+            0..3 => self.position,
+            3..6 => self.attitude,
+            _ => self.joint,
+        };
+        (0..n)
+            .map(|i| match i / nq {
+                0 => 1.0 / deviation(i).powi(2),
+                1 => 1.0 / (self.rate * deviation(i - nq)).powi(2),
+                2 => 1.0 / (self.integral * deviation(i - 2 * nq)).powi(2),
+                // The commands in flight cost nothing of themselves.
+                _ => 0.0,
+            })
+            .collect()
+    }
+
+    /// The diagonal of `R` for `w = [u; tau_m]`: rotor inputs against the mean hover input,
+    /// joint torques against the torque that gives each joint's inertia `joint_acceleration`.
+    fn input_costs(&self, nu: usize, mean_hover: f64, joint_inertias: &[f64]) -> Vec<f64> {
+        let rotors = std::iter::repeat_n(self.rotor * mean_hover, nu);
+        rotors.chain(joint_inertias.iter().map(|m| self.joint_acceleration * m)).map(|d| 1.0 / (d * d)).collect()
+    }
+}
+
 /// Why no gain could be computed.
 #[derive(Clone, Debug, PartialEq)]
 pub enum LqrError {
@@ -188,6 +216,43 @@ pub fn riccati_gain(a: &[f64], b: &[f64], q: &[f64], r: &[f64]) -> Result<(Vec<f
     Err(LqrError::NoConvergence { iterations: MAX_ITERATIONS, change })
 }
 
+/// The discrete `(A_d, B_d)` (`2 nq x 2 nq`, `2 nq x nw`) augmented with the integral of the
+/// coordinate error, `z+ = z + h (q - q*)`, and the `delay` commands in flight (newest
+/// first; the plant driven by the oldest, the newest the input): the system the gain is for.
+fn augmented(ad: &[f64], bd: &[f64], nq: usize, period: f64, delay: usize) -> (Vec<f64>, Vec<f64>) {
+    let nx = 2 * nq;
+    let nw = bd.len() / nx;
+    let core = 3 * nq;
+    let n = core + delay * nw;
+    let mut a = vec![0.0; n * n];
+    let mut b = vec![0.0; n * nw];
+    for i in 0..nx {
+        a[i * n..i * n + nx].copy_from_slice(&ad[i * nx..(i + 1) * nx]);
+        if delay == 0 {
+            b[i * nw..(i + 1) * nw].copy_from_slice(&bd[i * nw..(i + 1) * nw]);
+        } else {
+            // The plant is driven by the oldest command in flight.
+            let oldest = core + (delay - 1) * nw;
+            a[i * n + oldest..i * n + oldest + nw].copy_from_slice(&bd[i * nw..(i + 1) * nw]);
+        }
+    }
+    for i in 0..nq {
+        a[(nx + i) * n + i] = period;
+        a[(nx + i) * n + nx + i] = 1.0;
+    }
+    for j in 0..delay {
+        for c in 0..nw {
+            let row = core + j * nw + c;
+            if j == 0 {
+                b[row * nw + c] = 1.0;
+            } else {
+                a[row * n + core + (j - 1) * nw + c] = 1.0;
+            }
+        }
+    }
+    (a, b)
+}
+
 impl LqrHover {
     /// The law that holds `model` (compiled as `info`) at `hover_q` at rest, at the control
     /// period of `settings` (which [`Flight::settings`] returns; the law reads nothing else
@@ -221,55 +286,13 @@ impl LqrHover {
         (kernels.linearize)(hover_q, &vec![0.0; nq], &hover_w, &mut linear).map_err(|_| LqrError::NotPositiveDefinite)?;
         let (mut ad, mut bd) = (vec![0.0; nx * nx], vec![0.0; nx * nw]);
         skyarm_model::derivatives::discretize_flat(&linear[..nx * nx], &linear[nx * nx..], nq, period, &mut ad, &mut bd);
-        // Augmented with z+ = z + h (q - q*) and the commands in flight.
-        let core = 3 * nq;
-        let n = core + delay * nw;
-        let mut a = vec![0.0; n * n];
-        let mut b = vec![0.0; n * nw];
-        for i in 0..nx {
-            a[i * n..i * n + nx].copy_from_slice(&ad[i * nx..(i + 1) * nx]);
-            if delay == 0 {
-                b[i * nw..(i + 1) * nw].copy_from_slice(&bd[i * nw..(i + 1) * nw]);
-            } else {
-                // The plant is driven by the oldest command in flight.
-                let oldest = core + (delay - 1) * nw;
-                a[i * n + oldest..i * n + oldest + nw].copy_from_slice(&bd[i * nw..(i + 1) * nw]);
-            }
-        }
-        for i in 0..nq {
-            a[(nx + i) * n + i] = period;
-            a[(nx + i) * n + nx + i] = 1.0;
-        }
-        for j in 0..delay {
-            for c in 0..nw {
-                let row = core + j * nw + c;
-                if j == 0 {
-                    b[row * nw + c] = 1.0;
-                } else {
-                    a[row * n + core + (j - 1) * nw + c] = 1.0;
-                }
-            }
-        }
-        let deviation = |k: usize| match k {
-            0..3 => weights.position,
-            3..6 => weights.attitude,
-            _ => weights.joint,
-        };
-        let q: Vec<f64> = (0..n)
-            .map(|i| match i / nq {
-                0 => 1.0 / deviation(i).powi(2),
-                1 => 1.0 / (weights.rate * deviation(i - nq)).powi(2),
-                2 => 1.0 / (weights.integral * deviation(i - nx)).powi(2),
-                // The commands in flight cost nothing of themselves.
-                _ => 0.0,
-            })
-            .collect();
+        let (a, b) = augmented(&ad, &bd, nq, period, delay);
+        let n = 3 * nq + delay * nw;
         let mean_hover = u.iter().sum::<f64>() / nu as f64;
         let mut mass = vec![0.0; nq * nq];
         (info.f64.mass_matrix)(hover_q, hover_q, &mut mass).map_err(|_| LqrError::NotPositiveDefinite)?;
-        let torque = |j: usize| weights.joint_acceleration * mass[(6 + j) * nq + 6 + j];
-        let r: Vec<f64> =
-            (0..nw).map(|k| if k < nu { weights.rotor * mean_hover } else { torque(k - nu) }).map(|d| 1.0 / (d * d)).collect();
+        let joint_inertias: Vec<f64> = (6..nq).map(|k| mass[k * nq + k]).collect();
+        let (q, r) = (weights.state_costs(nq, n), weights.input_costs(nu, mean_hover, &joint_inertias));
         let (gain, iterations) = riccati_gain(&a, &b, &q, &r)?;
         Ok(LqrHover {
             settings,
