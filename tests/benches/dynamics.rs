@@ -1,5 +1,6 @@
 //! Developer benchmarks (divan): generated kernels against the numeric reference on
-//! tilthex_arm4, per quantity and all at once. `cargo bench -p skyarm-tests`.
+//! tilthex_arm4, per quantity and all at once, and the inverse dynamics' derivatives.
+//! `cargo bench -p skyarm-tests`.
 //! The figures in the README come from `skyarm bench`, which measures all of these in one
 //! run and prints them as ratios (JSON with `--json`).
 
@@ -95,5 +96,44 @@ fn numeric_jacobian_dot(b: divan::Bencher) {
         i += 1;
         r.jacobian_dot_into(&mut out, black_box(q), black_box(qd));
         black_box(&out);
+    });
+}
+
+/// A compiled model with derivative kernels (tilthex_arm4 when present), its spec, states
+/// and one acceleration; `None` where no model has them.
+fn derivative_setup() -> Option<(&'static ModelInfo, skyarm_spec::Model, States, Vec<f64>)> {
+    let info = skyarm_generated::find("tilthex_arm4")
+        .filter(|m| m.derivatives_f64.is_some())
+        .or_else(|| skyarm_generated::MODELS.iter().find(|m| m.derivatives_f64.is_some()))?;
+    let model = skyarm_sim::compiled_model(info);
+    let mut rng = Rng::new(2);
+    let states = (0..64).map(|_| random_state(&model, &mut rng, 1.0, 3.0)).collect();
+    let qdd = (0..model.nq()).map(|_| rng.range(-3.0, 3.0)).collect();
+    Some((info, model, states, qdd))
+}
+
+#[divan::bench]
+fn generated_rnea_derivatives(b: divan::Bencher) {
+    let Some((info, model, states, qdd)) = derivative_setup() else { return };
+    let kernel = info.derivatives_f64.as_ref().map(|k| k.rnea_derivatives).expect("filtered on");
+    let mut out = vec![0.0; 2 * model.nq() * model.nq()];
+    let mut i = 0;
+    b.bench_local(|| {
+        let (q, qd) = &states[i % states.len()];
+        i += 1;
+        let _ = kernel(black_box(q), black_box(qd), black_box(&qdd), &mut out);
+        black_box(&out);
+    });
+}
+
+#[divan::bench]
+fn numeric_rnea_derivatives(b: divan::Bencher) {
+    let Some((_, model, states, qdd)) = derivative_setup() else { return };
+    let r = Reference::new(&model);
+    let mut i = 0;
+    b.bench_local(|| {
+        let (q, qd) = &states[i % states.len()];
+        i += 1;
+        black_box(r.inverse_dynamics_derivatives(black_box(q), black_box(qd), black_box(&qdd)));
     });
 }
