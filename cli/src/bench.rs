@@ -246,7 +246,7 @@ impl Numeric<'_> {
 /// Generated f64, generated f32 and numeric times per quantity, and the median over rounds
 /// of each round's numeric / f64 ratio.
 fn compare(info: &ModelInfo, model: &Model, states: &States, rounds: usize) -> [Times; 4] {
-    let (mut g64, mut g32, mut num, mut speedup) = (Times::default(), Times::default(), Times::default(), Times::default());
+    let mut figures: [Times; 4] = Default::default();
     let mut numeric = Numeric {
         model,
         reference: Reference::new(model),
@@ -271,11 +271,7 @@ fn compare(info: &ModelInfo, model: &Model, states: &States, rounds: usize) -> [
         };
         let mut reference = |i: usize| numeric.run(quantity, &states.q[i], &states.qd[i]);
         let t = interleaved(rounds, states.q.len(), &mut [&mut f64_kernel, &mut f32_kernel, &mut reference]);
-        g64.set(quantity, median(&t[0]));
-        g32.set(quantity, median(&t[1]));
-        num.set(quantity, median(&t[2]));
-        let ratios: Vec<f64> = t[2].iter().zip(&t[0]).map(|(n, g)| n / g).collect();
-        speedup.set(quantity, median(&ratios));
+        record(&mut figures, quantity, &t);
     }
     if let (Some(d64), Some(d32)) = (&info.derivatives_f64, &info.derivatives_f32) {
         let (w32, qdd32): (Vec<f32>, Vec<f32>) =
@@ -297,14 +293,21 @@ fn compare(info: &ModelInfo, model: &Model, states: &States, rounds: usize) -> [
             };
             let mut reference = |i: usize| numeric.run(quantity, &states.q[i], &states.qd[i]);
             let t = interleaved(rounds, states.q.len(), &mut [&mut f64_kernel, &mut f32_kernel, &mut reference]);
-            g64.set(quantity, median(&t[0]));
-            g32.set(quantity, median(&t[1]));
-            num.set(quantity, median(&t[2]));
-            let ratios: Vec<f64> = t[2].iter().zip(&t[0]).map(|(n, g)| n / g).collect();
-            speedup.set(quantity, median(&ratios));
+            record(&mut figures, quantity, &t);
         }
     }
-    [g64, g32, num, speedup]
+    figures
+}
+
+/// The medians of one quantity's interleaved times (`t`: f64, f32, numeric) into
+/// `[generated f64, generated f32, numeric, speedup]`, the speedup the median of the
+/// per-round ratios.
+fn record(figures: &mut [Times; 4], quantity: Quantity, t: &[Vec<f64>]) {
+    for (times, side) in figures.iter_mut().zip(t) {
+        times.set(quantity, median(side));
+    }
+    let ratios: Vec<f64> = t[2].iter().zip(&t[0]).map(|(n, g)| n / g).collect();
+    figures[3].set(quantity, median(&ratios));
 }
 
 /// The random states, in both precisions.

@@ -138,30 +138,17 @@ fn fewest_operations(a: Vec<Sym>, b: Vec<Sym>) -> Vec<Sym> {
 
 /// `de/dq_k`, sharing work with earlier calls through `memo` (one memo per `k`).
 pub(crate) fn partial(e: Sym, k: usize, memo: &mut HashMap<Id, Id>) -> Sym {
-    Sym(graph(|g| {
-        g.derivative(
-            e.0,
-            &mut |g, leaf| match leaf {
-                Node::Coordinate(j) if j as usize == k => g.constant(1.0),
-                _ => g.constant(0.0),
-            },
-            memo,
-        )
-    }))
+    partial_by(e, Node::Coordinate(k as u16), memo)
 }
 
 /// `de/dqd_k`, sharing work with earlier calls through `memo` (one memo per `k`).
 pub(crate) fn partial_velocity(e: Sym, k: usize, memo: &mut HashMap<Id, Id>) -> Sym {
-    Sym(graph(|g| {
-        g.derivative(
-            e.0,
-            &mut |g, leaf| match leaf {
-                Node::Velocity(j) if j as usize == k => g.constant(1.0),
-                _ => g.constant(0.0),
-            },
-            memo,
-        )
-    }))
+    partial_by(e, Node::Velocity(k as u16), memo)
+}
+
+/// `de/d leaf` for one leaf (every other held constant).
+fn partial_by(e: Sym, variable: Node, memo: &mut HashMap<Id, Id>) -> Sym {
+    Sym(graph(|g| g.derivative(e.0, &mut |g, leaf| g.constant(if leaf == variable { 1.0 } else { 0.0 }), memo)))
 }
 
 /// `de/dt` at zero acceleration: `sum_k de/dq_k qd_k` (velocities held constant).
