@@ -30,6 +30,15 @@ fn numbers(v: &serde_json::Value) -> Vec<f64> {
     }
 }
 
+/// The max-norm difference of two JSON arrays of numbers over `want`'s max norm (`what`
+/// names them if their lengths differ).
+fn relative(got: &serde_json::Value, want: &serde_json::Value, what: &str) -> f64 {
+    let (x, y) = (numbers(got), numbers(want));
+    assert_eq!(x.len(), y.len(), "{what}: lengths");
+    let scale = y.iter().fold(1e-300f64, |m, v| m.max(v.abs()));
+    x.iter().zip(&y).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / scale
+}
+
 fn refuses(args: &[&str], cause: &str) {
     let (code, _, err) = skyarm(args);
     assert_ne!(code, 0, "{args:?} succeeded");
@@ -143,10 +152,7 @@ fn eval_by_spec_and_by_model_agree() {
         assert_eq!((c1, c2), (0, 0), "{name}");
         let (a, b): (serde_json::Value, serde_json::Value) = (serde_json::from_str(&a).unwrap(), serde_json::from_str(&b).unwrap());
         for key in ["M", "c", "g", "J", "Jdot", "Gw", "pe", "Re"] {
-            let (x, y) = (numbers(&a[0][key]), numbers(&b[0][key]));
-            assert_eq!(x.len(), y.len(), "{name} {key}");
-            let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
-            let err = x.iter().zip(&y).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / scale;
+            let err = relative(&b[0][key], &a[0][key], &format!("{name} {key}"));
             assert!(err < 1e-12, "{name} {key}: {err:e}");
         }
     }
@@ -176,10 +182,7 @@ fn eval_derivatives_by_spec_and_by_model_agree() {
     assert_eq!((c1, c2), (0, 0), "{e1}{e2}");
     let (a, b): (serde_json::Value, serde_json::Value) = (serde_json::from_str(&a).unwrap(), serde_json::from_str(&b).unwrap());
     for key in ["M", "nle", "dtau_dq", "dtau_dqd", "qdd_fd", "dqdd_dq", "dqdd_dqd", "dqdd_dw"] {
-        let (x, y) = (numbers(&a[0][key]), numbers(&b[0][key]));
-        assert_eq!(x.len(), y.len(), "{key}");
-        let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
-        let err = x.iter().zip(&y).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / scale;
+        let err = relative(&b[0][key], &a[0][key], key);
         assert!(err < 1e-9, "{key}: {err:e}");
     }
 }
@@ -262,10 +265,7 @@ fn eval_derivatives_by_spec_match_the_golden_values() {
             assert!(got[i].get(key).is_some(), "state {i}: {key} missing");
         }
         for (key, value) in expected.as_object().unwrap() {
-            let (x, y) = (numbers(&got[i][key]), numbers(value));
-            assert_eq!(x.len(), y.len(), "state {i}, {key}");
-            let scale = y.iter().fold(1e-300f64, |m, v| m.max(v.abs()));
-            let e = x.iter().zip(&y).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / scale;
+            let e = relative(&got[i][key], value, &format!("state {i}, {key}"));
             assert!(e <= 1e-11, "state {i}, {key}: {e:e}");
         }
     }
