@@ -165,7 +165,6 @@ pub fn emit_module(model: &Model, derivation: &Derivation, options: EmitOptions)
         outputs: derivation.quantities.iter().collect(),
         aggregate: None,
     });
-    let n_plain = kernels.len();
     if let Some(d) = &derivation.derivatives {
         kernels.push(Kernel {
             name: "rnea_derivatives",
@@ -198,7 +197,6 @@ pub fn emit_module(model: &Model, derivation: &Derivation, options: EmitOptions)
         #(#items)*
         #dynamics
     };
-    kernels.truncate(n_plain);
     let batched: Vec<&Kernel> =
         BATCHED.iter().map(|n| kernels.iter().find(|k| k.name == *n).expect("a batched kernel is a kernel")).collect();
     let items = batched.iter().map(|k| emit_kernel(graph, k, options, Mode::Batched));

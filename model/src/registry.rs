@@ -152,6 +152,27 @@ impl core::fmt::Display for DerivativeError {
 /// the kernel's struct (`skyarm_model::derivatives`).
 pub type DerivativeKernel<T> = fn(&[T], &[T], &[T], &mut [T]) -> Result<(), DerivativeError>;
 
+/// A derivative kernel's inputs as arrays: `q`, `qd`, and `qdd` or `w`.
+pub type DerivativeInputs<'a, T, const NQ: usize, const N: usize> = (&'a [T; NQ], &'a [T; NQ], &'a [T; N]);
+
+/// A derivative kernel's slices as arrays: `q` and `qd` of `NQ` entries, the third (`qdd`
+/// or `w`) of `N`.
+pub fn derivative_inputs<'a, T, const NQ: usize, const N: usize>(
+    q: &'a [T],
+    qd: &'a [T],
+    third: &'a [T],
+) -> Result<DerivativeInputs<'a, T, NQ, N>, DerivativeError> {
+    match (q.try_into(), qd.try_into(), third.try_into()) {
+        (Ok(q), Ok(qd), Ok(third)) => Ok((q, qd, third)),
+        _ => Err(DerivativeError::LengthMismatch),
+    }
+}
+
+/// A forward-dynamics kernel's `bool` (false: `M` not positive definite) as a result.
+pub fn solved(ok: bool) -> Result<(), DerivativeError> {
+    if ok { Ok(()) } else { Err(DerivativeError::NotPositiveDefinite) }
+}
+
 /// One precision's derivative kernels of a model whose spec asks for them
 /// (`kernels: {derivatives: true}`), on slices.
 #[derive(Clone, Copy, Debug)]
@@ -177,33 +198,26 @@ macro_rules! derivative_kernels {
         /// The derivative kernels on slices (the registry's).
         pub const DERIVATIVE_KERNELS: Option<$crate::registry::DerivativeKernels<Real>> = {
             use $crate::derivatives::{ForwardDynamicsDerivatives, InverseDynamicsDerivatives, Linearization};
-            use $crate::registry::DerivativeError::{LengthMismatch, NotPositiveDefinite};
+            use $crate::registry::DerivativeError::LengthMismatch;
+            use $crate::registry::{derivative_inputs, solved};
             Some($crate::registry::DerivativeKernels {
                 rnea_derivatives: |q, qd, qdd, out| {
-                    let (Ok(q), Ok(qd), Ok(qdd)) = (<&[Real; NQ]>::try_from(q), <&[Real; NQ]>::try_from(qd), <&[Real; NQ]>::try_from(qdd))
-                    else {
-                        return Err(LengthMismatch);
-                    };
+                    let (q, qd, qdd) = derivative_inputs::<Real, NQ, NQ>(q, qd, qdd)?;
                     rnea_derivatives_into(q, qd, qdd, InverseDynamicsDerivatives::from_flat_mut(out).ok_or(LengthMismatch)?);
                     Ok(())
                 },
                 forward_dynamics_derivatives: |q, qd, w, out| {
-                    let (Ok(q), Ok(qd), Ok(w)) =
-                        (<&[Real; NQ]>::try_from(q), <&[Real; NQ]>::try_from(qd), <&[Real; super::NW]>::try_from(w))
-                    else {
-                        return Err(LengthMismatch);
-                    };
-                    let out = ForwardDynamicsDerivatives::from_flat_mut(out).ok_or(LengthMismatch)?;
-                    if forward_dynamics_derivatives_into(q, qd, w, out) { Ok(()) } else { Err(NotPositiveDefinite) }
+                    let (q, qd, w) = derivative_inputs::<Real, NQ, { super::NW }>(q, qd, w)?;
+                    solved(forward_dynamics_derivatives_into(
+                        q,
+                        qd,
+                        w,
+                        ForwardDynamicsDerivatives::from_flat_mut(out).ok_or(LengthMismatch)?,
+                    ))
                 },
                 linearize: |q, qd, w, out| {
-                    let (Ok(q), Ok(qd), Ok(w)) =
-                        (<&[Real; NQ]>::try_from(q), <&[Real; NQ]>::try_from(qd), <&[Real; super::NW]>::try_from(w))
-                    else {
-                        return Err(LengthMismatch);
-                    };
-                    let out = Linearization::from_flat_mut(out).ok_or(LengthMismatch)?;
-                    if linearize_into(q, qd, w, out) { Ok(()) } else { Err(NotPositiveDefinite) }
+                    let (q, qd, w) = derivative_inputs::<Real, NQ, { super::NW }>(q, qd, w)?;
+                    solved(linearize_into(q, qd, w, Linearization::from_flat_mut(out).ok_or(LengthMismatch)?))
                 },
             })
         };
