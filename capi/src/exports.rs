@@ -1,5 +1,48 @@
 //! The exported functions of every compiled model, from one macro over
-//! `skyarm_generated::for_each_model!`: each kernel and the controller, for f64 and f32.
+//! `skyarm_generated::for_each_model!`: each kernel of the kernel table
+//! (`skyarm_model::for_each_kernel!`) and the controller, for f64 and f32.
+
+/// A C kernel's output: written in place where the pointer is aligned for the output's
+/// type (or copied whole), the pose (a tuple, whose layout Rust does not fix) entry by entry.
+macro_rules! c_write {
+    ($real:ty, $out:ident, $into:ident, $name:ident, ($($arg:ident),*); pose) => {{
+        let (p, r) = <M as Kernels<$real, NQ, NU>>::$name($(&$arg),*);
+        unsafe { crate::write($out, &p) };
+        if !$out.is_null() {
+            unsafe { crate::write($out.add(3), r.as_flattened()) };
+        }
+    }};
+    ($real:ty, $out:ident, $into:ident, $name:ident, ($($arg:ident),*); $($output:tt)*) => {
+        unsafe {
+            crate::fill(
+                $out,
+                |o| <M as Kernels<$real, NQ, NU>>::$into($(&$arg,)* o),
+                || <M as Kernels<$real, NQ, NU>>::$name($(&$arg),*),
+            )
+        }
+    };
+}
+
+/// The C functions of the kernel table's rows: `skyarm_<model>_<kernel><suffix>(inputs...,
+/// out)`, each input of its row's length, `out` row-major (the C header says the sizes).
+macro_rules! c_kernels {
+    (($m:ident, $real:ty, $suffix:literal) $({
+        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
+        inputs: ($($arg:ident: $len:tt),*),
+        output: ($($output:tt)*),
+        quantities: [$($quantity:ident),*],
+        batched: $batched:ident,
+        doc: $doc:literal,
+        c_doc: $c_doc:literal,
+    })*) => {$(
+        #[doc = $doc]
+        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_", stringify!($name), $suffix))]
+        pub unsafe extern "C" fn $name($($arg: *const $real,)* out: *mut $real) {
+            $(let Some($arg) = (unsafe { crate::read::<$real, $len>($arg) }) else { return };)*
+            c_write!($real, out, $into, $name, ($($arg),*); $($output)*);
+        }
+    )*};
+}
 
 /// The kernels of one model in one precision: `$real` and the suffix of the C names.
 macro_rules! kernels {
@@ -14,105 +57,7 @@ macro_rules! kernels {
                 == skyarm_model::registry::Layout { nq: NQ, nu: NU }.len() * core::mem::size_of::<$real>()
         );
 
-        /// `M(q)`, NQ x NQ row-major.
-        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_mass_matrix", $suffix))]
-        pub unsafe extern "C" fn mass_matrix(q: *const $real, out: *mut $real) {
-            let Some(q) = (unsafe { crate::read::<$real, NQ>(q) }) else { return };
-            unsafe {
-                crate::fill(
-                    out,
-                    |o| <M as Kernels<$real, NQ, NU>>::mass_matrix_into(&q, o),
-                    || <M as Kernels<$real, NQ, NU>>::mass_matrix(&q),
-                )
-            };
-        }
-        /// `c(q, qd)`, NQ.
-        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_coriolis", $suffix))]
-        pub unsafe extern "C" fn coriolis(q: *const $real, qd: *const $real, out: *mut $real) {
-            let (Some(q), Some(qd)) = (unsafe { crate::read::<$real, NQ>(q) }, unsafe { crate::read::<$real, NQ>(qd) }) else { return };
-            unsafe {
-                crate::fill(
-                    out,
-                    |o| <M as Kernels<$real, NQ, NU>>::coriolis_into(&q, &qd, o),
-                    || <M as Kernels<$real, NQ, NU>>::coriolis(&q, &qd),
-                )
-            };
-        }
-        /// `g(q)`, NQ.
-        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_gravity", $suffix))]
-        pub unsafe extern "C" fn gravity(q: *const $real, out: *mut $real) {
-            let Some(q) = (unsafe { crate::read::<$real, NQ>(q) }) else { return };
-            unsafe {
-                crate::fill(out, |o| <M as Kernels<$real, NQ, NU>>::gravity_into(&q, o), || <M as Kernels<$real, NQ, NU>>::gravity(&q))
-            };
-        }
-        /// `c(q, qd) + g(q)` in one pass, NQ.
-        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_nonlinear_effects", $suffix))]
-        pub unsafe extern "C" fn nonlinear_effects(q: *const $real, qd: *const $real, out: *mut $real) {
-            let (Some(q), Some(qd)) = (unsafe { crate::read::<$real, NQ>(q) }, unsafe { crate::read::<$real, NQ>(qd) }) else { return };
-            unsafe {
-                crate::fill(
-                    out,
-                    |o| <M as Kernels<$real, NQ, NU>>::nonlinear_effects_into(&q, &qd, o),
-                    || <M as Kernels<$real, NQ, NU>>::nonlinear_effects(&q, &qd),
-                )
-            };
-        }
-        /// `J(q)`, 6 x NQ row-major.
-        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_jacobian", $suffix))]
-        pub unsafe extern "C" fn jacobian(q: *const $real, out: *mut $real) {
-            let Some(q) = (unsafe { crate::read::<$real, NQ>(q) }) else { return };
-            unsafe {
-                crate::fill(out, |o| <M as Kernels<$real, NQ, NU>>::jacobian_into(&q, o), || <M as Kernels<$real, NQ, NU>>::jacobian(&q))
-            };
-        }
-        /// `Jdot(q, qd)`, 6 x NQ row-major.
-        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_jacobian_dot", $suffix))]
-        pub unsafe extern "C" fn jacobian_dot(q: *const $real, qd: *const $real, out: *mut $real) {
-            let (Some(q), Some(qd)) = (unsafe { crate::read::<$real, NQ>(q) }, unsafe { crate::read::<$real, NQ>(qd) }) else { return };
-            unsafe {
-                crate::fill(
-                    out,
-                    |o| <M as Kernels<$real, NQ, NU>>::jacobian_dot_into(&q, &qd, o),
-                    || <M as Kernels<$real, NQ, NU>>::jacobian_dot(&q, &qd),
-                )
-            };
-        }
-        /// `G_w(eta)`, 6 x NU row-major, `eta = [phi, theta, psi]`.
-        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_allocation", $suffix))]
-        pub unsafe extern "C" fn allocation(eta: *const $real, out: *mut $real) {
-            let Some(eta) = (unsafe { crate::read::<$real, 3>(eta) }) else { return };
-            unsafe {
-                crate::fill(
-                    out,
-                    |o| <M as Kernels<$real, NQ, NU>>::allocation_into(&eta, o),
-                    || <M as Kernels<$real, NQ, NU>>::allocation(&eta),
-                )
-            };
-        }
-        /// `p_e` (3) then `R_e` (9, rows).
-        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_end_effector", $suffix))]
-        pub unsafe extern "C" fn end_effector(q: *const $real, out: *mut $real) {
-            let Some(q) = (unsafe { crate::read::<$real, NQ>(q) }) else { return };
-            let (p, r) = <M as Kernels<$real, NQ, NU>>::end_effector(&q);
-            unsafe { crate::write(out, &p) };
-            if !out.is_null() {
-                unsafe { crate::write(out.add(3), r.as_flattened()) };
-            }
-        }
-        /// Every quantity in the flat layout of `skyarm_model::registry::Layout`.
-        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_evaluate", $suffix))]
-        pub unsafe extern "C" fn evaluate(q: *const $real, qd: *const $real, out: *mut $real) {
-            let (Some(q), Some(qd)) = (unsafe { crate::read::<$real, NQ>(q) }, unsafe { crate::read::<$real, NQ>(qd) }) else { return };
-            // `Quantities` is `repr(C)` in the flat layout: filled in place, or copied whole.
-            unsafe {
-                crate::fill(
-                    out,
-                    |o| <M as Kernels<$real, NQ, NU>>::evaluate_into(&q, &qd, o),
-                    || <M as Kernels<$real, NQ, NU>>::evaluate(&q, &qd),
-                )
-            };
-        }
+        skyarm_model::for_each_kernel!(c_kernels($m, $real, $suffix));
 
         type Law = skyarm_controller::Controller<M, $real, NQ, NU>;
 

@@ -6,6 +6,7 @@
 use std::fmt::Write as _;
 
 use skyarm_model::Quantity;
+use skyarm_model::kernel_table::{Dim, KERNELS, Output};
 use skyarm_model::registry::ModelInfo;
 
 const PREAMBLE: &str = r#"/* skyarm.h: the C interface of skyarm's compiled models (skyarm-capi).
@@ -74,41 +75,57 @@ SKYARM_STATIC_ASSERT(sizeof(skyarm_report{suffix}) == {report_size}, "skyarm_rep
     );
 }
 
-/// The prototypes of one model in one precision.
+/// A dimension of the kernel table as the header spells it.
+fn dim(d: Dim) -> String {
+    match d {
+        Dim::Nq => "NQ".into(),
+        Dim::Nu => "NU".into(),
+        Dim::Fixed(n) => n.to_string(),
+    }
+}
+
+/// The size of a kernel's `out`, as its comment says it.
+fn output_size(output: Output, upper: &str, info: &ModelInfo) -> String {
+    match output {
+        Output::Matrix(r, c) => format!("out[{} * {}]", dim(r), dim(c)),
+        Output::Vector(n) => format!("out[{}]", dim(n)),
+        Output::Pose => "out[12]".into(),
+        Output::Quantities => {
+            let layout = info.layout();
+            let offsets: Vec<String> = Quantity::ALL.iter().map(|q| format!("{} at {}", q.symbol(), layout.range(*q).start)).collect();
+            format!("out[SKYARM_{upper}_EVALUATE_LEN], {}", offsets.join(", "))
+        }
+    }
+}
+
+/// `/* text */` wrapped at 96 columns.
+fn comment(out: &mut String, text: &str) {
+    let mut line = String::from("/*");
+    for word in text.split(' ') {
+        if line.len() + 1 + word.len() > 93 {
+            let _ = writeln!(out, "{line}");
+            line = String::from(" *");
+        }
+        line += " ";
+        line += word;
+    }
+    let _ = writeln!(out, "{line} */");
+}
+
+/// The prototypes of one model in one precision: a function per row of the kernel table,
+/// then the controller's.
 fn functions(out: &mut String, info: &ModelInfo, real: &str, suffix: &str) {
     let (m, upper) = (info.name, info.name.to_uppercase());
     let f = |name: &str| format!("skyarm_{m}_{name}{suffix}");
-    let layout = info.layout();
-    let offsets: Vec<String> = Quantity::ALL
-        .iter()
-        .map(|q| {
-            let r = layout.range(*q);
-            format!("{} at {}", q.symbol(), r.start)
-        })
-        .collect();
+    let _ = writeln!(out, "/* {m} ({real}): q, qd of SKYARM_{upper}_NQ values. */");
+    for kernel in KERNELS {
+        comment(out, &format!("{}: {}.", kernel.c_doc, output_size(kernel.output, &upper, info)));
+        let inputs: String = kernel.inputs.iter().map(|(name, _)| format!("const {real} *{name}, ")).collect();
+        let _ = writeln!(out, "void {}({inputs}{real} *out);", f(kernel.name));
+    }
     let _ = write!(
         out,
-        r#"/* {m} ({real}): q, qd of SKYARM_{upper}_NQ values. */
-/* M(q), the inertia matrix: out[NQ * NQ]. */
-void {mass}(const {real} *q, {real} *out);
-/* c(q, qd) = C(q, qd) qd, Coriolis and centrifugal generalized forces: out[NQ]. */
-void {coriolis}(const {real} *q, const {real} *qd, {real} *out);
-/* g(q), gravity's generalized forces: out[NQ]. */
-void {gravity}(const {real} *q, {real} *out);
-/* c(q, qd) + g(q), the bias of the inverse dynamics, in one pass: out[NQ]. */
-void {nle}(const {real} *q, const {real} *qd, {real} *out);
-/* J(q), the end-effector Jacobian in W, [v; omega] = J qd: out[6 * NQ]. */
-void {jacobian}(const {real} *q, {real} *out);
-/* dJ/dt(q, qd): out[6 * NQ]. */
-void {jacobian_dot}(const {real} *q, const {real} *qd, {real} *out);
-/* G_w(eta), eta = [phi, theta, psi]: the base's generalized forces per rotor input
- * (squared speed): out[6 * NU]. */
-void {allocation}(const {real} *eta, {real} *out);
-/* The end-effector pose: p_e (3, m, in W) then R_e (9, rows): out[12]. */
-void {end_effector}(const {real} *q, {real} *out);
-/* Every quantity: out[SKYARM_{upper}_EVALUATE_LEN], {offsets}. */
-void {evaluate}(const {real} *q, const {real} *qd, {real} *out);
-/* The controller in caller memory of controller_size bytes aligned to controller_align. */
+        r#"/* The controller in caller memory of controller_size bytes aligned to controller_align. */
 uint32_t {size}(void);
 uint32_t {align}(void);
 /* Default settings, at rest. */
@@ -120,16 +137,6 @@ int32_t {step}(void *controller, const {real} *q, const {real} *qd, const skyarm
     {real} *rotors, {real} *tau, skyarm_report{suffix} *report);
 
 "#,
-        mass = f("mass_matrix"),
-        coriolis = f("coriolis"),
-        gravity = f("gravity"),
-        nle = f("nonlinear_effects"),
-        jacobian = f("jacobian"),
-        jacobian_dot = f("jacobian_dot"),
-        allocation = f("allocation"),
-        end_effector = f("end_effector"),
-        evaluate = f("evaluate"),
-        offsets = offsets.join(", "),
         size = f("controller_size"),
         align = f("controller_align"),
         init = f("controller_init"),

@@ -25,63 +25,73 @@ fn quantities<T: skyarm_model::Real, const NQ: usize, const NU: usize>(out: &mut
     unsafe { view_mut(out) }
 }
 
-/// Wraps one generated function as a [`FlatKernel`]: checks lengths, calls, writes out.
-macro_rules! kernel {
-    ($model:ident, $p:ident, $real:ty, $len:expr, |$q:ident, $qd:ident, $out:ident| $body:block) => {
-        |q: &[$real], qd: &[$real], out: &mut [$real]| -> Result<(), LengthMismatch> {
-            #[allow(unused_imports)]
-            use $model::$p::*;
-            use $model::{NQ, NU};
-            let (Ok($q), Ok($qd)) = (<&[$real; NQ]>::try_from(q), <&[$real; NQ]>::try_from(qd)) else {
-                return Err(LengthMismatch);
-            };
-            let _ = ($q, $qd, NU);
-            if out.len() != $len {
-                return Err(LengthMismatch);
-            }
-            let $out = out;
-            $body
-            Ok(())
-        }
+/// A slice kernel's argument: `q` and `qd` as they are, `eta` from `q[3..6]`.
+macro_rules! slice_argument {
+    (q; $q:ident, $qd:ident) => {
+        $q
+    };
+    (qd; $q:ident, $qd:ident) => {
+        $qd
+    };
+    (eta; $q:ident, $qd:ident) => {
+        &[$q[3], $q[4], $q[5]]
+    };
+}
+
+/// Calls a kernel's `_into` on `out` seen as its output type, or writes the pose (a tuple,
+/// whose layout Rust does not fix) entry by entry.
+macro_rules! slice_write {
+    ($real:ty, $out:ident, $into:ident, $name:ident, ($($arg:ident),*); matrix $r:tt $c:tt) => {
+        $into($($arg,)* rows::<$real, $r, $c>($out).ok_or(LengthMismatch)?)
+    };
+    ($real:ty, $out:ident, $into:ident, $name:ident, ($($arg:ident),*); vector $n:tt) => {
+        $into($($arg,)* <&mut [$real; $n]>::try_from($out).map_err(|_| LengthMismatch)?)
+    };
+    ($real:ty, $out:ident, $into:ident, $name:ident, ($($arg:ident),*); pose) => {{
+        let (position, rotation) = $name($($arg),*);
+        $out[..3].copy_from_slice(&position);
+        $out[3..].copy_from_slice(rotation.as_flattened());
+    }};
+    ($real:ty, $out:ident, $into:ident, $name:ident, ($($arg:ident),*); quantities) => {
+        $into($($arg,)* quantities::<$real, NQ, NU>($out).ok_or(LengthMismatch)?)
+    };
+}
+
+/// One precision's [`SliceKernels`] of a model: each row of the kernel table wrapped as a
+/// [`FlatKernel`] that checks lengths, calls the kernel and writes into `out`.
+macro_rules! slice_kernels {
+    (($model:ident, $p:ident, $real:ty) $({
+        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
+        inputs: ($($arg:ident: $len:tt),*),
+        output: ($($output:tt)*),
+        quantities: [$($quantity:ident),*],
+        batched: $batched:ident,
+        doc: $doc:literal,
+        c_doc: $c_doc:literal,
+    })*) => {
+        SliceKernels::<$real> {$(
+            $name: |q: &[$real], qd: &[$real], out: &mut [$real]| -> Result<(), LengthMismatch> {
+                use $model::$p::*;
+                use $model::{NQ, NU};
+                let (Ok(q), Ok(qd)) = (<&[$real; NQ]>::try_from(q), <&[$real; NQ]>::try_from(qd)) else {
+                    return Err(LengthMismatch);
+                };
+                let _ = (q, qd);
+                if out.len() != skyarm_model::kernel_output_data!($($output)*).entries(NQ, NU) {
+                    return Err(LengthMismatch);
+                }
+                $(let $arg = slice_argument!($arg; q, qd);)*
+                slice_write!($real, out, $into, $name, ($($arg),*); $($output)*);
+                Ok(())
+            },
+        )*}
     };
 }
 
 macro_rules! kernels {
-    ($model:ident, $p:ident, $real:ty) => {{
-        #[allow(unused_imports)]
-        use $model::{NQ, NU};
-        SliceKernels::<$real> {
-            mass_matrix: kernel!($model, $p, $real, NQ * NQ, |q, qd, out| {
-                mass_matrix_into(q, rows::<$real, NQ, NQ>(out).ok_or(LengthMismatch)?);
-            }),
-            coriolis: kernel!($model, $p, $real, NQ, |q, qd, out| {
-                coriolis_into(q, qd, <&mut [$real; NQ]>::try_from(out).map_err(|_| LengthMismatch)?);
-            }),
-            gravity: kernel!($model, $p, $real, NQ, |q, qd, out| {
-                gravity_into(q, <&mut [$real; NQ]>::try_from(out).map_err(|_| LengthMismatch)?);
-            }),
-            nonlinear_effects: kernel!($model, $p, $real, NQ, |q, qd, out| {
-                nonlinear_effects_into(q, qd, <&mut [$real; NQ]>::try_from(out).map_err(|_| LengthMismatch)?);
-            }),
-            jacobian: kernel!($model, $p, $real, 6 * NQ, |q, qd, out| {
-                jacobian_into(q, rows::<$real, 6, NQ>(out).ok_or(LengthMismatch)?);
-            }),
-            jacobian_dot: kernel!($model, $p, $real, 6 * NQ, |q, qd, out| {
-                jacobian_dot_into(q, qd, rows::<$real, 6, NQ>(out).ok_or(LengthMismatch)?);
-            }),
-            allocation: kernel!($model, $p, $real, 6 * NU, |q, qd, out| {
-                allocation_into(&[q[3], q[4], q[5]], rows::<$real, 6, NU>(out).ok_or(LengthMismatch)?);
-            }),
-            end_effector: kernel!($model, $p, $real, 12, |q, qd, out| {
-                let (position, rotation) = end_effector(q);
-                out[..3].copy_from_slice(&position);
-                out[3..].copy_from_slice(rotation.as_flattened());
-            }),
-            evaluate: kernel!($model, $p, $real, (Layout { nq: NQ, nu: NU }).len(), |q, qd, out| {
-                evaluate_into(q, qd, quantities::<$real, NQ, NU>(out).ok_or(LengthMismatch)?);
-            }),
-        }
-    }};
+    ($model:ident, $p:ident, $real:ty) => {
+        skyarm_model::for_each_kernel!(slice_kernels($model, $p, $real))
+    };
 }
 
 /// `s` as a `U` made only of `T`s (arrays of `T`, `Lanes` of `T`, `Quantities` of those),
@@ -134,17 +144,31 @@ macro_rules! batch_kernel {
     };
 }
 
+/// A batched kernel's output in lanes (the width's module's `Quantities` for `evaluate`).
+#[cfg(feature = "batched")]
+macro_rules! lanes_output {
+    (matrix $r:tt $c:tt) => { [[Lanes; $c]; $r] };
+    (vector $n:tt) => { [Lanes; $n] };
+    (quantities) => { Quantities };
+}
+
+/// One width's [`BatchKernels`] of a model, from the kernel table's batched rows.
 #[cfg(feature = "batched")]
 macro_rules! batch_kernels {
-    ($model:ident, $width:ident, $real:ty) => {{
+    (($model:ident, $width:ident, $real:ty) $({
+        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
+        inputs: ($($arg:ident: $len:tt),*),
+        output: ($($output:tt)*),
+        quantities: [$($quantity:ident),*],
+        batched: $batched:ident,
+        doc: $doc:literal,
+        c_doc: $c_doc:literal,
+    })*) => {{
         #[allow(unused_imports)]
         use $model::{NQ, NU};
         BatchKernels::<$real> {
             lanes: $model::batched::$width::LANES,
-            mass_matrix: batch_kernel!($model, $width, $real, |simd, q, qd, out: [[Lanes; NQ]; NQ]| mass_matrix_into(simd, q, out)),
-            nonlinear_effects: batch_kernel!($model, $width, $real, |simd, q, qd, out: [Lanes; NQ]| nonlinear_effects_into(simd, q, qd, out)),
-            jacobian: batch_kernel!($model, $width, $real, |simd, q, qd, out: [[Lanes; NQ]; 6]| jacobian_into(simd, q, out)),
-            evaluate: batch_kernel!($model, $width, $real, |simd, q, qd, out: Quantities| evaluate_into(simd, q, qd, out)),
+            $($name: batch_kernel!($model, $width, $real, |simd, q, qd, out: lanes_output!($($output)*)| $into(simd, $(slice_argument!($arg; q, qd),)* out)),)*
         }
     }};
 }
@@ -153,10 +177,16 @@ macro_rules! batch_kernels {
 #[cfg(feature = "batched")]
 macro_rules! batched {
     ($model:ident, f64) => {
-        &[batch_kernels!($model, f64x4, f64), batch_kernels!($model, f64x8, f64)]
+        &[
+            skyarm_model::for_each_kernel!(@batched batch_kernels($model, f64x4, f64)),
+            skyarm_model::for_each_kernel!(@batched batch_kernels($model, f64x8, f64)),
+        ]
     };
     ($model:ident, f32) => {
-        &[batch_kernels!($model, f32x8, f32), batch_kernels!($model, f32x16, f32)]
+        &[
+            skyarm_model::for_each_kernel!(@batched batch_kernels($model, f32x8, f32)),
+            skyarm_model::for_each_kernel!(@batched batch_kernels($model, f32x16, f32)),
+        ]
     };
 }
 

@@ -16,6 +16,7 @@
 extern crate std;
 
 pub mod derivatives;
+pub mod kernel_table;
 pub mod lanes;
 pub mod quantity;
 mod real;
@@ -115,55 +116,36 @@ impl<const NQ: usize, const NU: usize> Parameters<NQ, NU> {
     }
 }
 
-/// One precision's kernels of a compiled model: straight-line, no heap, no panics.
-pub trait Kernels<T, const NQ: usize, const NU: usize> {
-    /// `M(q)` (eq. 1), symmetric positive definite.
-    fn mass_matrix(q: &[T; NQ]) -> [[T; NQ]; NQ];
-    /// `c(q, qd) = C(q, qd) qd`.
-    fn coriolis(q: &[T; NQ], qd: &[T; NQ]) -> [T; NQ];
-    /// `g(q) = dV/dq`.
-    fn gravity(q: &[T; NQ]) -> [T; NQ];
-    /// `c(q, qd) + g(q)` in one pass (what eq. 8 needs).
-    fn nonlinear_effects(q: &[T; NQ], qd: &[T; NQ]) -> [T; NQ];
-    /// The geometric end-effector Jacobian (eq. 9), `6 x nq`, in W.
-    fn jacobian(q: &[T; NQ]) -> [[T; NQ]; 6];
-    fn jacobian_dot(q: &[T; NQ], qd: &[T; NQ]) -> [[T; NQ]; 6];
-    /// `G_w(eta)` (eq. 6), `6 x nu`, at `eta = [phi, theta, psi]`.
-    fn allocation(eta: &[T; 3]) -> [[T; NU]; 6];
-    /// `p_e` in W and `R_e` (rows).
-    fn end_effector(q: &[T; NQ]) -> ([T; 3], [[T; 3]; 3]);
-    /// Every quantity at once, sharing trigonometry and common subexpressions.
-    fn evaluate(q: &[T; NQ], qd: &[T; NQ]) -> Quantities<T, NQ, NU>;
-
-    // The same written into the caller's memory: a result returned by value and then copied
-    // into memory the caller did not just allocate costs a copy of the whole output, whose
-    // loads wait on the kernel's stores (README, "Benchmarks"). Generated models implement
-    // them directly.
-    fn mass_matrix_into(q: &[T; NQ], out: &mut [[T; NQ]; NQ]) {
-        *out = Self::mass_matrix(q);
-    }
-    fn coriolis_into(q: &[T; NQ], qd: &[T; NQ], out: &mut [T; NQ]) {
-        *out = Self::coriolis(q, qd);
-    }
-    fn gravity_into(q: &[T; NQ], out: &mut [T; NQ]) {
-        *out = Self::gravity(q);
-    }
-    fn nonlinear_effects_into(q: &[T; NQ], qd: &[T; NQ], out: &mut [T; NQ]) {
-        *out = Self::nonlinear_effects(q, qd);
-    }
-    fn jacobian_into(q: &[T; NQ], out: &mut [[T; NQ]; 6]) {
-        *out = Self::jacobian(q);
-    }
-    fn jacobian_dot_into(q: &[T; NQ], qd: &[T; NQ], out: &mut [[T; NQ]; 6]) {
-        *out = Self::jacobian_dot(q, qd);
-    }
-    fn allocation_into(eta: &[T; 3], out: &mut [[T; NU]; 6]) {
-        *out = Self::allocation(eta);
-    }
-    fn evaluate_into(q: &[T; NQ], qd: &[T; NQ], out: &mut Quantities<T, NQ, NU>) {
-        *out = Self::evaluate(q, qd);
-    }
+/// The generated functions' pattern of the kernel table: every callback of
+/// [`for_each_kernel!`] matches its rows with this.
+macro_rules! kernels_trait {
+    (() $({
+        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
+        inputs: ($($arg:ident: $len:tt),*),
+        output: ($($output:tt)*),
+        quantities: [$($quantity:ident),*],
+        batched: $batched:ident,
+        doc: $doc:literal,
+        c_doc: $c_doc:literal,
+    })*) => {
+        /// One precision's kernels of a compiled model: straight-line, no heap, no panics;
+        /// the rows of the kernel table ([`kernel_table`]).
+        pub trait Kernels<T, const NQ: usize, const NU: usize> {
+            $(
+                #[doc = $doc]
+                fn $name($($arg: &[T; $len]),*) -> $crate::kernel_output!(T; $($output)*);
+                // A result returned by value and then copied into memory the caller did not
+                // just allocate costs a copy of the whole output, whose loads wait on the
+                // kernel's stores (README, "Benchmarks"): the slice and C interfaces and the
+                // controller call this one.
+                #[doc = concat!("[`Kernels::", stringify!($name), "`] written into the caller's `out`.")]
+                fn $into($($arg: &[T; $len],)* out: &mut $crate::kernel_output!(T; $($output)*));
+            )*
+        }
+    };
 }
+
+for_each_kernel!(kernels_trait);
 
 /// A compiled model: `NQ = 6 + joints` coordinates, `NU` rotors, kernels in both precisions.
 pub trait Robot<const NQ: usize, const NU: usize>: Kernels<f64, NQ, NU> + Kernels<f32, NQ, NU> + Send + Sync + 'static {
@@ -205,94 +187,36 @@ macro_rules! compiled_model {
             const PARAMETERS: $crate::Parameters<NQ, NU> = PARAMETERS;
         }
 
-        $crate::compiled_model!(@kernels f64);
-        $crate::compiled_model!(@kernels f32);
+        $crate::for_each_kernel!(@crate forward_kernels(f64));
+        $crate::for_each_kernel!(@crate forward_kernels(f32));
     };
-    (@kernels $p:ident) => {
+}
+
+/// `Kernels<$p>` of a generated module's `Model`: each kernel forwards to the precision
+/// module's function of the same name.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! forward_kernels {
+    (($p:ident) $({
+        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
+        inputs: ($($arg:ident: $len:tt),*),
+        output: ($($output:tt)*),
+        quantities: [$($quantity:ident),*],
+        batched: $batched:ident,
+        doc: $doc:literal,
+        c_doc: $c_doc:literal,
+    })*) => {
         impl $crate::Kernels<::core::primitive::$p, NQ, NU> for Model {
-            #[inline]
-            fn mass_matrix(q: &[::core::primitive::$p; NQ]) -> [[::core::primitive::$p; NQ]; NQ] {
-                $p::mass_matrix(q)
-            }
-            #[inline]
-            fn coriolis(q: &[::core::primitive::$p; NQ], qd: &[::core::primitive::$p; NQ]) -> [::core::primitive::$p; NQ] {
-                $p::coriolis(q, qd)
-            }
-            #[inline]
-            fn gravity(q: &[::core::primitive::$p; NQ]) -> [::core::primitive::$p; NQ] {
-                $p::gravity(q)
-            }
-            #[inline]
-            fn nonlinear_effects(q: &[::core::primitive::$p; NQ], qd: &[::core::primitive::$p; NQ]) -> [::core::primitive::$p; NQ] {
-                $p::nonlinear_effects(q, qd)
-            }
-            #[inline]
-            fn jacobian(q: &[::core::primitive::$p; NQ]) -> [[::core::primitive::$p; NQ]; 6] {
-                $p::jacobian(q)
-            }
-            #[inline]
-            fn jacobian_dot(q: &[::core::primitive::$p; NQ], qd: &[::core::primitive::$p; NQ]) -> [[::core::primitive::$p; NQ]; 6] {
-                $p::jacobian_dot(q, qd)
-            }
-            #[inline]
-            fn allocation(eta: &[::core::primitive::$p; 3]) -> [[::core::primitive::$p; NU]; 6] {
-                $p::allocation(eta)
-            }
-            #[inline]
-            fn end_effector(q: &[::core::primitive::$p; NQ]) -> ([::core::primitive::$p; 3], [[::core::primitive::$p; 3]; 3]) {
-                $p::end_effector(q)
-            }
-            #[inline]
-            fn evaluate(
-                q: &[::core::primitive::$p; NQ],
-                qd: &[::core::primitive::$p; NQ],
-            ) -> $crate::Quantities<::core::primitive::$p, NQ, NU> {
-                $p::evaluate(q, qd)
-            }
-            #[inline]
-            fn mass_matrix_into(q: &[::core::primitive::$p; NQ], out: &mut [[::core::primitive::$p; NQ]; NQ]) {
-                $p::mass_matrix_into(q, out)
-            }
-            #[inline]
-            fn coriolis_into(q: &[::core::primitive::$p; NQ], qd: &[::core::primitive::$p; NQ], out: &mut [::core::primitive::$p; NQ]) {
-                $p::coriolis_into(q, qd, out)
-            }
-            #[inline]
-            fn gravity_into(q: &[::core::primitive::$p; NQ], out: &mut [::core::primitive::$p; NQ]) {
-                $p::gravity_into(q, out)
-            }
-            #[inline]
-            fn nonlinear_effects_into(
-                q: &[::core::primitive::$p; NQ],
-                qd: &[::core::primitive::$p; NQ],
-                out: &mut [::core::primitive::$p; NQ],
-            ) {
-                $p::nonlinear_effects_into(q, qd, out)
-            }
-            #[inline]
-            fn jacobian_into(q: &[::core::primitive::$p; NQ], out: &mut [[::core::primitive::$p; NQ]; 6]) {
-                $p::jacobian_into(q, out)
-            }
-            #[inline]
-            fn jacobian_dot_into(
-                q: &[::core::primitive::$p; NQ],
-                qd: &[::core::primitive::$p; NQ],
-                out: &mut [[::core::primitive::$p; NQ]; 6],
-            ) {
-                $p::jacobian_dot_into(q, qd, out)
-            }
-            #[inline]
-            fn allocation_into(eta: &[::core::primitive::$p; 3], out: &mut [[::core::primitive::$p; NU]; 6]) {
-                $p::allocation_into(eta, out)
-            }
-            #[inline]
-            fn evaluate_into(
-                q: &[::core::primitive::$p; NQ],
-                qd: &[::core::primitive::$p; NQ],
-                out: &mut $crate::Quantities<::core::primitive::$p, NQ, NU>,
-            ) {
-                $p::evaluate_into(q, qd, out)
-            }
+            $(
+                #[inline]
+                fn $name($($arg: &[::core::primitive::$p; $len]),*) -> $crate::kernel_output!(::core::primitive::$p; $($output)*) {
+                    $p::$name($($arg),*)
+                }
+                #[inline]
+                fn $into($($arg: &[::core::primitive::$p; $len],)* out: &mut $crate::kernel_output!(::core::primitive::$p; $($output)*)) {
+                    $p::$into($($arg,)* out)
+                }
+            )*
         }
     };
 }

@@ -15,34 +15,55 @@ fn rows<T: Scalar, const R: usize, const C: usize>(rows: [[T; C]; R]) -> SMatrix
     SMatrix::<T, C, R>::from_data(nalgebra::ArrayStorage(rows)).transpose()
 }
 
-/// Every [`Kernels`] implementation on nalgebra types (a blanket implementation).
-pub trait MatrixKernels<T: Scalar, const NQ: usize, const NU: usize>: Kernels<T, NQ, NU> {
-    fn mass_matrix_of(q: &SVector<T, NQ>) -> SMatrix<T, NQ, NQ> {
-        rows(Self::mass_matrix(&q.clone().into()))
-    }
-    fn coriolis_of(q: &SVector<T, NQ>, qd: &SVector<T, NQ>) -> SVector<T, NQ> {
-        Self::coriolis(&q.clone().into(), &qd.clone().into()).into()
-    }
-    fn gravity_of(q: &SVector<T, NQ>) -> SVector<T, NQ> {
-        Self::gravity(&q.clone().into()).into()
-    }
-    fn nonlinear_effects_of(q: &SVector<T, NQ>, qd: &SVector<T, NQ>) -> SVector<T, NQ> {
-        Self::nonlinear_effects(&q.clone().into(), &qd.clone().into()).into()
-    }
-    fn jacobian_of(q: &SVector<T, NQ>) -> SMatrix<T, 6, NQ> {
-        rows(Self::jacobian(&q.clone().into()))
-    }
-    fn jacobian_dot_of(q: &SVector<T, NQ>, qd: &SVector<T, NQ>) -> SMatrix<T, 6, NQ> {
-        rows(Self::jacobian_dot(&q.clone().into(), &qd.clone().into()))
-    }
-    fn allocation_of(eta: &Vector3<T>) -> SMatrix<T, 6, NU> {
-        rows(Self::allocation(&eta.clone().into()))
-    }
-    /// `(p_e, R_e)`.
-    fn end_effector_of(q: &SVector<T, NQ>) -> (Vector3<T>, Matrix3<T>) {
-        let (p, r) = Self::end_effector(&q.clone().into());
-        (p.into(), rows(r))
-    }
+/// A kernel's output on nalgebra types: matrices and vectors as `SMatrix`, the pose as
+/// `(Vector3, Matrix3)`, `evaluate`'s `Quantities` as they are.
+macro_rules! nalgebra_output {
+    ($t:ty; matrix $r:tt $c:tt) => { SMatrix<$t, $r, $c> };
+    ($t:ty; vector $n:tt) => { SVector<$t, $n> };
+    ($t:ty; pose) => { (Vector3<$t>, Matrix3<$t>) };
+    ($t:ty; quantities) => { crate::Quantities<$t, NQ, NU> };
 }
+
+/// The kernel's array output as [`nalgebra_output!`]'s type.
+macro_rules! to_nalgebra {
+    ($value:expr; matrix $r:tt $c:tt) => {
+        rows($value)
+    };
+    ($value:expr; vector $n:tt) => {
+        $value.into()
+    };
+    ($value:expr; pose) => {{
+        let (p, r) = $value;
+        (p.into(), rows(r))
+    }};
+    ($value:expr; quantities) => {
+        $value
+    };
+}
+
+macro_rules! matrix_kernels {
+    (() $({
+        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
+        inputs: ($($arg:ident: $len:tt),*),
+        output: ($($output:tt)*),
+        quantities: [$($quantity:ident),*],
+        batched: $batched:ident,
+        doc: $doc:literal,
+        c_doc: $c_doc:literal,
+    })*) => {
+        /// Every [`Kernels`] implementation on nalgebra types (a blanket implementation), one
+        /// function per row of the kernel table.
+        pub trait MatrixKernels<T: Scalar, const NQ: usize, const NU: usize>: Kernels<T, NQ, NU> {
+            $(
+                #[doc = concat!("[`Kernels::", stringify!($name), "`] on nalgebra types.")]
+                fn $of($($arg: &SVector<T, $len>),*) -> nalgebra_output!(T; $($output)*) {
+                    to_nalgebra!(Self::$name($(&$arg.clone().into()),*); $($output)*)
+                }
+            )*
+        }
+    };
+}
+
+crate::for_each_kernel!(matrix_kernels);
 
 impl<T: Scalar, const NQ: usize, const NU: usize, K: Kernels<T, NQ, NU>> MatrixKernels<T, NQ, NU> for K {}

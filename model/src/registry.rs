@@ -65,42 +65,63 @@ pub struct LengthMismatch;
 /// A kernel on slices: `(q, qd, out)`, `out` sized for its quantity (row-major).
 pub type FlatKernel<T> = fn(&[T], &[T], &mut [T]) -> Result<(), LengthMismatch>;
 
-/// One precision's kernels of a model on slices, for selection at run time. Each checks
-/// the lengths (`q` and `qd` of `nq`, `out` of the quantity's size) and writes row-major.
-#[derive(Clone, Copy, Debug)]
-pub struct SliceKernels<T> {
-    pub mass_matrix: FlatKernel<T>,
-    pub coriolis: FlatKernel<T>,
-    pub gravity: FlatKernel<T>,
-    /// `c + g` in one pass.
-    pub nonlinear_effects: FlatKernel<T>,
-    pub jacobian: FlatKernel<T>,
-    pub jacobian_dot: FlatKernel<T>,
-    /// Reads only `q[3..6]`.
-    pub allocation: FlatKernel<T>,
-    /// `p_e` then `R_e` (12 values).
-    pub end_effector: FlatKernel<T>,
-    /// Every quantity, in the flat [`Layout`].
-    pub evaluate: FlatKernel<T>,
+macro_rules! slice_kernels {
+    (() $({
+        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
+        inputs: ($($arg:ident: $len:tt),*),
+        output: ($($output:tt)*),
+        quantities: [$($quantity:ident),*],
+        batched: $batched:ident,
+        doc: $doc:literal,
+        c_doc: $c_doc:literal,
+    })*) => {
+        /// One precision's kernels of a model on slices, for selection at run time, one per
+        /// row of the kernel table. Each checks the lengths (`q` and `qd` of `nq`, `out` of
+        /// the output's size) and writes row-major; a kernel of `eta` reads `q[3..6]`, the
+        /// pose is `p_e` then `R_e` (12 values), `evaluate` the flat [`Layout`].
+        #[derive(Clone, Copy, Debug)]
+        pub struct SliceKernels<T> {
+            $(
+                #[doc = $doc]
+                pub $name: FlatKernel<T>,
+            )*
+        }
+    };
 }
+
+crate::for_each_kernel!(slice_kernels);
 
 /// A batched kernel on slices: `(simd, q, qd, out)`, structure of arrays: coordinate `i` of
 /// state `l` at `q[i * lanes + l]`, each output entry's `lanes` values side by side in the
 /// same order (row-major entries, `out` of the quantity's size times `lanes`).
 pub type BatchKernel<T> = fn(crate::Simd, &[T], &[T], &mut [T]) -> Result<(), LengthMismatch>;
 
-/// One width's batched kernels of a model on slices (README, "Batched kernels").
-#[derive(Clone, Copy, Debug)]
-pub struct BatchKernels<T> {
-    /// States per call.
-    pub lanes: usize,
-    pub mass_matrix: BatchKernel<T>,
-    /// `c + g`.
-    pub nonlinear_effects: BatchKernel<T>,
-    pub jacobian: BatchKernel<T>,
-    /// Every quantity, in the flat [`Layout`] (each entry `lanes` wide).
-    pub evaluate: BatchKernel<T>,
+macro_rules! batch_kernels {
+    (() $({
+        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
+        inputs: ($($arg:ident: $len:tt),*),
+        output: ($($output:tt)*),
+        quantities: [$($quantity:ident),*],
+        batched: $batched:ident,
+        doc: $doc:literal,
+        c_doc: $c_doc:literal,
+    })*) => {
+        /// One width's batched kernels of a model on slices (README, "Batched kernels"), one
+        /// per row of the kernel table with a batched version (`evaluate` in the flat
+        /// [`Layout`], each entry `lanes` wide).
+        #[derive(Clone, Copy, Debug)]
+        pub struct BatchKernels<T> {
+            /// States per call.
+            pub lanes: usize,
+            $(
+                #[doc = $doc]
+                pub $name: BatchKernel<T>,
+            )*
+        }
+    };
 }
+
+crate::for_each_kernel!(@batched batch_kernels);
 
 /// A compiled model.
 #[derive(Clone, Copy, Debug)]
