@@ -11,10 +11,10 @@ use skyarm_model::registry::{BatchKernel, BatchKernels, FlatKernel, ModelInfo, S
 use skyarm_model::{Isa, Simd};
 use skyarm_sim::timing::{interleaved, median};
 
-use super::bench::{Quantity, kernel};
+use super::timed::{Timed, kernel};
 
 /// The quantities with batched kernels.
-const QUANTITIES: [Quantity; 4] = [Quantity::All, Quantity::MassMatrix, Quantity::NonlinearEffects, Quantity::Jacobian];
+const QUANTITIES: [Timed; 4] = [Timed::All, Timed::MassMatrix, Timed::NonlinearEffects, Timed::Jacobian];
 
 /// Per-state figures of one width at one instruction set.
 #[derive(Clone, Debug, Serialize)]
@@ -44,12 +44,12 @@ pub struct PerQuantity {
 }
 
 impl PerQuantity {
-    fn set(&mut self, quantity: Quantity, value: f64) {
+    fn set(&mut self, quantity: Timed, value: f64) {
         match quantity {
-            Quantity::All => self.all = value,
-            Quantity::MassMatrix => self.M = value,
-            Quantity::NonlinearEffects => self.nle = value,
-            Quantity::Jacobian => self.J = value,
+            Timed::All => self.all = value,
+            Timed::MassMatrix => self.M = value,
+            Timed::NonlinearEffects => self.nle = value,
+            Timed::Jacobian => self.J = value,
             other => unreachable!("a batched quantity: {other:?}"),
         }
     }
@@ -66,12 +66,12 @@ pub struct Report {
 }
 
 /// A batched and a single-state kernel of one quantity, with its output length per state.
-fn pair<T>(b: &BatchKernels<T>, s: &SliceKernels<T>, info: &ModelInfo, quantity: Quantity) -> (BatchKernel<T>, FlatKernel<T>, usize) {
+fn pair<T>(b: &BatchKernels<T>, s: &SliceKernels<T>, info: &ModelInfo, quantity: Timed) -> (BatchKernel<T>, FlatKernel<T>, usize) {
     let batched = match quantity {
-        Quantity::All => b.evaluate,
-        Quantity::MassMatrix => b.mass_matrix,
-        Quantity::NonlinearEffects => b.nonlinear_effects,
-        Quantity::Jacobian => b.jacobian,
+        Timed::All => b.evaluate,
+        Timed::MassMatrix => b.mass_matrix,
+        Timed::NonlinearEffects => b.nonlinear_effects,
+        Timed::Jacobian => b.jacobian,
         other => unreachable!("a batched quantity: {other:?}"),
     };
     let (single, len) = kernel(s, info, quantity);

@@ -8,13 +8,15 @@
 use std::hint::black_box;
 
 use serde::Serialize;
-use skyarm_model::registry::{DerivativeKernel, DerivativeKernels, FlatKernel, ModelInfo, SliceKernels};
+use skyarm_model::registry::ModelInfo;
 use skyarm_sim::timing::{interleaved, median, time};
 use skyarm_spec::Model;
 use skyarm_spec::reference::{Reference, allocation};
 use skyarm_spec::sample::{Rng, random_state};
 
 use skyarm_sim::PlantStep;
+
+use super::timed::{DERIVATIVES, QUANTITIES, Timed, derivative_kernel, kernel};
 
 /// Nanoseconds per call of each quantity.
 #[derive(Clone, Debug, Default, Serialize)]
@@ -111,81 +113,22 @@ fn ops_rate(stats: &super::codegen::Stats, times: &Times, ghz: f64) -> Times {
     }
 }
 
-/// What the bench times, in the order of the report.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum Quantity {
-    MassMatrix,
-    Coriolis,
-    Gravity,
-    NonlinearEffects,
-    Jacobian,
-    JacobianDot,
-    Allocation,
-    All,
-    RneaDerivatives,
-    ForwardDynamicsDerivatives,
-    Linearize,
-}
-
-/// The derivative kernels, timed where the model has them.
-const DERIVATIVES: [Quantity; 3] = [Quantity::RneaDerivatives, Quantity::ForwardDynamicsDerivatives, Quantity::Linearize];
-
-const QUANTITIES: [Quantity; 8] = [
-    Quantity::MassMatrix,
-    Quantity::Coriolis,
-    Quantity::Gravity,
-    Quantity::NonlinearEffects,
-    Quantity::Jacobian,
-    Quantity::JacobianDot,
-    Quantity::Allocation,
-    Quantity::All,
-];
-
 impl Times {
-    fn set(&mut self, quantity: Quantity, value: f64) {
+    fn set(&mut self, quantity: Timed, value: f64) {
         let field = match quantity {
-            Quantity::MassMatrix => &mut self.M,
-            Quantity::Coriolis => &mut self.c,
-            Quantity::Gravity => &mut self.g,
-            Quantity::NonlinearEffects => &mut self.nle,
-            Quantity::Jacobian => &mut self.J,
-            Quantity::JacobianDot => &mut self.Jdot,
-            Quantity::Allocation => &mut self.Gw,
-            Quantity::All => &mut self.all,
-            Quantity::RneaDerivatives => return self.rnea_derivatives = Some(value),
-            Quantity::ForwardDynamicsDerivatives => return self.forward_dynamics_derivatives = Some(value),
-            Quantity::Linearize => return self.linearize = Some(value),
+            Timed::MassMatrix => &mut self.M,
+            Timed::Coriolis => &mut self.c,
+            Timed::Gravity => &mut self.g,
+            Timed::NonlinearEffects => &mut self.nle,
+            Timed::Jacobian => &mut self.J,
+            Timed::JacobianDot => &mut self.Jdot,
+            Timed::Allocation => &mut self.Gw,
+            Timed::All => &mut self.all,
+            Timed::RneaDerivatives => return self.rnea_derivatives = Some(value),
+            Timed::ForwardDynamicsDerivatives => return self.forward_dynamics_derivatives = Some(value),
+            Timed::Linearize => return self.linearize = Some(value),
         };
         *field = value;
-    }
-}
-
-/// The flat kernel of `quantity` and its output length.
-pub(crate) fn kernel<T>(k: &SliceKernels<T>, info: &ModelInfo, quantity: Quantity) -> (FlatKernel<T>, usize) {
-    let layout = info.layout();
-    match quantity {
-        Quantity::MassMatrix => (k.mass_matrix, layout.mass_matrix().len()),
-        Quantity::Coriolis => (k.coriolis, layout.coriolis().len()),
-        Quantity::Gravity => (k.gravity, layout.gravity().len()),
-        Quantity::NonlinearEffects => (k.nonlinear_effects, layout.coriolis().len()),
-        Quantity::Jacobian => (k.jacobian, layout.jacobian().len()),
-        Quantity::JacobianDot => (k.jacobian_dot, layout.jacobian_dot().len()),
-        Quantity::Allocation => (k.allocation, layout.allocation().len()),
-        Quantity::All => (k.evaluate, layout.len()),
-        Quantity::RneaDerivatives | Quantity::ForwardDynamicsDerivatives | Quantity::Linearize => {
-            unreachable!("a derivative kernel is not a slice kernel of evaluate's family")
-        }
-    }
-}
-
-/// The derivative kernel of `quantity` on slices and its output length.
-fn derivative_kernel<T>(k: &DerivativeKernels<T>, info: &ModelInfo, quantity: Quantity) -> (DerivativeKernel<T>, usize) {
-    let (nq, nw) = (info.nq, info.nu + info.nq - 6);
-    match quantity {
-        Quantity::RneaDerivatives => (k.rnea_derivatives, 2 * nq * nq),
-        Quantity::ForwardDynamicsDerivatives => (k.forward_dynamics_derivatives, nq * (1 + 2 * nq + nw)),
-        Quantity::Linearize => (k.linearize, 2 * nq * (2 * nq + nw)),
-        _ => unreachable!("not a derivative kernel"),
     }
 }
 
@@ -203,28 +146,28 @@ struct Numeric<'a> {
 }
 
 impl Numeric<'_> {
-    fn run(&mut self, quantity: Quantity, q: &[f64], qd: &[f64]) {
+    fn run(&mut self, quantity: Timed, q: &[f64], qd: &[f64]) {
         let (q, qd) = (black_box(q), black_box(qd));
         let r = &mut self.reference;
         match quantity {
-            Quantity::MassMatrix => r.mass_matrix_into(&mut self.m, q),
-            Quantity::Coriolis => r.coriolis_into(&mut self.v, q, qd),
-            Quantity::Gravity => r.gravity_into(&mut self.v, q),
-            Quantity::NonlinearEffects => r.bias_into(&mut self.v, q, qd),
-            Quantity::Jacobian => r.jacobian_into(&mut self.j, q),
-            Quantity::JacobianDot => r.jacobian_dot_into(&mut self.j, q, qd),
-            Quantity::Allocation => allocation(self.model, [q[3], q[4], q[5]], &mut self.gw),
-            Quantity::RneaDerivatives => {
+            Timed::MassMatrix => r.mass_matrix_into(&mut self.m, q),
+            Timed::Coriolis => r.coriolis_into(&mut self.v, q, qd),
+            Timed::Gravity => r.gravity_into(&mut self.v, q),
+            Timed::NonlinearEffects => r.bias_into(&mut self.v, q, qd),
+            Timed::Jacobian => r.jacobian_into(&mut self.j, q),
+            Timed::JacobianDot => r.jacobian_dot_into(&mut self.j, q, qd),
+            Timed::Allocation => allocation(self.model, [q[3], q[4], q[5]], &mut self.gw),
+            Timed::RneaDerivatives => {
                 black_box(r.inverse_dynamics_derivatives(q, qd, black_box(&self.qdd)));
             }
-            Quantity::ForwardDynamicsDerivatives => {
+            Timed::ForwardDynamicsDerivatives => {
                 black_box(r.forward_dynamics_derivatives(q, qd, black_box(&self.w)).ok());
             }
-            Quantity::Linearize => {
+            Timed::Linearize => {
                 black_box(r.linearize(q, qd, black_box(&self.w)).ok());
             }
             // Everything the kernels' `evaluate` returns, each by the reference's own algorithm.
-            Quantity::All => {
+            Timed::All => {
                 r.mass_matrix_into(&mut self.m, q);
                 black_box(&self.m);
                 r.coriolis_into(&mut self.v, q, qd);
@@ -277,12 +220,12 @@ fn compare(info: &ModelInfo, model: &Model, states: &States, rounds: usize) -> [
         let (w32, qdd32): (Vec<f32>, Vec<f32>) =
             (states.w.iter().map(|&x| x as f32).collect(), states.qdd.iter().map(|&x| x as f32).collect());
         let longest =
-            derivative_kernel(d64, info, Quantity::ForwardDynamicsDerivatives).1.max(derivative_kernel(d64, info, Quantity::Linearize).1);
+            derivative_kernel(d64, info, Timed::ForwardDynamicsDerivatives).1.max(derivative_kernel(d64, info, Timed::Linearize).1);
         let (mut out64, mut out32) = (vec![0.0f64; longest], vec![0.0f32; longest]);
         for quantity in DERIVATIVES {
             let ((k64, len), (k32, _)) = (derivative_kernel(d64, info, quantity), derivative_kernel(d32, info, quantity));
             // The inverse dynamics' at the benchmark's acceleration, the others at its inputs.
-            let (third64, third32) = if quantity == Quantity::RneaDerivatives { (&states.qdd, &qdd32) } else { (&states.w, &w32) };
+            let (third64, third32) = if quantity == Timed::RneaDerivatives { (&states.qdd, &qdd32) } else { (&states.w, &w32) };
             let mut f64_kernel = |i: usize| {
                 let r = k64(black_box(&states.q[i]), black_box(&states.qd[i]), black_box(third64), &mut out64[..len]);
                 black_box((&r, &out64));
@@ -302,7 +245,7 @@ fn compare(info: &ModelInfo, model: &Model, states: &States, rounds: usize) -> [
 /// The medians of one quantity's interleaved times (`t`: f64, f32, numeric) into
 /// `[generated f64, generated f32, numeric, speedup]`, the speedup the median of the
 /// per-round ratios.
-fn record(figures: &mut [Times; 4], quantity: Quantity, t: &[Vec<f64>]) {
+fn record(figures: &mut [Times; 4], quantity: Timed, t: &[Vec<f64>]) {
     for (times, side) in figures.iter_mut().zip(t) {
         times.set(quantity, median(side));
     }

@@ -11,6 +11,7 @@ pub mod import;
 pub mod run;
 pub mod scenario;
 pub mod states;
+mod timed;
 
 /// Reads a text file with a one-line cause on failure.
 pub fn read_text(path: &str) -> Result<String, String> {

@@ -9,7 +9,7 @@
 //! transforms fold into the next joint's `origin` (or the tool), the fixed links' inertia
 //! into the link (or base) they hang from.
 
-use crate::linalg::{Mat3, Pose, Vec3};
+use crate::linalg::{Mat3, Pose, Vec3, symmetric_eigenvalues};
 use crate::model::{Dh, Joint, JointKind};
 
 /// A rigid body: mass, centre of mass and inertia about it, in some frame's coordinates.
@@ -108,6 +108,32 @@ pub fn assemble(base: Body, mount: Pose<f64>, chain: Vec<FrameJoint>, tool: Pose
     }
     let tool = if here.is_identity() { tool } else { here.compose(tool) };
     Assembled { base, mount, joints, tool }
+}
+
+/// What is wrong with an inertia tensor about the CoM, if anything: it must be symmetric
+/// positive definite (semi-definite, all zero allowed, for a `point_mass`), and its diagonal
+/// obey the triangle inequality `ixx + iyy >= izz` (and cyclic), as given in link axes.
+/// The diagonal form is the one URDF and CAD tools check; it admits the flat and rod-like
+/// bodies (equality) that real arms are made of.
+pub(crate) fn inertia_fault(m: &Mat3<f64>, point_mass: bool) -> Option<String> {
+    let mut a: Vec<f64> = m.0.iter().flatten().copied().collect();
+    let e = symmetric_eigenvalues(&mut a, 3);
+    // Round-off of the eigen-solver is ~1e-16 of the largest moment (all zero passes as
+    // semi-definite: a point mass).
+    let definite = e[0] > 1e-12 * e[2].abs();
+    let semi_definite = e[0] >= -1e-12 * e[2].abs();
+    if !(definite || (point_mass && semi_definite)) {
+        let kind = if point_mass { "positive semi-definite" } else { "positive definite" };
+        return Some(format!("inertia tensor must be {kind}; principal moments are {:.6e}, {:.6e}, {:.6e}", e[0], e[1], e[2]));
+    }
+    let [[xx, _, _], [_, yy, _], [_, _, zz]] = m.0;
+    for (p, q, r, names) in [(xx, yy, zz, "ixx + iyy >= izz"), (yy, zz, xx, "iyy + izz >= ixx"), (zz, xx, yy, "izz + ixx >= iyy")] {
+        // Equality (a plate, a thin rod) is physical; allow it to round-off of the sum.
+        if p + q < r * (1.0 - 1e-12) {
+            return Some(format!("breaks the triangle inequality {names}: {p:e} + {q:e} < {r:e} (no real body has this inertia)"));
+        }
+    }
+    None
 }
 
 #[cfg(test)]

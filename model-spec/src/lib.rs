@@ -8,14 +8,17 @@
 pub mod assemble;
 pub mod error;
 pub mod export;
+pub mod indentation;
 pub mod linalg;
 pub mod model;
 pub mod raw;
 pub mod reference;
 pub mod sample;
+pub mod source;
 pub mod urdf;
 mod validate;
 
 pub use error::{SpecError, SpecErrors};
 pub use model::{Joint, JointKind, Model, Rotor};
-pub use validate::{RESERVED_NAMES, allocation_singular_values, fnv1a, load, parse_compiled, parse_str};
+pub use source::{MAX_FILE_BYTES, fnv1a};
+pub use validate::{RESERVED_NAMES, allocation_singular_values, load, parse_compiled, parse_str};

@@ -11,11 +11,10 @@
 
 use std::collections::{HashMap, HashSet};
 
-use crate::assemble::{Body, FrameJoint};
+use crate::assemble::{Body, FrameJoint, inertia_fault};
 use crate::error::SpecError;
 use crate::linalg::{Mat3, Pose, Vec3};
 use crate::model::{JointKind, joint_frames};
-use crate::validate::inertia_fault;
 
 /// The links and joints of one URDF.
 #[derive(Debug)]

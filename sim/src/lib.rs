@@ -9,6 +9,7 @@ pub mod hover;
 pub mod lqr;
 pub mod perturb;
 pub mod registry;
+mod scenario;
 pub mod sensors;
 mod simulation;
 pub mod support;
@@ -18,6 +19,7 @@ pub mod trajectory;
 pub use controller_config::ControllerConfig;
 pub use flight::{Command, Flight, Precision};
 pub use perturb::{Draw, ParameterErrors, perturb};
+pub use scenario::{Bounds, Scenario};
 pub use simulation::*;
 pub use skyarm_controller::{ControlFault, Settings};
 

@@ -185,3 +185,15 @@ fn wrapper(kernel: &Kernel, plan: &Plan) -> TokenStream {
         }
     }
 }
+
+impl Kernel<'_> {
+    /// The single-state output type (`Real` entries) and its zeros.
+    fn types(&self) -> (TokenStream, TokenStream) {
+        match &self.shape {
+            Shape::Table(output) => {
+                (output_type(*output, &quote!(Real), &quote!(Quantities)), output_type(*output, &quote!(0.0), &quote!(Quantities::zeros())))
+            }
+            Shape::Aggregate(ty) => (quote!(#ty<Real, NQ>), quote!(#ty::zeros())),
+        }
+    }
+}

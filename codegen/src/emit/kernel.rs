@@ -73,19 +73,6 @@ pub(super) struct Kernel<'a> {
     pub batched: bool,
 }
 
-impl Kernel<'_> {
-    /// The single-state output type (`Real` entries) and its zeros.
-    pub fn types(&self) -> (TokenStream, TokenStream) {
-        match &self.shape {
-            Shape::Table(output) => (
-                super::render::output_type(*output, &quote!(Real), &quote!(Quantities)),
-                super::render::output_type(*output, &quote!(0.0), &quote!(Quantities::zeros())),
-            ),
-            Shape::Aggregate(ty) => (quote!(#ty<Real, NQ>), quote!(#ty::zeros())),
-        }
-    }
-}
-
 /// Every kernel of `derivation`'s module: the table's rows, then the derivative kernels'
 /// closed-form parts when it has them.
 pub(super) fn kernels(derivation: &Derivation) -> Vec<Kernel<'_>> {

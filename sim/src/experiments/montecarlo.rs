@@ -173,16 +173,16 @@ pub fn eight(position: [f64; 3], rotation: [[f64; 3]; 3]) -> Trajectory {
 pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, String> {
     let start = std::time::Instant::now();
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let trials = fly_trials(study, None, progress)?;
+    let trials = fly_trials(study, |_| true, progress)?;
     let mut summary = summarize(study, &trials);
     summary.seconds = start.elapsed().as_secs_f64();
     write_results(dir, &summary, &trials)?;
     Ok(summary)
 }
 
-/// The trials of the study (in the order of its seeds, then conditions, then index), or of
-/// one shard.
-pub(crate) fn fly_trials(study: &Study, shard: Option<super::shard::Shard>, progress: bool) -> Result<Vec<Trial>, String> {
+/// The trials of the study (in the order of its seeds, then conditions, then index) whose
+/// position in that order `owns` (every one, or one shard's: `Shard::owns`).
+pub(crate) fn fly_trials(study: &Study, owns: impl Fn(usize) -> bool, progress: bool) -> Result<Vec<Trial>, String> {
     let plantable = model(&study.model)?;
     let (q0, trajectory) = course(&plantable, &study.scenario);
     let (conditions, trials) = (study.conditions.len(), study.trials);
@@ -191,7 +191,7 @@ pub(crate) fn fly_trials(study: &Study, shard: Option<super::shard::Shard>, prog
         .iter()
         .flat_map(|&seed| (0..conditions).flat_map(move |c| (0..trials).map(move |i| (seed, c, i))))
         .enumerate()
-        .filter(|(position, _)| shard.is_none_or(|s| s.owns(*position)))
+        .filter(|(position, _)| owns(*position))
         .map(|(_, job)| job)
         .collect();
     let done = AtomicUsize::new(0);

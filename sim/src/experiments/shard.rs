@@ -107,7 +107,7 @@ fn write(path: &Path, text: String) -> Result<(), String> {
 pub fn run_shard(study: &Study, shard: Shard, dir: &Path, progress: bool) -> Result<usize, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let configuration = Configuration::of(study)?;
-    let trials = fly_trials(study, Some(shard), progress)?;
+    let trials = fly_trials(study, |position| shard.owns(position), progress)?;
     let config = ConfigFile { hash: configuration.hash()?, shard, configuration };
     write(&dir.join("config.json"), serde_json::to_string_pretty(&config).map_err(|e| e.to_string())? + "\n")?;
     write(&dir.join("trials.json"), serde_json::to_string(&trials).map_err(|e| e.to_string())? + "\n")?;
