@@ -10,6 +10,8 @@
 //! Null pointers are refused: kernels then write nothing, the controller returns
 //! `SKYARM_BAD_ARGUMENT`. Types crossing the boundary are `#[repr(C)]` of fixed-width fields,
 //! so one header serves the host and thumbv7em-none-eabihf.
+//!
+//! Depends on skyarm-model, skyarm-generated and skyarm-controller only (no_std on thumbv7em).
 
 #![cfg_attr(target_os = "none", no_std)]
 

@@ -1,4 +1,7 @@
 //! The `skyarm` command line: each subcommand in its own file, errors rendered here once.
+//!
+//! Depends on skyarm-sim, skyarm-spec, skyarm-codegen, skyarm-model, skyarm-controller and
+//! skyarm-study-models; the shipped models come from the binary (`cli/bin`).
 
 pub mod app;
 pub mod batched;

@@ -1,6 +1,7 @@
 //! skyarm's code generator: a small symbolic engine (expr.rs, sym.rs), the closed-form
 //! derivations of every model quantity (derive/), operation counts (stats.rs) and Rust
-//! emission (emit.rs).
+//! emission (emit/, from the kernel table of `skyarm_model::kernel_table`). Std; depends on
+//! skyarm-spec (the validated model) and skyarm-model (the quantity and kernel lists) only.
 
 pub mod derive;
 pub mod emit;

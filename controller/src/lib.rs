@@ -14,6 +14,9 @@
 //! let mut out = Output::default();
 //! controller.step(&q, &qd, &Desired::at_rest(p, r), &mut out)?;
 //! ```
+//!
+//! Depends on skyarm-model, libm and nalgebra only (no_std, no heap; `.ci/run` checks that no
+//! desktop crate reaches it).
 
 #![no_std]
 // `!(x > 0.0)` is how the checks refuse NaN along with the non-positive numbers.

@@ -8,6 +8,9 @@
 //! constants a controller reads) and [`skyarm_model::Kernels`] in both precisions. [`MODELS`]
 //! lists the compiled models for run-time selection by name, with adapters on slices in the
 //! flat layout of [`Layout`]; [`visit`] hands a model's type to generic code.
+//!
+//! Depends on skyarm-model (and libm) at run time, on skyarm-spec and skyarm-codegen at build
+//! time only.
 
 #![no_std]
 

@@ -1,6 +1,9 @@
 //! The skyarm model spec (docs/spec.md): the YAML schema, validation with located errors, the
 //! validated [`Model`], and the numeric rigid-body reference every generated kernel is
 //! checked against.
+//!
+//! Depends on no skyarm crate (serde, serde-saphyr, roxmltree): every other desktop crate
+//! starts here.
 
 // `!(x > 0.0)` is how these checks refuse NaN along with the non-positive numbers.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

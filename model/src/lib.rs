@@ -9,6 +9,8 @@
 //!
 //! `no_std`, no heap. With the default `nalgebra` feature, [`nalgebra_kernels`] gives the same
 //! kernels on nalgebra's `SVector`/`SMatrix`.
+//!
+//! Depends on libm (and nalgebra with its default feature) only: the firmware links it.
 
 #![no_std]
 

@@ -1,6 +1,9 @@
 //! skyarm's simulator and experiments (desktop): the plant of Sec. 4.1 on the numeric
 //! reference, the controller of `skyarm-controller` flying it through [`flight::Flight`], the
 //! paper's experiments I-III, the Monte Carlo study, the report and its figures.
+//!
+//! Depends on skyarm-spec (the plant), skyarm-model and skyarm-controller; never on the
+//! generated kernels (the binary installs them in `registry`).
 
 pub mod controller_config;
 pub mod experiments;

@@ -1,4 +1,6 @@
 //! Helpers shared by the cross-crate tests in `tests/tests/`.
+//!
+//! May depend on every crate of the workspace: it is where cross-crate checks live.
 
 use serde_json::Value;
 

@@ -5,6 +5,11 @@
 //! angle outside the sine-cosine's branch-free range, which sends that state's angles (and
 //! only that state's) to `libm`, as its single call does. A NaN compares equal to a NaN
 //! (LLVM may commute an operation, which changes only which NaN payload propagates).
+//!
+//! Built with the `batched` feature: `cargo test --release -p skyarm-tests --features batched
+//! --test batched` (`.ci/run`, step "batched kernels").
+
+#![cfg(feature = "batched")]
 
 use skyarm_generated::{MODELS, ModelInfo};
 use skyarm_model::registry::{BatchKernel, BatchKernels, FlatKernel, SliceKernels};

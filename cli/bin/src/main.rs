@@ -2,6 +2,8 @@
 //! tests (the study models' come through `skyarm_cli::study_models`). It installs every compiled model (instantiating the generic controller and
 //! benchmark for each) and runs the command line, so that editing a spec recompiles the
 //! kernels and this file only (README, "Edit and rebuild").
+//!
+//! Depends on skyarm-cli, skyarm-sim and skyarm-generated.
 
 fn main() -> std::process::ExitCode {
     skyarm_sim::install_compiled_models!(skyarm_generated, extra: skyarm_cli::study_models());
