@@ -26,15 +26,7 @@ macro_rules! c_write {
 /// The C functions of the kernel table's rows: `skyarm_<model>_<kernel><suffix>(inputs...,
 /// out)`, each input of its row's length, `out` row-major (the C header says the sizes).
 macro_rules! c_kernels {
-    (($m:ident, $real:ty, $suffix:literal) $({
-        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
-        inputs: ($($arg:ident: $len:tt),*),
-        output: ($($output:tt)*),
-        quantities: [$($quantity:ident),*],
-        batched: $batched:ident,
-        doc: $doc:literal,
-        c_doc: $c_doc:literal,
-    })*) => {$(
+    (($m:ident, $real:ty, $suffix:literal) $([$name:ident $into:ident $of:ident ($($arg:ident: $len:tt),*) ($($output:tt)*) [$($quantity:ident),*] $batched:ident $doc:literal $c_doc:literal])*) => {$(
         #[doc = $doc]
         #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_", stringify!($name), $suffix))]
         pub unsafe extern "C" fn $name($($arg: *const $real,)* out: *mut $real) {

@@ -60,15 +60,7 @@ macro_rules! slice_write {
 /// One precision's [`SliceKernels`] of a model: each row of the kernel table wrapped as a
 /// [`FlatKernel`] that checks lengths, calls the kernel and writes into `out`.
 macro_rules! slice_kernels {
-    (($model:ident, $p:ident, $real:ty) $({
-        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
-        inputs: ($($arg:ident: $len:tt),*),
-        output: ($($output:tt)*),
-        quantities: [$($quantity:ident),*],
-        batched: $batched:ident,
-        doc: $doc:literal,
-        c_doc: $c_doc:literal,
-    })*) => {
+    (($model:ident, $p:ident, $real:ty) $([$name:ident $into:ident $of:ident ($($arg:ident: $len:tt),*) ($($output:tt)*) [$($quantity:ident),*] $batched:ident $doc:literal $c_doc:literal])*) => {
         SliceKernels::<$real> {$(
             $name: |q: &[$real], qd: &[$real], out: &mut [$real]| -> Result<(), LengthMismatch> {
                 use $model::$p::*;
@@ -155,15 +147,7 @@ macro_rules! lanes_output {
 /// One width's [`BatchKernels`] of a model, from the kernel table's batched rows.
 #[cfg(feature = "batched")]
 macro_rules! batch_kernels {
-    (($model:ident, $width:ident, $real:ty) $({
-        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
-        inputs: ($($arg:ident: $len:tt),*),
-        output: ($($output:tt)*),
-        quantities: [$($quantity:ident),*],
-        batched: $batched:ident,
-        doc: $doc:literal,
-        c_doc: $c_doc:literal,
-    })*) => {{
+    (($model:ident, $width:ident, $real:ty) $([$name:ident $into:ident $of:ident ($($arg:ident: $len:tt),*) ($($output:tt)*) [$($quantity:ident),*] $batched:ident $doc:literal $c_doc:literal])*) => {{
         #[allow(unused_imports)]
         use $model::{NQ, NU};
         BatchKernels::<$real> {

@@ -17,7 +17,9 @@
 //! - `doc`: the generated function's documentation; `c_doc`: the C header's comment.
 
 /// Calls `$callback! { (ARGS) ROW ROW ... }` with every row of the kernel table (the module
-/// doc): `for_each_kernel!(callback)` or `for_each_kernel!(callback(ARGS))`, ARGS passed
+/// doc), each row as `[name into nalgebra (inputs) (output) [quantities] batched "doc"
+/// "c_doc"]`, which a callback matches with
+/// `$([$name:ident $into:ident $of:ident ($($arg:ident: $len:tt),*) ($($output:tt)*) [$($quantity:ident),*] $batched:ident $doc:literal $c_doc:literal])*`: `for_each_kernel!(callback)` or `for_each_kernel!(callback(ARGS))`, ARGS passed
 /// through (the model and precision, say). `@crate NAME(ARGS)` calls this crate's exported
 /// `NAME` (for the expansions of `compiled_model!` in a generated module).
 #[macro_export]
@@ -35,23 +37,32 @@ macro_rules! for_each_kernel {
     ((@keep [$($callback:tt)*] ($($args:tt)*) [$($kept:tt)*])) => {
         $($callback)*! { ($($args)*) $($kept)* }
     };
-    ((@keep $callback:tt $args:tt [$($kept:tt)*]) {
-        name: $name:ident, into: $into:ident, nalgebra: $of:ident, inputs: $inputs:tt, output: $output:tt,
-        quantities: $quantities:tt, batched: yes, doc: $doc:literal, c_doc: $c_doc:literal,
-    } $($rest:tt)*) => {
+    ((@keep $callback:tt $args:tt [$($kept:tt)*])
+        [$name:ident $into:ident $of:ident $inputs:tt $output:tt $quantities:tt yes $doc:literal $c_doc:literal]
+        $($rest:tt)*) => {
         $crate::for_each_kernel! {
-            (@keep $callback $args [$($kept)* {
-                name: $name, into: $into, nalgebra: $of, inputs: $inputs, output: $output,
-                quantities: $quantities, batched: yes, doc: $doc, c_doc: $c_doc,
-            }]) $($rest)*
+            (@keep $callback $args [$($kept)* [$name $into $of $inputs $output $quantities yes $doc $c_doc]]) $($rest)*
         }
     };
-    ((@keep $callback:tt $args:tt $kept:tt) { $($row:tt)* } $($rest:tt)*) => {
+    ((@keep $callback:tt $args:tt $kept:tt) [$($row:tt)*] $($rest:tt)*) => {
         $crate::for_each_kernel! { (@keep $callback $args $kept) $($rest)* }
     };
+    // The rows as a callback reads them: `[name into nalgebra (inputs) (output) [quantities]
+    // batched doc c_doc]`, so that a callback's pattern is one line.
+    ((@compact [$($callback:tt)*] ($($args:tt)*)) $({
+        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
+        inputs: $inputs:tt,
+        output: $output:tt,
+        quantities: $quantities:tt,
+        batched: $batched:ident,
+        doc: $doc:literal,
+        c_doc: $c_doc:literal,
+    })*) => {
+        $($callback)*! { ($($args)*) $([$name $into $of $inputs $output $quantities $batched $doc $c_doc])* }
+    };
     (@rows [$($callback:tt)*] ($($args:tt)*)) => {
-        $($callback)*! {
-            ($($args)*)
+        $crate::for_each_kernel! {
+            (@compact [$($callback)*] ($($args)*))
             {
                 name: mass_matrix, into: mass_matrix_into, nalgebra: mass_matrix_of,
                 inputs: (q: NQ),
@@ -249,15 +260,7 @@ macro_rules! kernel_flag {
 }
 
 macro_rules! kernel_data {
-    (() $({
-        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
-        inputs: ($($arg:ident: $len:tt),*),
-        output: ($($output:tt)*),
-        quantities: [$($quantity:ident),*],
-        batched: $batched:ident,
-        doc: $doc:literal,
-        c_doc: $c_doc:literal,
-    })*) => {
+    (() $([$name:ident $into:ident $of:ident ($($arg:ident: $len:tt),*) ($($output:tt)*) [$($quantity:ident),*] $batched:ident $doc:literal $c_doc:literal])*) => {
         /// Every kernel, in the table's order.
         pub const KERNELS: &[Kernel] = &[$(Kernel {
             name: stringify!($name),

@@ -121,15 +121,7 @@ impl<const NQ: usize, const NU: usize> Parameters<NQ, NU> {
 /// The generated functions' pattern of the kernel table: every callback of
 /// [`for_each_kernel!`] matches its rows with this.
 macro_rules! kernels_trait {
-    (() $({
-        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
-        inputs: ($($arg:ident: $len:tt),*),
-        output: ($($output:tt)*),
-        quantities: [$($quantity:ident),*],
-        batched: $batched:ident,
-        doc: $doc:literal,
-        c_doc: $c_doc:literal,
-    })*) => {
+    (() $([$name:ident $into:ident $of:ident ($($arg:ident: $len:tt),*) ($($output:tt)*) [$($quantity:ident),*] $batched:ident $doc:literal $c_doc:literal])*) => {
         /// One precision's kernels of a compiled model: straight-line, no heap, no panics;
         /// the rows of the kernel table ([`kernel_table`]).
         pub trait Kernels<T, const NQ: usize, const NU: usize> {
@@ -199,15 +191,7 @@ macro_rules! compiled_model {
 #[doc(hidden)]
 #[macro_export]
 macro_rules! forward_kernels {
-    (($p:ident) $({
-        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
-        inputs: ($($arg:ident: $len:tt),*),
-        output: ($($output:tt)*),
-        quantities: [$($quantity:ident),*],
-        batched: $batched:ident,
-        doc: $doc:literal,
-        c_doc: $c_doc:literal,
-    })*) => {
+    (($p:ident) $([$name:ident $into:ident $of:ident ($($arg:ident: $len:tt),*) ($($output:tt)*) [$($quantity:ident),*] $batched:ident $doc:literal $c_doc:literal])*) => {
         impl $crate::Kernels<::core::primitive::$p, NQ, NU> for Model {
             $(
                 #[inline]

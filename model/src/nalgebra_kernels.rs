@@ -42,15 +42,7 @@ macro_rules! to_nalgebra {
 }
 
 macro_rules! matrix_kernels {
-    (() $({
-        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
-        inputs: ($($arg:ident: $len:tt),*),
-        output: ($($output:tt)*),
-        quantities: [$($quantity:ident),*],
-        batched: $batched:ident,
-        doc: $doc:literal,
-        c_doc: $c_doc:literal,
-    })*) => {
+    (() $([$name:ident $into:ident $of:ident ($($arg:ident: $len:tt),*) ($($output:tt)*) [$($quantity:ident),*] $batched:ident $doc:literal $c_doc:literal])*) => {
         /// Every [`Kernels`] implementation on nalgebra types (a blanket implementation), one
         /// function per row of the kernel table.
         pub trait MatrixKernels<T: Scalar, const NQ: usize, const NU: usize>: Kernels<T, NQ, NU> {

@@ -66,15 +66,7 @@ pub struct LengthMismatch;
 pub type FlatKernel<T> = fn(&[T], &[T], &mut [T]) -> Result<(), LengthMismatch>;
 
 macro_rules! slice_kernels {
-    (() $({
-        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
-        inputs: ($($arg:ident: $len:tt),*),
-        output: ($($output:tt)*),
-        quantities: [$($quantity:ident),*],
-        batched: $batched:ident,
-        doc: $doc:literal,
-        c_doc: $c_doc:literal,
-    })*) => {
+    (() $([$name:ident $into:ident $of:ident ($($arg:ident: $len:tt),*) ($($output:tt)*) [$($quantity:ident),*] $batched:ident $doc:literal $c_doc:literal])*) => {
         /// One precision's kernels of a model on slices, for selection at run time, one per
         /// row of the kernel table. Each checks the lengths (`q` and `qd` of `nq`, `out` of
         /// the output's size) and writes row-major; a kernel of `eta` reads `q[3..6]`, the
@@ -97,15 +89,7 @@ crate::for_each_kernel!(slice_kernels);
 pub type BatchKernel<T> = fn(crate::Simd, &[T], &[T], &mut [T]) -> Result<(), LengthMismatch>;
 
 macro_rules! batch_kernels {
-    (() $({
-        name: $name:ident, into: $into:ident, nalgebra: $of:ident,
-        inputs: ($($arg:ident: $len:tt),*),
-        output: ($($output:tt)*),
-        quantities: [$($quantity:ident),*],
-        batched: $batched:ident,
-        doc: $doc:literal,
-        c_doc: $c_doc:literal,
-    })*) => {
+    (() $([$name:ident $into:ident $of:ident ($($arg:ident: $len:tt),*) ($($output:tt)*) [$($quantity:ident),*] $batched:ident $doc:literal $c_doc:literal])*) => {
         /// One width's batched kernels of a model on slices (README, "Batched kernels"), one
         /// per row of the kernel table with a batched version (`evaluate` in the flat
         /// [`Layout`], each entry `lanes` wide).

@@ -11,6 +11,7 @@ pub mod flight;
 pub mod hover;
 pub mod lqr;
 pub mod perturb;
+mod plant;
 pub mod registry;
 mod scenario;
 pub mod sensors;
@@ -22,7 +23,8 @@ pub mod trajectory;
 pub use controller_config::ControllerConfig;
 pub use flight::{Command, Flight, Precision};
 pub use perturb::{Draw, ParameterErrors, perturb};
-pub use scenario::{Bounds, Scenario};
+pub use plant::PlantStep;
+pub use scenario::{Bounds, Scenario, Stop};
 pub use simulation::*;
 pub use skyarm_controller::{ControlFault, Settings};
 

@@ -1,6 +1,6 @@
 //! What a simulation flies with: every effect of Sec. 4.1 and beyond and its magnitude
 //! ([`Scenario`], the scenario files' `simulation:` section, docs/simulation.md), and when a
-//! run counts as unstable ([`Bounds`]).
+//! run counts as unstable ([`Bounds`]) and why it ended ([`Stop`]).
 
 use crate::perturb::ParameterErrors;
 
@@ -151,6 +151,30 @@ impl Default for Bounds {
         // 0.5 m is 25 times the paper's tracking figure; 60 deg is where the platform can no
         // longer hover with positive rotor speeds; 1 s of saturation is ~40 rotor time constants.
         Bounds { position_error: 0.5, tilt: 60f64.to_radians(), saturation: 1.0 }
+    }
+}
+
+/// Why a run ended early.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub enum Stop {
+    NonFiniteState,
+    InertiaNotPositiveDefinite,
+    ControlFault(String),
+    PositionErrorBound,
+    TiltBound,
+    SaturationBound,
+}
+
+impl Stop {
+    pub fn label(&self) -> &'static str {
+        match self {
+            Stop::NonFiniteState => "non_finite_state",
+            Stop::InertiaNotPositiveDefinite => "inertia_not_positive_definite",
+            Stop::ControlFault(_) => "control_fault",
+            Stop::PositionErrorBound => "position_error_bound",
+            Stop::TiltBound => "tilt_bound",
+            Stop::SaturationBound => "saturation_bound",
+        }
     }
 }
 

@@ -5,44 +5,22 @@
 //! capture for the base, encoders for the joints, `sensors.rs`) and first-order rotor
 //! dynamics, and the errors beyond Sec. 4.1 that `perturb.rs` draws.
 //! A run that diverges or meets a fault stops cleanly and says what happened and when.
+//! The plant is `plant.rs`; here are the loop, the actuators' path and the tally.
 
 use std::collections::VecDeque;
 
 use skyarm_spec::Model;
-use skyarm_spec::reference::{Reference, allocation};
+use skyarm_spec::reference::Reference;
 use skyarm_spec::sample::Rng;
 
 use skyarm_controller::ControlFault;
 
 use crate::flight::{Command, Flight};
 use crate::perturb::{Draw, perturb};
-use crate::scenario::{Bounds, Scenario};
+use crate::plant::{Applied, Plant};
+use crate::scenario::{Bounds, Scenario, Stop};
 use crate::sensors::{Sensors, frame_state, plant_state_at_rest, quantize};
 use crate::trajectory::Trajectory;
-
-/// Why a run ended early.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub enum Stop {
-    NonFiniteState,
-    InertiaNotPositiveDefinite,
-    ControlFault(String),
-    PositionErrorBound,
-    TiltBound,
-    SaturationBound,
-}
-
-impl Stop {
-    pub fn label(&self) -> &'static str {
-        match self {
-            Stop::NonFiniteState => "non_finite_state",
-            Stop::InertiaNotPositiveDefinite => "inertia_not_positive_definite",
-            Stop::ControlFault(_) => "control_fault",
-            Stop::PositionErrorBound => "position_error_bound",
-            Stop::TiltBound => "tilt_bound",
-            Stop::SaturationBound => "saturation_bound",
-        }
-    }
-}
 
 /// One recorded instant.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -80,139 +58,6 @@ pub struct Summary {
     /// Control steps where J was near singular and its inverse damped.
     pub damped_steps: usize,
     pub stop: Option<(f64, Stop)>,
-}
-
-/// The plant and its actuators.
-struct Plant {
-    reference: Reference,
-    model: Model,
-    /// First-order rotor dynamics on, with these time constants (one per rotor).
-    rotor_dynamics: bool,
-    rotor_time_constants: Vec<f64>,
-    /// Added to each rotor's speed where it makes thrust (noise on the speed reached).
-    rotor_noise: Vec<f64>,
-    /// The stand holding the base while it lets go (none in free flight).
-    support: Option<crate::support::Support>,
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    rotor_speed: Vec<f64>,
-    // RK4 scratch
-    gw: Vec<f64>,
-    tau: Vec<f64>,
-}
-
-/// One plant integration step on its own, for benchmarks: the nominal model, first-order
-/// rotors, every rotor at `speed`.
-pub struct PlantStep {
-    plant: Plant,
-    command: Applied,
-}
-
-impl PlantStep {
-    pub fn new(model: &Model, q0: &[f64], speed: f64) -> PlantStep {
-        let (nq, nu) = (model.nq(), model.nu());
-        let plant = Plant {
-            reference: Reference::new(model),
-            model: model.clone(),
-            rotor_dynamics: true,
-            rotor_time_constants: vec![0.025; nu],
-            rotor_noise: vec![0.0; nu],
-            support: None,
-            q: q0.to_vec(),
-            qd: vec![0.0; nq],
-            rotor_speed: vec![speed; nu],
-            gw: vec![0.0; 6 * nu],
-            tau: vec![0.0; nq],
-        };
-        PlantStep { plant, command: Applied { at: 0.0, rotor_speed: vec![speed; nu], joints: vec![0.0; nq - 6] } }
-    }
-
-    /// One RK4 step of `dt`; `false` when the state stopped being finite.
-    pub fn step(&mut self, dt: f64) -> bool {
-        self.plant.step(dt, &self.command).is_ok()
-    }
-
-    pub fn q(&self) -> &[f64] {
-        &self.plant.q
-    }
-}
-
-/// Actuator command as it reaches the plant.
-#[derive(Clone, Debug)]
-struct Applied {
-    at: f64,
-    rotor_speed: Vec<f64>,
-    joints: Vec<f64>,
-}
-
-impl Plant {
-    fn derivative(
-        &mut self,
-        q: &[f64],
-        qd: &[f64],
-        w: &[f64],
-        command: &Applied,
-        out_qdd: &mut [f64],
-        out_wd: &mut [f64],
-    ) -> Result<(), Stop> {
-        let nu = self.model.nu();
-        allocation(&self.model, [q[3], q[4], q[5]], &mut self.gw);
-        let rotor_dynamics = self.rotor_dynamics;
-        let speeds = if rotor_dynamics { w } else { &command.rotor_speed };
-        for r in 0..6 {
-            self.tau[r] = (0..nu)
-                .map(|k| {
-                    let speed = (speeds[k] + self.rotor_noise[k]).max(0.0);
-                    self.gw[r * nu + k] * speed * speed
-                })
-                .sum();
-        }
-        self.tau[6..].copy_from_slice(&command.joints);
-        if let Some(support) = &self.support {
-            support.add_wrench(q, qd, &mut self.tau[..6]);
-        }
-        // A stage of a step that has already blown up (an earlier stage's rates overflowed)
-        // cannot be factored either: that is divergence, not a plant without inertia.
-        self.reference.forward_dynamics_into(out_qdd, q, qd, &self.tau).map_err(|_| {
-            if q.iter().chain(qd).any(|x| !x.is_finite()) { Stop::NonFiniteState } else { Stop::InertiaNotPositiveDefinite }
-        })?;
-        for k in 0..nu {
-            out_wd[k] = if rotor_dynamics { (command.rotor_speed[k] - w[k]) / self.rotor_time_constants[k] } else { 0.0 };
-        }
-        Ok(())
-    }
-
-    /// One RK4 step of `[q, qd, w]` with the command held.
-    fn step(&mut self, dt: f64, command: &Applied) -> Result<(), Stop> {
-        let (n, nu) = (self.q.len(), self.model.nu());
-        let x0: Vec<f64> = self.q.iter().chain(&self.qd).chain(&self.rotor_speed).copied().collect();
-        let mut k = [vec![0.0; x0.len()], vec![0.0; x0.len()], vec![0.0; x0.len()], vec![0.0; x0.len()]];
-        let mut x = x0.clone();
-        for stage in 0..4 {
-            if stage > 0 {
-                let h = if stage == 3 { dt } else { 0.5 * dt };
-                for i in 0..x.len() {
-                    x[i] = x0[i] + h * k[stage - 1][i];
-                }
-            }
-            let (q, rest) = x.split_at(n);
-            let (qd, w) = rest.split_at(n);
-            let (kq, krest) = k[stage].split_at_mut(n);
-            kq.copy_from_slice(qd);
-            let (kqd, kw) = krest.split_at_mut(n);
-            self.derivative(q, qd, w, command, kqd, kw)?;
-        }
-        for i in 0..x0.len() {
-            x[i] = x0[i] + dt / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
-        }
-        if x.iter().any(|v| !v.is_finite()) {
-            return Err(Stop::NonFiniteState);
-        }
-        self.q.copy_from_slice(&x[..n]);
-        self.qd.copy_from_slice(&x[n..2 * n]);
-        self.rotor_speed.copy_from_slice(&x[2 * n..2 * n + nu]);
-        Ok(())
-    }
 }
 
 /// A closed-loop simulation: plant, controller, trajectory, effects.
@@ -254,36 +99,19 @@ fn true_errors(pose: &skyarm_spec::linalg::Pose<f64>, desired: &skyarm_controlle
 }
 
 impl Simulation<'_> {
-    /// Runs from rest at `q0` to the end of the trajectory (or the first fault).
+    /// Runs from rest at `q0` to the end of the trajectory (or the first fault): every
+    /// `sim_dt` the sensors record the plant; every control period they are read, the law
+    /// steps and its command enters the actuators' delay line (`Actuators`), the true errors
+    /// and bounds are tallied (`Tally`); then the plant integrates one step under the command
+    /// that has arrived.
     pub fn run(&mut self, q0: &[f64]) -> Run {
         let s = self.scenario.clone();
-        let nominal = self.model.clone();
-        let (nq, nu) = (nominal.nq(), nominal.nu());
         let root = Rng::new(s.seed);
-        let (mut param_rng, sensor_rng, mut actuation_rng) = (root.fork(1), root.fork(2), root.fork(3));
-        let (plant_model, draw) = if let Some(plant) = &self.plant {
-            (plant.clone(), Draw::default())
-        } else if s.parameter_errors {
-            perturb(&nominal, &s.errors, s.uncertainty_k, &mut param_rng)
-        } else {
-            (nominal.clone(), Draw::default())
-        };
+        let (mut param_rng, sensor_rng, actuation_rng) = (root.fork(1), root.fork(2), root.fork(3));
+        let (mut plant, draw) = self.plant(q0, &s, &mut param_rng);
         let com = draw.com_offset;
-        let lags = (0..nu).map(|k| s.rotor_time_constant * draw.rotor_lag_factors.get(k).copied().unwrap_or(1.0)).collect();
         let mut sensors = Sensors::new(sensor_rng, draw.joint_offsets.clone());
-        let mut plant = Plant {
-            reference: Reference::new(&plant_model),
-            model: plant_model,
-            rotor_dynamics: s.rotor_dynamics,
-            rotor_time_constants: lags,
-            rotor_noise: vec![0.0; nu],
-            support: None,
-            q: plant_state_at_rest(q0, com),
-            qd: vec![0.0; nq],
-            rotor_speed: vec![0.0; nu],
-            gw: vec![0.0; 6 * nu],
-            tau: vec![0.0; nq],
-        };
+        let mut actuators = Actuators { rng: actuation_rng, queue: VecDeque::new(), applied: None };
         let hover_clamped = crate::hover::hover_inputs(&plant.model, &plant.q).map_or(usize::MAX, |(_, clamped)| clamped);
         if s.release > 0.0 {
             let mut reference = Reference::new(&plant.model);
@@ -296,31 +124,9 @@ impl Simulation<'_> {
         }
         let steps_per_control = ((s.control_period / s.sim_dt).round() as usize).max(1);
         let total_steps = (self.trajectory.duration() / s.sim_dt).round() as usize;
-        let mut queue: VecDeque<Applied> = VecDeque::new();
-        let mut applied: Option<Applied> = None;
         let mut last_command: Option<Command> = None;
-        let mut summary = Summary {
-            duration: 0.0,
-            steps: 0,
-            max_position_error: 0.0,
-            rms_position_error: 0.0,
-            max_orientation_error: 0.0,
-            max_tilt: 0.0,
-            max_pitch: 0.0,
-            min_rotor_speed: f64::INFINITY,
-            max_rotor_speed: 0.0,
-            rotor_clamps: 0,
-            longest_saturation: 0.0,
-            min_clearance: f64::INFINITY,
-            rejected_measurements: 0,
-            first_rejected_measurement: None,
-            damped_steps: 0,
-            stop: None,
-        };
+        let mut tally = Tally::new();
         let mut samples = Vec::new();
-        let mut saturated_since: Option<f64> = None;
-        let mut sum_sq = 0.0;
-        let mut control_steps = 0usize;
         for step in 0..=total_steps {
             let t = step as f64 * s.sim_dt;
             let (frame_q, frame_qd) = frame_state(&plant.q, &plant.qd, com);
@@ -334,115 +140,80 @@ impl Simulation<'_> {
                 let desired = self.trajectory.at(t);
                 match self.controller.step(&qm, &qdm, &desired) {
                     Ok(cmd) => {
-                        let speeds: Vec<f64> = cmd
-                            .rotors
-                            .iter()
-                            .map(|u| {
-                                let w = u.sqrt();
-                                let w = if s.quantization { quantize(w, s.rotor_speed_step) } else { w };
-                                if s.actuation_noise && !s.rotor_noise_on_reached_speed {
-                                    (w + s.rotor_speed_noise * actuation_rng.gaussian()).max(0.0)
-                                } else {
-                                    w
-                                }
-                            })
-                            .collect();
-                        if s.actuation_noise && s.rotor_noise_on_reached_speed {
-                            plant.rotor_noise.iter_mut().for_each(|n| *n = s.rotor_speed_noise * actuation_rng.gaussian());
-                        }
-                        let joints: Vec<f64> = cmd
-                            .joints
-                            .iter()
-                            .map(|&tq| {
-                                let tq = if s.quantization { quantize(tq, s.torque_step) } else { tq };
-                                if s.actuation_noise { tq + s.torque_noise * actuation_rng.gaussian() } else { tq }
-                            })
-                            .collect();
-                        if step == 0 {
-                            // The run starts in hover: the rotors already spin at the first command.
-                            plant.rotor_speed.copy_from_slice(&speeds);
-                        }
-                        queue.push_back(Applied { at: t + s.delay, rotor_speed: speeds, joints });
+                        actuators.command(&s, &cmd, t, step == 0, &mut plant);
                         last_command = Some(cmd);
                     }
-                    Err(ControlFault::NonFiniteMeasurement(..)) => {
-                        summary.rejected_measurements += 1;
-                        summary.first_rejected_measurement.get_or_insert(t);
-                    }
+                    Err(ControlFault::NonFiniteMeasurement(..)) => tally.rejected(t),
                     Err(fault) => {
-                        summary.stop = Some((t, Stop::ControlFault(fault.to_string())));
+                        tally.summary.stop = Some((t, Stop::ControlFault(fault.to_string())));
                         break;
                     }
                 }
                 // The true errors, from the plant's own kinematics (the controller only sees its
                 // nominal model and noisy sensors), and the bounds.
                 let pose = plant.reference.end_effector(&plant.q);
-                let truth = true_errors(&pose, &desired);
-                let true_clearance = skyarm_controller::redundancy::clearance(&frame_q, self.cylinder.0, self.cylinder.1, &self.obstacles);
                 if let Some(cmd) = last_command.as_mut() {
-                    (cmd.position_error, cmd.orientation_error) = truth;
-                    cmd.clearance = true_clearance;
+                    (cmd.position_error, cmd.orientation_error) = true_errors(&pose, &desired);
+                    cmd.clearance = skyarm_controller::redundancy::clearance(&frame_q, self.cylinder.0, self.cylinder.1, &self.obstacles);
                 }
                 if let Some(cmd) = &last_command {
-                    control_steps += 1;
-                    sum_sq += cmd.position_error * cmd.position_error;
-                    summary.max_position_error = summary.max_position_error.max(cmd.position_error);
-                    summary.max_orientation_error = summary.max_orientation_error.max(cmd.orientation_error);
-                    summary.rotor_clamps += cmd.clamped + cmd.lead_clamped;
-                    summary.min_clearance = summary.min_clearance.min(cmd.clearance);
-                    summary.damped_steps += usize::from(cmd.damping > 0.0);
-                    if cmd.clamped + cmd.lead_clamped > 0 {
-                        let since = *saturated_since.get_or_insert(t);
-                        summary.longest_saturation = summary.longest_saturation.max(t - since);
-                    } else {
-                        saturated_since = None;
-                    }
-                    if self.record_every > 0 && control_steps % self.record_every == 1 % self.record_every.max(1) {
+                    tally.control(t, cmd);
+                    if self.record_every > 0 && tally.control_steps % self.record_every == 1 % self.record_every.max(1) {
                         samples.push(self.sample(t, &plant, &frame_q, pose.pos.0, &desired, cmd));
                     }
-                    if let Some(stop) = self.bound_violation(&summary, &plant, cmd) {
-                        summary.stop = Some((t, stop));
+                    if let Some(stop) = self.bound_violation(&tally.summary, &plant, cmd) {
+                        tally.summary.stop = Some((t, stop));
                         if self.stop_at_bounds {
                             break;
                         }
                     }
                 }
             }
-            while queue.front().is_some_and(|c| c.at <= t + 1e-12) {
-                applied = queue.pop_front();
-            }
-            if step == 0 && applied.is_none() {
-                // Before the first delayed command arrives, the actuators hold the first command.
-                applied = queue.front().cloned();
-            }
-            let tilt = plant.q[3].abs().max(plant.q[4].abs());
-            summary.max_tilt = summary.max_tilt.max(tilt);
-            summary.max_pitch = summary.max_pitch.max(plant.q[4].abs());
-            let speeds = if s.rotor_dynamics {
-                plant.rotor_speed.clone()
-            } else {
-                applied.as_ref().map(|a| a.rotor_speed.clone()).unwrap_or_default()
-            };
-            for w in speeds {
-                summary.min_rotor_speed = summary.min_rotor_speed.min(w);
-                summary.max_rotor_speed = summary.max_rotor_speed.max(w);
-            }
+            actuators.arrive(t, step == 0);
+            tally.plant(&plant, &actuators, s.rotor_dynamics);
             if step == total_steps {
                 break;
             }
             if let Some(support) = plant.support.as_mut() {
                 support.at(t);
             }
-            let Some(command) = applied.clone() else { continue };
+            let Some(command) = actuators.applied.clone() else { continue };
             if let Err(stop) = plant.step(s.sim_dt, &command) {
-                summary.stop = Some((t, stop));
+                tally.summary.stop = Some((t, stop));
                 break;
             }
-            summary.steps = step + 1;
+            tally.summary.steps = step + 1;
         }
-        summary.duration = summary.steps as f64 * s.sim_dt;
-        summary.rms_position_error = if control_steps > 0 { (sum_sq / control_steps as f64).sqrt() } else { 0.0 };
-        Run { summary, samples, draw, hover_clamped }
+        Run { summary: tally.finish(s.sim_dt), samples, draw, hover_clamped }
+    }
+
+    /// The plant at rest at `q0`: the given one, or the controller's model perturbed by the
+    /// scenario's errors (`perturb.rs`), with its rotors' lags.
+    fn plant(&self, q0: &[f64], s: &Scenario, param_rng: &mut Rng) -> (Plant, Draw) {
+        let nominal = self.model;
+        let (nq, nu) = (nominal.nq(), nominal.nu());
+        let (plant_model, draw) = if let Some(plant) = &self.plant {
+            (plant.clone(), Draw::default())
+        } else if s.parameter_errors {
+            perturb(nominal, &s.errors, s.uncertainty_k, param_rng)
+        } else {
+            (nominal.clone(), Draw::default())
+        };
+        let lags = (0..nu).map(|k| s.rotor_time_constant * draw.rotor_lag_factors.get(k).copied().unwrap_or(1.0)).collect();
+        let plant = Plant {
+            reference: Reference::new(&plant_model),
+            model: plant_model,
+            rotor_dynamics: s.rotor_dynamics,
+            rotor_time_constants: lags,
+            rotor_noise: vec![0.0; nu],
+            support: None,
+            q: plant_state_at_rest(q0, draw.com_offset),
+            qd: vec![0.0; nq],
+            rotor_speed: vec![0.0; nu],
+            gw: vec![0.0; 6 * nu],
+            tau: vec![0.0; nq],
+        };
+        (plant, draw)
     }
 
     fn bound_violation(&self, summary: &Summary, plant: &Plant, cmd: &Command) -> Option<Stop> {
@@ -485,5 +256,142 @@ impl Simulation<'_> {
             },
             clearance: cmd.clearance,
         }
+    }
+}
+
+/// The command path from the law to the plant: quantisation and noise of Sec. 4.1, then the
+/// communication delay (a queue of commands stamped with when they arrive).
+struct Actuators {
+    rng: Rng,
+    queue: VecDeque<Applied>,
+    /// The command the plant runs on (the last to have arrived).
+    applied: Option<Applied>,
+}
+
+impl Actuators {
+    /// The law's `cmd` at `t` as the actuators will apply it `delay` later: rotor speeds
+    /// `sqrt(u)` quantised and with noise on the command or on the speed reached, joint torques
+    /// quantised and with noise. At the first step the rotors already spin at it (the run
+    /// starts in hover).
+    fn command(&mut self, s: &Scenario, cmd: &Command, t: f64, first: bool, plant: &mut Plant) {
+        let speeds: Vec<f64> = cmd
+            .rotors
+            .iter()
+            .map(|u| {
+                let w = u.sqrt();
+                let w = if s.quantization { quantize(w, s.rotor_speed_step) } else { w };
+                if s.actuation_noise && !s.rotor_noise_on_reached_speed {
+                    (w + s.rotor_speed_noise * self.rng.gaussian()).max(0.0)
+                } else {
+                    w
+                }
+            })
+            .collect();
+        if s.actuation_noise && s.rotor_noise_on_reached_speed {
+            plant.rotor_noise.iter_mut().for_each(|n| *n = s.rotor_speed_noise * self.rng.gaussian());
+        }
+        let joints: Vec<f64> = cmd
+            .joints
+            .iter()
+            .map(|&tq| {
+                let tq = if s.quantization { quantize(tq, s.torque_step) } else { tq };
+                if s.actuation_noise { tq + s.torque_noise * self.rng.gaussian() } else { tq }
+            })
+            .collect();
+        if first {
+            plant.rotor_speed.copy_from_slice(&speeds);
+        }
+        self.queue.push_back(Applied { at: t + s.delay, rotor_speed: speeds, joints });
+    }
+
+    /// The commands due by `t` arrive; before the first delayed one does, the actuators hold
+    /// the first command.
+    fn arrive(&mut self, t: f64, first: bool) {
+        while self.queue.front().is_some_and(|c| c.at <= t + 1e-12) {
+            self.applied = self.queue.pop_front();
+        }
+        if first && self.applied.is_none() {
+            self.applied = self.queue.front().cloned();
+        }
+    }
+}
+
+/// What a run measures as it goes: the [`Summary`] and the sums behind its means.
+struct Tally {
+    summary: Summary,
+    saturated_since: Option<f64>,
+    sum_sq: f64,
+    control_steps: usize,
+}
+
+impl Tally {
+    fn new() -> Tally {
+        let summary = Summary {
+            duration: 0.0,
+            steps: 0,
+            max_position_error: 0.0,
+            rms_position_error: 0.0,
+            max_orientation_error: 0.0,
+            max_tilt: 0.0,
+            max_pitch: 0.0,
+            min_rotor_speed: f64::INFINITY,
+            max_rotor_speed: 0.0,
+            rotor_clamps: 0,
+            longest_saturation: 0.0,
+            min_clearance: f64::INFINITY,
+            rejected_measurements: 0,
+            first_rejected_measurement: None,
+            damped_steps: 0,
+            stop: None,
+        };
+        Tally { summary, saturated_since: None, sum_sq: 0.0, control_steps: 0 }
+    }
+
+    /// A control step that met a non-finite measurement and held the previous command.
+    fn rejected(&mut self, t: f64) {
+        self.summary.rejected_measurements += 1;
+        self.summary.first_rejected_measurement.get_or_insert(t);
+    }
+
+    /// A control step's command with its true errors.
+    fn control(&mut self, t: f64, cmd: &Command) {
+        let summary = &mut self.summary;
+        self.control_steps += 1;
+        self.sum_sq += cmd.position_error * cmd.position_error;
+        summary.max_position_error = summary.max_position_error.max(cmd.position_error);
+        summary.max_orientation_error = summary.max_orientation_error.max(cmd.orientation_error);
+        summary.rotor_clamps += cmd.clamped + cmd.lead_clamped;
+        summary.min_clearance = summary.min_clearance.min(cmd.clearance);
+        summary.damped_steps += usize::from(cmd.damping > 0.0);
+        if cmd.clamped + cmd.lead_clamped > 0 {
+            let since = *self.saturated_since.get_or_insert(t);
+            summary.longest_saturation = summary.longest_saturation.max(t - since);
+        } else {
+            self.saturated_since = None;
+        }
+    }
+
+    /// The plant's tilt and rotor speeds (reached, or commanded without rotor dynamics) at an
+    /// integration step.
+    fn plant(&mut self, plant: &Plant, actuators: &Actuators, rotor_dynamics: bool) {
+        let summary = &mut self.summary;
+        let tilt = plant.q[3].abs().max(plant.q[4].abs());
+        summary.max_tilt = summary.max_tilt.max(tilt);
+        summary.max_pitch = summary.max_pitch.max(plant.q[4].abs());
+        let speeds = if rotor_dynamics {
+            plant.rotor_speed.clone()
+        } else {
+            actuators.applied.as_ref().map(|a| a.rotor_speed.clone()).unwrap_or_default()
+        };
+        for w in speeds {
+            summary.min_rotor_speed = summary.min_rotor_speed.min(w);
+            summary.max_rotor_speed = summary.max_rotor_speed.max(w);
+        }
+    }
+
+    fn finish(mut self, sim_dt: f64) -> Summary {
+        self.summary.duration = self.summary.steps as f64 * sim_dt;
+        self.summary.rms_position_error = if self.control_steps > 0 { (self.sum_sq / self.control_steps as f64).sqrt() } else { 0.0 };
+        self.summary
     }
 }
