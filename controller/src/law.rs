@@ -21,8 +21,9 @@ use crate::allocation::bounded_inputs;
 use crate::base_com::base_com_wrench;
 use crate::com_estimation::{ComCoefficients, ComEstimation, update_com};
 use crate::damped_inverse::{Damping, damped_inverse};
+use crate::equations::{generalized_forces, joint_acceleration, row_dot, task_acceleration};
 use crate::estimator::{Estimator, EstimatorCoefficients, EstimatorState};
-use crate::geometry::{Mat3, tr_mul, vee_of_skew_part};
+use crate::geometry::Mat3;
 use crate::observer::{Observer, ObserverCoefficients, ObserverState};
 use crate::redundancy::{Prepared, Redundancy};
 use crate::rotor_lead::{LeadCoefficients, RotorLead, RotorLeadState};
@@ -331,14 +332,6 @@ pub struct Controller<M, T, const NQ: usize, const NU: usize> {
     model: PhantomData<M>,
 }
 
-fn row_dot<T: Real, const N: usize>(row: &[T; N], x: &[T; N]) -> T {
-    let mut s = T::ZERO;
-    for k in 0..N {
-        s += row[k] * x[k];
-    }
-    s
-}
-
 impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: usize> Default for Controller<M, T, NQ, NU> {
     fn default() -> Self {
         Self::new(Settings::for_model(&M::PARAMETERS))
@@ -425,36 +418,12 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         }
         M::evaluate_into(q, qd, &mut self.kernels);
         let k = &self.kernels;
-        let (jac, re) = (&k.jacobian, &k.rotation);
-        let ve: [T; 6] = core::array::from_fn(|r| row_dot(&jac[r], qd));
-
-        // Eq. (12)-(14): task-space accelerations.
-        let [kp, kv, ko, kw] = c.gains;
-        let mut task = [T::ZERO; 6];
-        let mut position_error = T::ZERO;
-        for i in 0..3 {
-            let e = desired.position[i] - k.position[i];
-            position_error += e * e;
-            task[i] = desired.acceleration[i] + kv * (desired.velocity[i] - ve[i]) + kp * e;
-        }
-        let relative = tr_mul(re, &desired.rotation);
-        let e_rotation = vee_of_skew_part(&relative);
-        for i in 0..3 {
-            let e_world = re[i][0] * e_rotation[0] + re[i][1] * e_rotation[1] + re[i][2] * e_rotation[2];
-            task[3 + i] = desired.angular_acceleration[i] + kw * (desired.angular_velocity[i] - ve[3 + i]) + ko * e_world;
-        }
-        let trace = relative[0][0] + relative[1][1] + relative[2][2];
-        let half = T::from_f64(0.5);
-        let orientation_error = ((trace - T::ONE) * half).clamp(-T::ONE, T::ONE).acos();
-
-        // Eq. (11): u_q = J^# (u_e - Jdot qd - J z) + z.
-        let inverse = damped_inverse(jac, c.damping, &mut self.inverse_guess).ok_or(ControlFault::Jacobian)?;
+        let task = task_acceleration(k, qd, desired, c.gains);
+        let inverse = damped_inverse(&k.jacobian, c.damping, &mut self.inverse_guess).ok_or(ControlFault::Jacobian)?;
         let mut gradient = [T::ZERO; NQ];
         let objectives = c.objectives.gradient(q, &mut gradient);
         let z: [T; NQ] = core::array::from_fn(|i| -gradient[i] - c.null_damping * qd[i]);
-        let residual: [T; 6] = core::array::from_fn(|r| task[r] - row_dot(&k.jacobian_dot[r], qd) - row_dot(&jac[r], &z));
-        let correction = inverse.apply(jac, residual);
-        let uq: [T; NQ] = core::array::from_fn(|i| correction[i] + z[i]);
+        let uq = joint_acceleration(k, qd, &task.task, &inverse, &z);
 
         // Eq. (8): [u; tau_arm] = K^-1 (M u_q + c + d + g), K = blockdiag(G_w, I), with the
         // observer's estimate taken out of what is asked of the plant.
@@ -463,8 +432,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             (None, Some(_)) => core::array::from_fn(|i| uq[i] - self.observer.disturbance()[i]),
             (None, None) => uq,
         };
-        let mut tau: [T; NQ] =
-            core::array::from_fn(|i| row_dot(&k.mass_matrix[i], &compensated) + k.coriolis[i] + c.viscous[i] * qd[i] + k.gravity[i]);
+        let mut tau = generalized_forces(k, qd, &compensated, &c.viscous);
         if c.offset_com {
             // The wrench is quadratic in the offset: from the model's centre of mass to the
             // plant's is W(c_model + c) - W(c_model), not W(c).
@@ -503,8 +471,8 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             report: Report {
                 clamped,
                 lead_clamped,
-                position_error: position_error.sqrt(),
-                orientation_error,
+                position_error: task.position_error_squared.sqrt(),
+                orientation_error: task.orientation_error,
                 sigma_min: inverse.sigma_min,
                 damping: inverse.lambda,
                 clearance: objectives.clearance,

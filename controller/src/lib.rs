@@ -29,6 +29,7 @@ pub mod base_com;
 mod cholesky;
 pub mod com_estimation;
 pub mod damped_inverse;
+mod equations;
 pub mod estimator;
 pub mod geometry;
 mod law;
