@@ -34,9 +34,17 @@ fn the_header_declares_every_row_of_the_kernel_table_and_the_library_exports_it(
     }
     assert_eq!(declared(&header), want, "the header's functions against the kernel table's");
 
-    // target/<profile>/deps/header_functions-... -> target/<profile>/libskyarm_capi.a
+    // Built with this test's crate: in deps/ when it was built as this test's dependency, in
+    // the profile directory after `cargo build -p skyarm-capi`; the newer is this build's.
     let exe = std::env::current_exe().unwrap();
-    let library = exe.parent().and_then(Path::parent).unwrap().join("libskyarm_capi.a");
+    let profile = exe.parent().and_then(Path::parent).unwrap().to_path_buf();
+    let library = ["deps/libskyarm_capi.a", "libskyarm_capi.a"]
+        .iter()
+        .map(|p| profile.join(p))
+        .filter_map(|p| std::fs::metadata(&p).and_then(|m| m.modified()).ok().map(|t| (t, p)))
+        .max()
+        .map(|(_, p)| p)
+        .unwrap_or_else(|| panic!("no libskyarm_capi.a under {}", profile.display()));
     let nm = Command::new("nm")
         .args(["--defined-only", "-g"])
         .arg(&library)

@@ -194,166 +194,190 @@ fn run(args: Args) -> Result<(), String> {
             print!("{}", cli::check::summary(&model));
             Ok(())
         }
-        Command::Import { file, base_link, tip_link, output } => {
-            let spec = cli::import::import(&file, &base_link, &tip_link, output.as_deref())?;
-            match output {
-                Some(path) => {
-                    std::fs::write(&path, spec).map_err(|e| format!("{path}: cannot write: {e}"))?;
-                    eprintln!("wrote {path}: fill in its rotors, then `skyarm check {path}`");
-                }
-                None => print!("{spec}"),
-            }
-            Ok(())
-        }
-        Command::Eval { spec: Some(spec), derivatives: true, states, .. } => {
-            let model = skyarm_spec::load(&spec).map_err(|e| e.to_string())?;
-            let states = cli::states::read_derivative_states(&states, model.nq(), model.nu() + model.joints.len())?;
-            let out = cli::eval::evaluate_reference_derivatives(&mut skyarm_spec::reference::Reference::new(&model), &states)?;
-            println!("{}", serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?);
-            Ok(())
-        }
-        Command::Eval { model: Some(name), derivatives: true, f32, states, .. } => {
-            let info = cli::eval::compiled_model(&name)?;
-            let states = cli::states::read_derivative_states(&states, info.nq, info.nu + info.nq - 6)?;
-            let out = cli::eval::evaluate_generated_derivatives(info, &states, f32)?;
-            println!("{}", serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?);
-            Ok(())
-        }
-        Command::Eval { spec, model, f32, states, .. } => {
-            let out = match (spec, model) {
-                (Some(spec), _) => {
-                    let model = skyarm_spec::load(&spec).map_err(|e| e.to_string())?;
-                    let states = cli::states::read_states(&states, model.nq())?;
-                    cli::eval::evaluate_reference(&mut skyarm_spec::reference::Reference::new(&model), &states)
-                }
-                (None, Some(name)) => {
-                    let info = cli::eval::compiled_model(&name)?;
-                    let states = cli::states::read_states(&states, info.nq)?;
-                    cli::eval::evaluate_generated(info, &states, f32)
-                }
-                (None, None) => return Err("eval needs --spec FILE or --model NAME".into()),
-            };
-            println!("{}", serde_json::to_string_pretty(&out).map_err(|e| e.to_string())?);
-            Ok(())
-        }
-        Command::Gen { file, krate: Some(dir), skyarm_path, .. } => {
-            let model = skyarm_spec::load(&file).map_err(|e| e.to_string())?;
-            let skyarm = skyarm_path.map_or_else(cli::codegen::default_skyarm_path, std::path::PathBuf::from);
-            let absolute = std::path::absolute(&skyarm).map_err(|e| format!("{}: {e}", skyarm.display()))?;
-            cli::codegen::write_crate(&model, std::path::Path::new(&dir), &absolute)?;
-            eprintln!("wrote the crate {} into {dir}", model.name);
-            Ok(())
-        }
+        Command::Import { file, base_link, tip_link, output } => import(&file, &base_link, &tip_link, output),
+        Command::Eval { spec, model, derivatives, f32, states } => eval(spec, model, derivatives, f32, &states),
+        Command::Gen { file, krate: Some(dir), skyarm_path, .. } => gen_crate(&file, &dir, skyarm_path),
         Command::Gen { file, output, .. } => {
             let model = skyarm_spec::load(&file).map_err(|e| e.to_string())?;
             let generated = skyarm_codegen::generate(&model, skyarm_codegen::EmitOptions::default());
-            match output {
-                Some(path) => std::fs::write(&path, &generated.source).map_err(|e| format!("{path}: cannot write: {e}"))?,
-                None => print!("{}", generated.source),
-            }
-            Ok(())
+            write_or_print(output, &generated.source)
         }
-        Command::Experiment { number, model, scenario, out } => {
-            let scenario = cli::scenario::load(scenario.as_deref())?;
-            let dir = std::path::Path::new(&out).join(format!("experiment{number}"));
-            let outcome = if number == 1 {
-                skyarm_sim::experiments::paper::experiment1(&dir, &scenario, &model)?
-            } else {
-                skyarm_sim::experiments::paper::experiment2(&dir, &scenario, &model)?
-            };
-            println!("experiment {}: {}", outcome.name, serde_json::to_string_pretty(&outcome.with).map_err(|e| e.to_string())?);
-            println!(
-                "without {}: max tilt {:.4} rad, min clearance {:?} m, stop {:?}",
-                outcome.objective, outcome.without.max_platform_tilt_rad, outcome.without.min_clearance_m, outcome.without.stop
-            );
-            println!("results in {}", dir.display());
-            Ok(())
-        }
+        Command::Experiment { number, model, scenario, out } => experiment(number, &model, scenario.as_deref(), &out),
         Command::Montecarlo { model, trials, k, seed, threads, scenario, out, replay, shard } => {
             let scenario = cli::scenario::load(scenario.as_deref())?;
             let study = cli::run::study(model, trials, k, seed, threads, scenario)?;
-            if let Some(index) = replay {
-                return cli::run::replay(&study, index, &std::path::Path::new(&out).join("montecarlo"));
-            }
-            if let Some(shard) = shard {
-                let shard = skyarm_sim::experiments::shard::Shard::parse(&shard)?;
-                let start = std::time::Instant::now();
-                let dir = std::path::Path::new(&out).join("montecarlo");
-                let n = skyarm_sim::experiments::shard::run_shard(&study, shard, &dir, cli::run::progress())?;
-                println!(
-                    "shard {}/{}: {n} trials in {:.1} s into {}",
-                    shard.index,
-                    shard.count,
-                    start.elapsed().as_secs_f64(),
-                    dir.display()
-                );
-                return Ok(());
-            }
-            let summary = skyarm_sim::experiments::montecarlo::run_study(
-                &study,
-                &std::path::Path::new(&out).join("montecarlo"),
-                cli::run::progress(),
-            )?;
-            print!("{}", cli::run::render_study(&summary));
-            Ok(())
+            montecarlo(&study, &out, replay, shard)
         }
         Command::Header { output } => {
             let models: Vec<&skyarm_model::registry::ModelInfo> = skyarm_sim::registry::all().iter().map(|m| m.info()).collect();
-            let text = cli::header::render(&models);
-            match output {
-                Some(path) => std::fs::write(&path, text).map_err(|e| format!("{path}: cannot write: {e}"))?,
-                None => print!("{text}"),
-            }
-            Ok(())
+            write_or_print(output, &cli::header::render(&models))
         }
-        Command::Merge { dirs, out } => {
-            let dirs: Vec<std::path::PathBuf> = dirs
-                .iter()
-                .map(|d| {
-                    let d = std::path::PathBuf::from(d);
-                    if d.join("montecarlo").join("config.json").exists() { d.join("montecarlo") } else { d }
-                })
-                .collect();
-            let out = std::path::Path::new(&out).join("montecarlo");
-            let summary = skyarm_sim::experiments::shard::merge(&dirs, &out)?;
-            println!("merged {} shard directories into {}", dirs.len(), out.display());
-            print!("{}", cli::run::render_study(&summary));
-            Ok(())
-        }
+        Command::Merge { dirs, out } => merge(&dirs, &out),
         Command::Run { out, trials, threads, full } => cli::run::run_all(std::path::Path::new(&out), trials, threads, full),
-        Command::Ablate { model, trials, seed, threads, out } => {
-            if trials == 0 || seed.is_empty() {
-                return Err("--trials must be at least 1 and --seed must name a seed".into());
-            }
-            let start = std::time::Instant::now();
-            let dir = std::path::Path::new(&out).join("ablations");
-            let a = skyarm_sim::experiments::ablate::run(&model, trials, &seed, threads, &dir, cli::run::progress())?;
-            print!("{}", skyarm_sim::experiments::ablate::table(&a));
-            println!("ablations: {} in {:.1} s", dir.join("summary.json").display(), start.elapsed().as_secs_f64());
-            Ok(())
-        }
-        Command::Bench { model, json, states, rounds } => {
-            if states == 0 || rounds == 0 {
-                return Err("--states and --rounds must be at least 1".into());
-            }
-            let info = cli::eval::compiled_model(&model)?;
-            let report = cli::bench::bench(info, states, rounds)?;
-            if json {
-                println!("{}", serde_json::to_string(&report).map_err(|e| e.to_string())?);
-            } else {
-                print!("{}", cli::bench::render(&report));
-            }
-            Ok(())
-        }
+        Command::Ablate { model, trials, seed, threads, out } => ablate(&model, trials, &seed, threads, &out),
+        Command::Bench { model, json, states, rounds } => bench(&model, json, states, rounds),
         Command::Stats { file, json } => {
             let model = skyarm_spec::load(&file).map_err(|e| e.to_string())?;
             let (stats, _) = cli::codegen::stats(&model);
             if json {
-                println!("{}", serde_json::to_string_pretty(&stats).map_err(|e| e.to_string())?);
+                println!("{}", pretty(&stats)?)
             } else {
-                print!("{}", cli::codegen::render(&stats));
+                print!("{}", cli::codegen::render(&stats))
             }
             Ok(())
         }
     }
+}
+
+/// `text` into the file `output`, or on standard output without one.
+fn write_or_print(output: Option<String>, text: &str) -> Result<(), String> {
+    match output {
+        Some(path) => std::fs::write(&path, text).map_err(|e| format!("{path}: cannot write: {e}")),
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+    }
+}
+
+fn pretty(value: &impl serde::Serialize) -> Result<String, String> {
+    serde_json::to_string_pretty(value).map_err(|e| e.to_string())
+}
+
+/// `skyarm import`: a starting spec for a URDF robot.
+fn import(file: &str, base_link: &str, tip_link: &str, output: Option<String>) -> Result<(), String> {
+    let spec = cli::import::import(file, base_link, tip_link, output.as_deref())?;
+    match output {
+        Some(path) => {
+            std::fs::write(&path, spec).map_err(|e| format!("{path}: cannot write: {e}"))?;
+            eprintln!("wrote {path}: fill in its rotors, then `skyarm check {path}`");
+        }
+        None => print!("{spec}"),
+    }
+    Ok(())
+}
+
+/// `skyarm eval`: every quantity (and with `derivatives` the dynamics' derivatives) at the
+/// states of `states`, by the reference of a spec or by a compiled model's kernels.
+fn eval(spec: Option<String>, model: Option<String>, derivatives: bool, f32: bool, states: &str) -> Result<(), String> {
+    let out = match (spec, model, derivatives) {
+        (Some(spec), _, true) => {
+            let model = skyarm_spec::load(&spec).map_err(|e| e.to_string())?;
+            let states = cli::states::read_derivative_states(states, model.nq(), model.nu() + model.joints.len())?;
+            pretty(&cli::eval::evaluate_reference_derivatives(&mut skyarm_spec::reference::Reference::new(&model), &states)?)?
+        }
+        (None, Some(name), true) => {
+            let info = cli::eval::compiled_model(&name)?;
+            let states = cli::states::read_derivative_states(states, info.nq, info.nu + info.nq - 6)?;
+            pretty(&cli::eval::evaluate_generated_derivatives(info, &states, f32)?)?
+        }
+        (Some(spec), _, false) => {
+            let model = skyarm_spec::load(&spec).map_err(|e| e.to_string())?;
+            let states = cli::states::read_states(states, model.nq())?;
+            pretty(&cli::eval::evaluate_reference(&mut skyarm_spec::reference::Reference::new(&model), &states))?
+        }
+        (None, Some(name), false) => {
+            let info = cli::eval::compiled_model(&name)?;
+            let states = cli::states::read_states(states, info.nq)?;
+            pretty(&cli::eval::evaluate_generated(info, &states, f32))?
+        }
+        (None, None, _) => return Err("eval needs --spec FILE or --model NAME".into()),
+    };
+    println!("{out}");
+    Ok(())
+}
+
+/// `skyarm gen --crate DIR`: a standalone no_std crate of one model.
+fn gen_crate(file: &str, dir: &str, skyarm_path: Option<String>) -> Result<(), String> {
+    let model = skyarm_spec::load(file).map_err(|e| e.to_string())?;
+    let skyarm = skyarm_path.map_or_else(cli::codegen::default_skyarm_path, std::path::PathBuf::from);
+    let absolute = std::path::absolute(&skyarm).map_err(|e| format!("{}: {e}", skyarm.display()))?;
+    cli::codegen::write_crate(&model, std::path::Path::new(dir), &absolute)?;
+    eprintln!("wrote the crate {} into {dir}", model.name);
+    Ok(())
+}
+
+/// `skyarm experiment 1|2`.
+fn experiment(number: u8, model: &str, scenario: Option<&str>, out: &str) -> Result<(), String> {
+    let scenario = cli::scenario::load(scenario)?;
+    let dir = std::path::Path::new(out).join(format!("experiment{number}"));
+    let outcome = if number == 1 {
+        skyarm_sim::experiments::paper::experiment1(&dir, &scenario, model)?
+    } else {
+        skyarm_sim::experiments::paper::experiment2(&dir, &scenario, model)?
+    };
+    println!("experiment {}: {}", outcome.name, pretty(&outcome.with)?);
+    println!(
+        "without {}: max tilt {:.4} rad, min clearance {:?} m, stop {:?}",
+        outcome.objective, outcome.without.max_platform_tilt_rad, outcome.without.min_clearance_m, outcome.without.stop
+    );
+    println!("results in {}", dir.display());
+    Ok(())
+}
+
+/// `skyarm montecarlo`: the study, one trial of it again (`--replay`), or one shard.
+fn montecarlo(
+    study: &skyarm_sim::experiments::montecarlo::Study,
+    out: &str,
+    replay: Option<usize>,
+    shard: Option<String>,
+) -> Result<(), String> {
+    let dir = std::path::Path::new(out).join("montecarlo");
+    if let Some(index) = replay {
+        return cli::run::replay(study, index, &dir);
+    }
+    if let Some(shard) = shard {
+        let shard = skyarm_sim::experiments::shard::Shard::parse(&shard)?;
+        let start = std::time::Instant::now();
+        let n = skyarm_sim::experiments::shard::run_shard(study, shard, &dir, cli::run::progress())?;
+        println!("shard {}/{}: {n} trials in {:.1} s into {}", shard.index, shard.count, start.elapsed().as_secs_f64(), dir.display());
+        return Ok(());
+    }
+    let summary = skyarm_sim::experiments::montecarlo::run_study(study, &dir, cli::run::progress())?;
+    print!("{}", cli::run::render_study(&summary));
+    Ok(())
+}
+
+/// `skyarm merge`: the shards of one study joined.
+fn merge(dirs: &[String], out: &str) -> Result<(), String> {
+    let dirs: Vec<std::path::PathBuf> = dirs
+        .iter()
+        .map(|d| {
+            let d = std::path::PathBuf::from(d);
+            if d.join("montecarlo").join("config.json").exists() { d.join("montecarlo") } else { d }
+        })
+        .collect();
+    let out = std::path::Path::new(out).join("montecarlo");
+    let summary = skyarm_sim::experiments::shard::merge(&dirs, &out)?;
+    println!("merged {} shard directories into {}", dirs.len(), out.display());
+    print!("{}", cli::run::render_study(&summary));
+    Ok(())
+}
+
+/// `skyarm ablate`.
+fn ablate(model: &str, trials: usize, seed: &[u64], threads: usize, out: &str) -> Result<(), String> {
+    if trials == 0 || seed.is_empty() {
+        return Err("--trials must be at least 1 and --seed must name a seed".into());
+    }
+    let start = std::time::Instant::now();
+    let dir = std::path::Path::new(out).join("ablations");
+    let a = skyarm_sim::experiments::ablate::run(model, trials, seed, threads, &dir, cli::run::progress())?;
+    print!("{}", skyarm_sim::experiments::ablate::table(&a));
+    println!("ablations: {} in {:.1} s", dir.join("summary.json").display(), start.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// `skyarm bench`.
+fn bench(model: &str, json: bool, states: usize, rounds: usize) -> Result<(), String> {
+    if states == 0 || rounds == 0 {
+        return Err("--states and --rounds must be at least 1".into());
+    }
+    let info = cli::eval::compiled_model(model)?;
+    let report = cli::bench::bench(info, states, rounds)?;
+    if json {
+        println!("{}", serde_json::to_string(&report).map_err(|e| e.to_string())?)
+    } else {
+        print!("{}", cli::bench::render(&report))
+    }
+    Ok(())
 }

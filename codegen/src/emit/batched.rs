@@ -10,27 +10,29 @@ use super::kernel::{Inputs, Kernel, Shape};
 use super::render::output_type;
 
 /// A metavariable of the `batched_kernels!` macro in the kernels' tokens: syn parses and
-/// prettyplease formats the bodies as plain Rust with this stand-in, which `emit_module`
-/// replaces by the metavariable after formatting.
+/// prettyplease formats the bodies as plain Rust with a stand-in identifier, and
+/// `emit_module` replaces the stand-in's formatted text by the metavariable's.
 pub(super) struct Metavariable {
-    /// What the tokens carry (a valid attribute or identifier).
+    /// The identifier the tokens carry.
     pub stand_in: &'static str,
-    /// What the formatted text gets.
+    /// How the stand-in reads in the formatted text (an attribute: `#[__isa]`).
+    pub formatted: &'static str,
+    /// What the formatted text gets instead.
     pub text: &'static str,
 }
 
 impl Metavariable {
-    /// The stand-in as an attribute.
-    pub fn attribute(&self) -> TokenStream {
+    /// The stand-in as tokens: an attribute, or a type.
+    pub fn tokens(&self) -> TokenStream {
         let name = format_ident!("{}", self.stand_in);
-        quote!(#[#name])
+        if self.formatted.starts_with('#') { quote!(#[#name]) } else { quote!(#name) }
     }
 }
 
 /// The instruction set's target features, one attribute per function.
-pub(super) const ISA: Metavariable = Metavariable { stand_in: "__isa", text: "$(#[$isa])*" };
+pub(super) const ISA: Metavariable = Metavariable { stand_in: "__isa", formatted: "#[__isa]", text: "$(#[$isa])*" };
 /// The instruction set's register type.
-pub(super) const REAL: Metavariable = Metavariable { stand_in: "__Real", text: "$real" };
+pub(super) const REAL: Metavariable = Metavariable { stand_in: "__Real", formatted: "__Real", text: "$real" };
 
 /// A batched width: its module, scalar and lanes, and the registers that hold its lanes
 /// on the x86-64 baseline (SSE2), with AVX2 and with AVX-512F (register type, how many;

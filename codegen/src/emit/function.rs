@@ -61,7 +61,7 @@ fn batched_frame(kernel: &Kernel) -> Frame {
         Shape::Table(output) => output_type(output, &quote!(Lanes), &quote!(Quantities)),
         Shape::Aggregate(_) => panic!("{}: no batched aggregate", kernel.name),
     };
-    let isa = ISA.attribute();
+    let isa = ISA.tokens();
     let load = quote!(let q: [Real; NQ] = ::skyarm_model::simd::load(q););
     let (params, prologue, args, part_params) = match kernel.inputs {
         Inputs::Position => (quote!(q: &[Lanes; NQ]), load, quote!(&q), quote!(q: &[Real; NQ])),

@@ -78,19 +78,19 @@ pub fn emit_module(model: &Model, derivation: &Derivation, options: EmitOptions)
     if options.batched {
         let items =
             batched.iter().map(|k| function::kernel_functions(k, &Plan::new(graph, k, options.max_lets, Mode::Batched), Mode::Batched));
+        let register = batched::REAL.tokens();
         let body = quote! {
             use super::{Lanes, NQ, NU};
             use ::skyarm_model::trig::Trig;
             /// The lanes in the instruction set's registers.
-            type Real = __Real;
+            type Real = #register;
             /// What `evaluate_into` computes, in registers.
             type Quantities = ::skyarm_model::Quantities<Real, NQ, NU>;
             #(#items)*
         };
         let mut body = macro_body(body, 12);
         for m in [batched::ISA, batched::REAL] {
-            let stand_in = if m.stand_in == batched::ISA.stand_in { format!("#[{}]", m.stand_in) } else { m.stand_in.to_string() };
-            body = body.replace(&stand_in, m.text);
+            body = body.replace(m.formatted, m.text);
         }
         module = fill(module, &batched_marker, &body);
     }
