@@ -19,6 +19,23 @@ pub struct Fault {
     pub message: String,
 }
 
+/// A line that holds a key.
+struct KeyLine {
+    /// Column of its key.
+    indent: usize,
+    key: String,
+    line: u64,
+    /// Whether it opens a block (`key:` with nothing after it).
+    opens: bool,
+}
+
+impl KeyLine {
+    /// The key and its line, as an open block names its opener.
+    fn opener(&self) -> (String, u64) {
+        (self.key.clone(), self.line)
+    }
+}
+
 struct Open {
     /// Column of this block's keys.
     indent: usize,
@@ -29,8 +46,7 @@ struct Open {
 /// The first mis-indented line of `text`, if any.
 pub fn fault(text: &str) -> Option<Fault> {
     let mut open = vec![Open { indent: 0, key: None }];
-    // The previous key line: (indent of its key, key, line, whether it opened a block).
-    let mut previous: Option<(usize, String, u64, bool)> = None;
+    let mut previous: Option<KeyLine> = None;
     let mut flow_depth = 0i32;
     let mut block_scalar: Option<usize> = None;
     for (i, raw) in text.lines().enumerate() {
@@ -62,14 +78,13 @@ pub fn fault(text: &str) -> Option<Fault> {
         };
         let opens = value.is_empty();
         match &previous {
-            Some((_, _, _, true)) => {
+            Some(p) if p.opens => {
                 // The first line of a block: deeper than its key, or a sequence at its column.
                 let parent = open.last().map_or(0, |o| o.indent);
                 if indent > parent || (item && indent == parent) {
-                    let opener = previous.as_ref().map(|(_, k, l, _)| (k.clone(), *l));
-                    open.push(Open { indent: key_indent, key: opener });
+                    open.push(Open { indent: key_indent, key: Some(p.opener()) });
                 } else {
-                    let (k, l) = previous.as_ref().map(|(_, k, l, _)| (k.clone(), *l)).unwrap_or_default();
+                    let (k, l) = p.opener();
                     return Some(fault_at(
                         number,
                         indent,
@@ -90,7 +105,7 @@ pub fn fault(text: &str) -> Option<Fault> {
                     }
                 } else {
                     let here = if item { key_indent } else { indent };
-                    if let Some((prev_indent, prev_key, prev_line, false)) = &previous
+                    if let Some(KeyLine { indent: prev_indent, key: prev_key, line: prev_line, opens: false }) = &previous
                         && here > *prev_indent
                         && !item
                     {
@@ -124,7 +139,7 @@ pub fn fault(text: &str) -> Option<Fault> {
                         open.pop();
                     }
                     if item {
-                        open.push(Open { indent: key_indent, key: previous.as_ref().map(|(_, k, l, _)| (k.clone(), *l)) });
+                        open.push(Open { indent: key_indent, key: previous.as_ref().map(KeyLine::opener) });
                     }
                 }
             }
@@ -133,7 +148,7 @@ pub fn fault(text: &str) -> Option<Fault> {
             block_scalar = Some(indent);
         }
         flow_depth += depth_change(value);
-        previous = Some((key_indent, key, number, opens));
+        previous = Some(KeyLine { indent: key_indent, key, line: number, opens });
     }
     None
 }
