@@ -1,7 +1,8 @@
 //! `A = L L^T` of a small symmetric positive definite matrix of fixed size, and the solves
-//! `L y = b`, `L^T x = y`: what the damped inverse (6 x 6 `J J^T + lambda^2 I`) and the rotor
-//! allocation (6 x 6 `G G^T`) need. Fixed sizes let the compiler unroll it; no pivoting is
-//! needed for a positive definite matrix (Golub and Van Loan, Alg. 4.2.1).
+//! `L y = b`, `L^T x = y`: what the damped inverse (6 x 6 `J J^T + lambda^2 I`), the rotor
+//! allocation (6 x 6 `G G^T`) and the navigation filter's innovation (6 x 6 `S`) need.
+//! Fixed sizes let the compiler unroll it; no pivoting is needed for a positive definite
+//! matrix (Golub and Van Loan, Alg. 4.2.1).
 
 use skyarm_model::Real;
 
@@ -32,6 +33,11 @@ pub fn factor<T: Real, const N: usize>(a: &[[T; N]; N]) -> Option<[[T; N]; N]> {
 
 /// `x` with `L L^T x = b`.
 pub fn solve<T: Real, const N: usize>(l: &[[T; N]; N], b: [T; N]) -> [T; N] {
+    backward(l, forward(l, b))
+}
+
+/// `y` with `L y = b` (whitening: `|y|^2 = b^T A^-1 b`).
+pub fn forward<T: Real, const N: usize>(l: &[[T; N]; N], b: [T; N]) -> [T; N] {
     let mut y = b;
     for i in 0..N {
         let mut s = y[i];
@@ -40,14 +46,20 @@ pub fn solve<T: Real, const N: usize>(l: &[[T; N]; N], b: [T; N]) -> [T; N] {
         }
         y[i] = s / l[i][i];
     }
-    for i in (0..N).rev() {
-        let mut s = y[i];
-        for k in i + 1..N {
-            s -= l[k][i] * y[k];
-        }
-        y[i] = s / l[i][i];
-    }
     y
+}
+
+/// `x` with `L^T x = y`.
+pub fn backward<T: Real, const N: usize>(l: &[[T; N]; N], y: [T; N]) -> [T; N] {
+    let mut x = y;
+    for i in (0..N).rev() {
+        let mut s = x[i];
+        for k in i + 1..N {
+            s -= l[k][i] * x[k];
+        }
+        x[i] = s / l[i][i];
+    }
+    x
 }
 
 #[cfg(test)]

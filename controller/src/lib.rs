@@ -24,6 +24,10 @@
 // Index loops read like the sums they implement (`sum_k a_ik b_kj`).
 #![allow(clippy::needless_range_loop)]
 
+// The tests print and collect (the crate itself never does).
+#[cfg(test)]
+extern crate std;
+
 pub mod allocation;
 pub mod base_com;
 mod cholesky;
@@ -33,6 +37,7 @@ mod equations;
 pub mod estimator;
 pub mod geometry;
 mod law;
+pub mod navigation;
 pub mod observer;
 pub mod redundancy;
 pub mod rotor_lead;
@@ -41,6 +46,7 @@ pub use com_estimation::ComEstimation;
 pub use damped_inverse::Damping;
 pub use estimator::Estimator;
 pub use law::{ControlFault, Controller, Desired, Gains, Output, Report, Settings};
+pub use navigation::{Navigation, NavigationSettings};
 pub use observer::Observer;
 pub use redundancy::{JointLimits, LevelPlatform, Obstacle, ObstacleAvoidance, Obstacles, Redundancy};
 pub use rotor_lead::RotorLead;

@@ -31,6 +31,9 @@ pub trait Real:
     fn cos(self) -> Self;
     fn tan(self) -> Self;
     fn acos(self) -> Self;
+    fn asin(self) -> Self;
+    /// The angle of `(x, y) = (other, self)`, in `(-pi, pi]`.
+    fn atan2(self, other: Self) -> Self;
     fn exp(self) -> Self;
     fn abs(self) -> Self;
     fn is_finite(self) -> bool;
@@ -48,7 +51,7 @@ pub trait Real:
 }
 
 macro_rules! real {
-    ($t:ty, $sqrt:ident, $sin:ident, $cos:ident, $tan:ident, $acos:ident, $exp:ident, $fabs:ident, $copysign:ident) => {
+    ($t:ty, $sqrt:ident, $sin:ident, $cos:ident, $tan:ident, $acos:ident, $asin:ident, $atan2:ident, $exp:ident, $fabs:ident, $copysign:ident) => {
         impl Real for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -83,6 +86,14 @@ macro_rules! real {
                 libm::$acos(self)
             }
             #[inline]
+            fn asin(self) -> Self {
+                libm::$asin(self)
+            }
+            #[inline]
+            fn atan2(self, other: Self) -> Self {
+                libm::$atan2(self, other)
+            }
+            #[inline]
             fn exp(self) -> Self {
                 libm::$exp(self)
             }
@@ -102,5 +113,5 @@ macro_rules! real {
     };
 }
 
-real!(f64, sqrt, sin, cos, tan, acos, exp, fabs, copysign);
-real!(f32, sqrtf, sinf, cosf, tanf, acosf, expf, fabsf, copysignf);
+real!(f64, sqrt, sin, cos, tan, acos, asin, atan2, exp, fabs, copysign);
+real!(f32, sqrtf, sinf, cosf, tanf, acosf, asinf, atan2f, expf, fabsf, copysignf);

@@ -1,0 +1,160 @@
+//! IMU propagation of the error-state Kalman filter (Sola 2017, Sec. 5.4): the nominal state
+//! by strapdown integration of the bias-corrected sample over its period `dt`,
+//!
+//! `omega = R_BI omega_m - b_g`,  `f = R_BI f_m - b_a`,  `a = R f + g`,
+//! `p <- p + v dt + a dt^2 / 2`,  `v <- v + a dt`,  `q <- q Exp(omega dt)`,
+//!
+//! and the covariance of the error state `dx = [dp, dv, dtheta, db_g, db_a]` (`dtheta` in
+//! base axes, `R_true = R Exp(dtheta)`) by `P <- F P F^T + Q`, with
+//!
+//! `F = [[I, I dt, 0, 0, 0], [0, I, -R [f]x dt, 0, -R dt], [0, 0, Exp(omega dt)^T, -I dt, 0],
+//!       [0, 0, 0, I, 0], [0, 0, 0, 0, I]]`,
+//! `Q = diag(0, N_a^2 dt I, N_g^2 dt I, W_g^2 dt I, W_a^2 dt I)`
+//!
+//! (noise densities `N`, bias random walks `W`). `F P F^T` is formed block by block: `F` has
+//! about 50 nonzeros of 225, so the sparse product is a tenth of the dense one.
+
+use skyarm_model::Real;
+
+use super::rotation::{Mat3, Vec3, add, exp, matrix, mul_mat, mul_vec, normalized, product, scale, skew, sub, transpose};
+use super::{Coefficients, Covariance, Imu, Nominal, STATES};
+
+/// The `F` blocks that are not identities: `A = -R [f]x dt`, `B = -R dt`, `C = Exp(omega dt)^T`.
+struct Transition<T> {
+    dt: T,
+    a: Mat3<T>,
+    b: Mat3<T>,
+    c: Mat3<T>,
+}
+
+/// The nominal state after `sample`, and the transition that took it there.
+fn nominal<T: Real>(x: &Nominal<T>, sample: &Imu<T>, dt: T, k: &Coefficients<T>) -> (Nominal<T>, Transition<T>) {
+    let omega = sub(mul_vec(&k.imu_rotation, sample.gyro), x.gyro_bias);
+    let f = sub(mul_vec(&k.imu_rotation, sample.accel), x.accel_bias);
+    let r = matrix(x.attitude);
+    let a = add(mul_vec(&r, f), k.gravity);
+    let half = T::from_f64(0.5);
+    let rotation = exp(scale(dt, omega));
+    let next = Nominal {
+        position: add(x.position, add(scale(dt, x.velocity), scale(half * dt * dt, a))),
+        velocity: add(x.velocity, scale(dt, a)),
+        attitude: normalized(product(x.attitude, rotation)),
+        gyro_bias: x.gyro_bias,
+        accel_bias: x.accel_bias,
+    };
+    let minus_r_dt: Mat3<T> = r.map(|row| row.map(|v| -v * dt));
+    let transition = Transition { dt, a: mul_mat(&minus_r_dt, &skew(f)), b: minus_r_dt, c: transpose(&matrix(rotation)) };
+    (next, transition)
+}
+
+/// `F P` (rows of blocks: `p`, `v`, `theta` change, the biases' rows stay).
+fn rows<T: Real>(f: &Transition<T>, p: &Covariance<T>) -> Covariance<T> {
+    let mut out = *p;
+    for j in 0..STATES {
+        for i in 0..3 {
+            out[i][j] = p[i][j] + f.dt * p[3 + i][j];
+            let mut v = p[3 + i][j];
+            let mut theta = -f.dt * p[9 + i][j];
+            for k in 0..3 {
+                v += f.a[i][k] * p[6 + k][j] + f.b[i][k] * p[12 + k][j];
+                theta += f.c[i][k] * p[6 + k][j];
+            }
+            out[3 + i][j] = v;
+            out[6 + i][j] = theta;
+        }
+    }
+    out
+}
+
+/// `G F^T` for `G = F P` (the same pattern on the columns).
+fn columns<T: Real>(f: &Transition<T>, g: &Covariance<T>) -> Covariance<T> {
+    let mut out = *g;
+    for row in 0..STATES {
+        let x = &g[row];
+        let o = &mut out[row];
+        for i in 0..3 {
+            o[i] = x[i] + f.dt * x[3 + i];
+            let mut v = x[3 + i];
+            let mut theta = -f.dt * x[9 + i];
+            for k in 0..3 {
+                v += f.a[i][k] * x[6 + k] + f.b[i][k] * x[12 + k];
+                theta += f.c[i][k] * x[6 + k];
+            }
+            o[3 + i] = v;
+            o[6 + i] = theta;
+        }
+    }
+    out
+}
+
+/// One IMU sample `dt` after the state `x` with covariance `p`.
+pub(super) fn propagate<T: Real>(x: &mut Nominal<T>, p: &mut Covariance<T>, sample: &Imu<T>, dt: T, k: &Coefficients<T>) {
+    let (next, transition) = nominal(x, sample, dt, k);
+    *x = next;
+    let mut fpf = columns(&transition, &rows(&transition, p));
+    for (block, density) in [(1, k.accel_noise), (2, k.gyro_noise), (3, k.gyro_walk), (4, k.accel_walk)] {
+        for i in 0..3 {
+            fpf[3 * block + i][3 * block + i] += density * dt;
+        }
+    }
+    // Symmetric by construction up to round-off; kept exactly symmetric so that round-off
+    // cannot grow an antisymmetric part over thousands of steps.
+    let half = T::from_f64(0.5);
+    for i in 0..STATES {
+        for j in 0..i {
+            let s = half * (fpf[i][j] + fpf[j][i]);
+            fpf[i][j] = s;
+            fpf[j][i] = s;
+        }
+    }
+    *p = fpf;
+}
+
+/// The gravity vector `g_W = [0, 0, -g]` (world z up, docs/spec.md).
+pub(super) fn gravity<T: Real>(g: f64) -> Vec3<T> {
+    [T::ZERO, T::ZERO, T::from_f64(-g)]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sparse `F P F^T` equals the dense product of the same `F`.
+    #[test]
+    fn sparse_product_is_the_dense_one() {
+        let f = Transition {
+            dt: 0.001,
+            a: [[0.1, -0.2, 0.3], [0.4, 0.5, -0.6], [0.7, -0.8, 0.9]],
+            b: [[-0.001, 0.0002, 0.0], [0.0003, -0.001, 0.0001], [0.0, 0.0002, -0.001]],
+            c: [[0.99, 0.01, -0.02], [-0.01, 0.98, 0.03], [0.02, -0.03, 0.97]],
+        };
+        let mut dense = [[0.0; STATES]; STATES];
+        for i in 0..STATES {
+            dense[i][i] = 1.0;
+        }
+        for i in 0..3 {
+            dense[i][3 + i] = f.dt;
+            dense[6 + i][9 + i] = -f.dt;
+            for k in 0..3 {
+                dense[3 + i][6 + k] = f.a[i][k];
+                dense[3 + i][12 + k] = f.b[i][k];
+                dense[6 + i][6 + k] = f.c[i][k];
+            }
+        }
+        let p: Covariance<f64> =
+            core::array::from_fn(|i| core::array::from_fn(|j| 1.0 / (1.0 + (i + j) as f64) + f64::from(u8::from(i == j))));
+        let sparse = columns(&f, &rows(&f, &p));
+        for i in 0..STATES {
+            for j in 0..STATES {
+                let mut expected = 0.0;
+                for a in 0..STATES {
+                    for b in 0..STATES {
+                        expected += dense[i][a] * p[a][b] * dense[j][b];
+                    }
+                }
+                // Sums of ~20 terms of size ~1: a few ulps.
+                assert!((sparse[i][j] - expected).abs() < 1e-14, "({i}, {j}): {} against {expected}", sparse[i][j]);
+            }
+        }
+    }
+}
