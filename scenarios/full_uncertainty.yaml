@@ -1,4 +1,5 @@
-# Every realistic error at once (docs/simulation.md gives each one's reason). Besides the
+# Every realistic error at once (docs/simulation.md gives each one's reason), sensed as a
+# flight computer senses: an IMU and motion capture through the navigation filter. Besides the
 # paper's Sec. 4.1 errors (masses, lengths, inertias, the frame's size; delay, quantisation,
 # actuation and sensor noise, rotor lag), scaled by k like them and truncated at 2 sigma:
 errors:
@@ -11,5 +12,7 @@ errors:
   joint_offset: 0.002        # each encoder's zero, rad
 # Sensing, not scaled by k:
 motion_capture_latency: 0.005  # s
-velocity_filter_cutoff: 20.0   # Hz: velocities by filtered differentiation of the positions
+motion_capture_rate: 100.0     # Hz
+velocity_filter_cutoff: 20.0   # Hz: joint velocities by filtered differentiation of the encoders
+imu: {}                        # the ICM-42688-P class defaults (docs/simulation.md)
 rotor_noise_on_reached_speed: true

@@ -41,6 +41,7 @@ pub fn validate(s: &Scenario) -> Result<(), String> {
         range("delay", s.delay, 0.0, 0.1, "s"),
         range("motion_capture_latency", s.motion_capture_latency, 0.0, 0.1, "s"),
         range("release", s.release, 0.0, 60.0, "s"),
+        range("motion_capture_rate", s.motion_capture_rate, 0.0, 1.0 / s.sim_dt, "Hz (0: every control step; at most one frame per integration step)"),
         range(
             "velocity_filter_cutoff",
             s.velocity_filter_cutoff,
@@ -76,6 +77,9 @@ pub fn validate(s: &Scenario) -> Result<(), String> {
             return Err(format!("{} = {} is outside its physical range [{}, {}] {}", r.name, r.value, r.lo, r.hi, r.unit));
         }
     }
+    if let Some(imu) = &s.imu {
+        validate_imu(s, imu)?;
+    }
     if s.control_period < s.sim_dt {
         return Err(format!("control_period ({}) is shorter than sim_dt ({})", s.control_period, s.sim_dt));
     }
@@ -83,4 +87,52 @@ pub fn validate(s: &Scenario) -> Result<(), String> {
         return Err(format!("sensor_dropouts: window {w:?} must be [start, end] with start <= end"));
     }
     s.controller.validate()
+}
+
+/// The IMU suite's ranges: rates from 100 Hz to one sample per integration step (a whole
+/// number of steps per sample), mounts within a metre, noise densities up to 100 times a
+/// consumer part's, biases up to its uncalibrated offsets (5 deg/s, 0.5 m/s^2) and beyond
+/// them tenfold, resolutions up to 8-bit words; a latency the filter's history covers.
+fn validate_imu(s: &Scenario, imu: &skyarm_sim::sensors::ImuConfig) -> Result<(), String> {
+    let ranges = [
+        range("imu.rate", imu.rate, 100.0, 1.0 / s.sim_dt, "Hz (at most one sample per integration step)"),
+        range("imu.gyro_noise_density", imu.gyro_noise_density, 0.0, 1e-2, "rad/s/sqrt(Hz)"),
+        range("imu.gyro_bias_walk", imu.gyro_bias_walk, 0.0, 1e-2, "rad/s^2/sqrt(Hz)"),
+        range("imu.gyro_bias", imu.gyro_bias, 0.0, 0.1, "rad/s"),
+        range("imu.gyro_scale_factor", imu.gyro_scale_factor, 0.0, 0.05, "(relative)"),
+        range("imu.gyro_resolution", imu.gyro_resolution, 0.0, 0.1, "rad/s"),
+        range("imu.accel_noise_density", imu.accel_noise_density, 0.0, 0.1, "m/s^2/sqrt(Hz)"),
+        range("imu.accel_bias_walk", imu.accel_bias_walk, 0.0, 0.1, "m/s^3/sqrt(Hz)"),
+        range("imu.accel_bias", imu.accel_bias, 0.0, 5.0, "m/s^2"),
+        range("imu.accel_resolution", imu.accel_resolution, 0.0, 1.0, "m/s^2"),
+        range("imu.alignment", imu.alignment, 0.0, 60.0, "s"),
+    ];
+    for r in ranges {
+        if !(r.value.is_finite() && r.value >= r.lo && r.value <= r.hi) {
+            return Err(format!("{} = {} is outside its physical range [{}, {}] {}", r.name, r.value, r.lo, r.hi, r.unit));
+        }
+    }
+    for (k, (p, a)) in imu.position.iter().zip(&imu.rotation).enumerate() {
+        if !(p.is_finite() && p.abs() <= 1.0) {
+            return Err(format!("imu.position[{k}] = {p} is outside its physical range [-1, 1] m"));
+        }
+        if !(a.is_finite() && a.abs() <= std::f64::consts::PI) {
+            return Err(format!("imu.rotation[{k}] = {a} is outside its range [-pi, pi] rad"));
+        }
+    }
+    let steps = 1.0 / imu.rate / s.sim_dt;
+    if (steps - steps.round()).abs() > 1e-6 {
+        return Err(format!("imu.rate = {} Hz is not a whole number of integration steps of sim_dt = {} s", imu.rate, s.sim_dt));
+    }
+    let covered = (skyarm_sim::sensors::HISTORY - 2) as f64 / imu.rate;
+    if s.motion_capture_latency > covered {
+        return Err(format!(
+            "motion_capture_latency = {} s is longer than the navigation filter's history covers at imu.rate = {} Hz ({covered} s)",
+            s.motion_capture_latency, imu.rate
+        ));
+    }
+    if !(s.velocity_filter_cutoff > 0.0) {
+        return Err("imu: the IMU suite differentiates the encoders: velocity_filter_cutoff must be above 0 Hz".into());
+    }
+    Ok(())
 }

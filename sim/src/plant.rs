@@ -108,6 +108,15 @@ impl Plant {
         Ok(())
     }
 
+    /// `qdd` at the present state under `command` (what an accelerometer feels).
+    pub(crate) fn acceleration(&mut self, command: &Applied) -> Result<Vec<f64>, Stop> {
+        let (q, qd, w) = (self.q.clone(), self.qd.clone(), self.rotor_speed.clone());
+        let mut qdd = vec![0.0; q.len()];
+        let mut wd = vec![0.0; w.len()];
+        self.derivative(&q, &qd, &w, command, &mut qdd, &mut wd)?;
+        Ok(qdd)
+    }
+
     /// One RK4 step of `[q, qd, w]` with the command held.
     pub(crate) fn step(&mut self, dt: f64, command: &Applied) -> Result<(), Stop> {
         let (n, nu) = (self.q.len(), self.model.nu());

@@ -51,6 +51,12 @@ pub struct Scenario {
     /// Velocities by filtered differentiation of the sampled positions, cutoff in Hz
     /// (`sensors.rs`); 0: the true velocities plus noise, as Sec. 4.1 reads.
     pub velocity_filter_cutoff: f64,
+    /// Motion capture's frames per second (0: one per control step).
+    pub motion_capture_rate: f64,
+    /// The IMU suite: the base sensed by an IMU and motion capture through the navigation
+    /// filter (`sensors/suite.rs`), the joint velocities differentiated from the encoders at
+    /// `velocity_filter_cutoff`; absent, the base is sensed as above.
+    pub imu: Option<crate::sensors::ImuConfig>,
     /// The controller's settings over its defaults (`controller_config.rs`).
     pub controller: crate::ControllerConfig,
     /// The controller is told where the plant's base centre of mass is (`Settings::base_com`
@@ -90,6 +96,8 @@ impl Default for Scenario {
             rotor_noise_on_reached_speed: true,
             motion_capture_latency: 0.0,
             velocity_filter_cutoff: 0.0,
+            motion_capture_rate: 0.0,
+            imu: None,
             controller: crate::ControllerConfig::default(),
             release: 0.0,
             controller_knows_com: false,
@@ -101,6 +109,16 @@ impl Scenario {
     /// Every realistic error at once (`scenarios/full_uncertainty.yaml` says why each; a test
     /// holds the file to this).
     pub fn full_uncertainty() -> Scenario {
+        Scenario {
+            motion_capture_rate: 100.0,
+            imu: Some(crate::sensors::ImuConfig::default()),
+            ..Scenario::full_uncertainty_differentiated()
+        }
+    }
+
+    /// Every realistic error sensed as before the IMU suite: the base's velocities by filtered
+    /// differentiation of motion capture (`scenarios/full_uncertainty_differentiated.yaml`).
+    pub fn full_uncertainty_differentiated() -> Scenario {
         let errors = ParameterErrors {
             rotor_placement: 0.02,
             rotor_time_constant: 0.05,
@@ -185,5 +203,8 @@ mod tests {
         let text = include_str!("../../scenarios/full_uncertainty.yaml");
         let scenario: super::Scenario = serde_saphyr::from_str(text).unwrap();
         assert_eq!(scenario, super::Scenario::full_uncertainty());
+        let text = include_str!("../../scenarios/full_uncertainty_differentiated.yaml");
+        let scenario: super::Scenario = serde_saphyr::from_str(text).unwrap();
+        assert_eq!(scenario, super::Scenario::full_uncertainty_differentiated());
     }
 }

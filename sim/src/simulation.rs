@@ -19,7 +19,7 @@ use crate::flight::{Command, Flight};
 use crate::perturb::{Draw, perturb};
 use crate::plant::{Applied, Plant};
 use crate::scenario::{Bounds, Scenario, Stop};
-use crate::sensors::{Sensors, frame_state, plant_state_at_rest, quantize};
+use crate::sensors::{BaseMotion, FlightStack, ImuSuite, Reading, Sensors, frame_state, plant_state_at_rest, quantize};
 use crate::trajectory::Trajectory;
 
 /// One recorded instant.
@@ -110,6 +110,15 @@ impl Simulation<'_> {
         let (mut param_rng, sensor_rng, actuation_rng) = (root.fork(1), root.fork(2), root.fork(3));
         let (mut plant, draw) = self.plant(q0, &s, &mut param_rng);
         let com = draw.com_offset;
+        let mut imu_suite = s.imu.as_ref().map(|config| {
+            let mut suite = ImuSuite::new(&s, config, sensor_rng.fork(7), draw.joint_offsets.clone());
+            let settings = ImuSuite::navigation_settings(&s, config);
+            let single = self.controller.precision() == crate::flight::Precision::F32;
+            let mut stack = FlightStack::new(settings, single, s.control_period, s.velocity_filter_cutoff);
+            suite.align(&frame_state(&plant.q, &plant.qd, com).0, com, &mut stack);
+            (suite, stack)
+        });
+        let mut readings = Vec::new();
         let mut sensors = Sensors::new(sensor_rng, draw.joint_offsets.clone());
         let mut actuators = Actuators { rng: actuation_rng, queue: VecDeque::new(), applied: None };
         let hover_clamped = crate::hover::hover_inputs(&plant.model, &plant.q).map_or(usize::MAX, |(_, clamped)| clamped);
@@ -131,9 +140,37 @@ impl Simulation<'_> {
             let t = step as f64 * s.sim_dt;
             let (frame_q, frame_qd) = frame_state(&plant.q, &plant.qd, com);
             sensors.record(t, frame_q.clone(), frame_qd, s.motion_capture_latency);
+            let dropout = s.sensor_dropouts.iter().any(|w| t >= w[0] && t <= w[1]);
+            if let Some((suite, stack)) = imu_suite.as_mut() {
+                // The accelerometer feels the command that drove the plant up to `t`.
+                let qdd = match actuators.applied.clone() {
+                    Some(command) if step > 0 => match plant.acceleration(&command) {
+                        Ok(qdd) => qdd,
+                        Err(stop) => {
+                            tally.summary.stop = Some((t, stop));
+                            break;
+                        }
+                    },
+                    _ => vec![0.0; plant.q.len()],
+                };
+                let motion = BaseMotion::from_coordinates(&plant.q, &plant.qd, &qdd, com);
+                suite.base_readings(step, t, &frame_q, &motion, &mut readings);
+                if step % steps_per_control == 0 {
+                    readings.push(suite.encoders(&plant.q));
+                }
+                // A dropout silences every sensor.
+                for reading in readings.drain(..) {
+                    if !dropout || matches!(reading, Reading::Encoders(_)) {
+                        stack.read(&reading);
+                    }
+                }
+            }
             if step % steps_per_control == 0 {
-                let (mut qm, mut qdm) = sensors.measure(t, &s);
-                if s.sensor_dropouts.iter().any(|w| t >= w[0] && t <= w[1]) {
+                let (mut qm, mut qdm) = match imu_suite.as_mut() {
+                    Some((_, stack)) => stack.measure(),
+                    None => sensors.measure(t, &s),
+                };
+                if dropout {
                     qm.fill(f64::NAN);
                     qdm.fill(f64::NAN);
                 }

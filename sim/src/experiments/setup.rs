@@ -119,8 +119,9 @@ pub fn configured(plantable: &Plantable, options: &RunOptions) -> (Box<dyn Fligh
         configure(&mut settings);
     }
     // A flight stack knows its sensors: without a velocity sensor (velocities differentiated
-    // from the positions) it estimates them, told the motion capture's latency.
-    if options.scenario.velocity_filter_cutoff > 0.0 && settings.estimator.is_none() {
+    // from the positions) it estimates them, told the motion capture's latency; with the IMU
+    // suite the navigation filter gives the base's (and takes the latency out).
+    if options.scenario.velocity_filter_cutoff > 0.0 && options.scenario.imu.is_none() && settings.estimator.is_none() {
         settings.estimator = Some(Estimator { base_latency: options.scenario.motion_capture_latency, ..Estimator::default() });
     }
     // The scenario's own settings last: what a user wrote wins over an experiment's choice.

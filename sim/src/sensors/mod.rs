@@ -16,6 +16,16 @@
 //! plant's centre of mass is off the frame (`Draw::com_offset`); each encoder adds its zero
 //! offset (`Draw::joint_offsets`).
 
+mod imu;
+mod motion_capture;
+mod stack;
+mod suite;
+
+pub use imu::{BaseMotion, ImuConfig, ImuModel, ideal_reading};
+pub use motion_capture::MotionCapture;
+pub use stack::{FlightStack, HISTORY, NavigationFilter, Reading};
+pub use suite::ImuSuite;
+
 use std::collections::VecDeque;
 
 use skyarm_spec::linalg::{Mat3, Vec3};
@@ -66,16 +76,15 @@ fn angle_difference(x: f64, y: f64) -> f64 {
 pub struct Sensors {
     /// The base frame's true `(t, q, qd)`, newest last, as long as the latency needs.
     history: VecDeque<(f64, Vec<f64>, Vec<f64>)>,
-    /// The last measured positions and the filtered velocities (differentiated velocities).
-    previous: Option<Vec<f64>>,
-    velocity: Vec<f64>,
+    /// The differentiated velocities' filter.
+    velocities: Differentiator,
     joint_offsets: Vec<f64>,
     rng: Rng,
 }
 
 impl Sensors {
     pub fn new(rng: Rng, joint_offsets: Vec<f64>) -> Sensors {
-        Sensors { history: VecDeque::new(), previous: None, velocity: Vec::new(), joint_offsets, rng }
+        Sensors { history: VecDeque::new(), velocities: Differentiator::default(), joint_offsets, rng }
     }
 
     /// Keeps the true frame state at time `t` (every integration step).
@@ -115,19 +124,29 @@ impl Sensors {
             }
         }
         if differentiate {
-            qd = self.differentiated(&q, s);
+            qd = self.velocities.step(&q, 3..6, s.control_period, s.velocity_filter_cutoff);
         }
         (q, qd)
     }
+}
 
-    fn differentiated(&mut self, q: &[f64], s: &Scenario) -> Vec<f64> {
-        let h = s.control_period;
-        let alpha = 1.0 - (-std::f64::consts::TAU * s.velocity_filter_cutoff * h).exp();
+/// Velocities by the filtered backward difference of sampled positions (the module's
+/// equation), the coordinates in `angles` differenced across their wrap.
+#[derive(Default)]
+pub struct Differentiator {
+    previous: Option<Vec<f64>>,
+    velocity: Vec<f64>,
+}
+
+impl Differentiator {
+    /// The velocities after the positions `q` sampled `h` after the last; zero at the first.
+    pub fn step(&mut self, q: &[f64], angles: std::ops::Range<usize>, h: f64, cutoff: f64) -> Vec<f64> {
+        let alpha = 1.0 - (-std::f64::consts::TAU * cutoff * h).exp();
         match &self.previous {
             None => self.velocity = vec![0.0; q.len()],
             Some(previous) => {
                 for k in 0..q.len() {
-                    let dx = if (3..6).contains(&k) { angle_difference(q[k], previous[k]) } else { q[k] - previous[k] };
+                    let dx = if angles.contains(&k) { angle_difference(q[k], previous[k]) } else { q[k] - previous[k] };
                     self.velocity[k] += alpha * (dx / h - self.velocity[k]);
                 }
             }
