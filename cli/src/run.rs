@@ -112,6 +112,12 @@ pub fn run_all(out: &Path, trials: usize, threads: usize, full: bool) -> Result<
             make(full_uncertainty.clone(), &many, &conditions)?,
         ),
         (
+            "every realistic error sensed by differentiation (scenarios/full_uncertainty_differentiated.yaml): the same plants and seeds"
+                .into(),
+            "montecarlo_full_uncertainty_differentiated".into(),
+            make(Scenario::full_uncertainty_differentiated(), &many, &conditions)?,
+        ),
+        (
             "the paper's controller as written (scenarios/paper_controller.yaml), default errors".into(),
             "montecarlo_paper_controller".into(),
             make(paper_controller, &many, &conditions)?,
@@ -128,11 +134,12 @@ pub fn run_all(out: &Path, trials: usize, threads: usize, full: bool) -> Result<
         ),
     ];
     if full {
-        let previous = Scenario { controller: skyarm_sim::ControllerConfig::previous(), ..full_uncertainty.clone() };
+        // The previous default differs from today's only where velocities are differentiated.
+        let previous = Scenario { controller: skyarm_sim::ControllerConfig::previous(), ..Scenario::full_uncertainty_differentiated() };
         let knows_com = Scenario { controller_knows_com: true, ..full_uncertainty.clone() };
         plan.extend([
             (
-                "every realistic error, the previous default (velocities as differentiated, no estimator)".into(),
+                "every realistic error sensed by differentiation, the previous default (velocities as differentiated, no estimator)".into(),
                 "montecarlo_full_uncertainty_previous".into(),
                 make(previous, &many, &conditions)?,
             ),

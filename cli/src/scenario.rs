@@ -41,7 +41,13 @@ pub fn validate(s: &Scenario) -> Result<(), String> {
         range("delay", s.delay, 0.0, 0.1, "s"),
         range("motion_capture_latency", s.motion_capture_latency, 0.0, 0.1, "s"),
         range("release", s.release, 0.0, 60.0, "s"),
-        range("motion_capture_rate", s.motion_capture_rate, 0.0, 1.0 / s.sim_dt, "Hz (0: every control step; at most one frame per integration step)"),
+        range(
+            "motion_capture_rate",
+            s.motion_capture_rate,
+            0.0,
+            1.0 / s.sim_dt,
+            "Hz (0: every control step; at most one frame per integration step)",
+        ),
         range(
             "velocity_filter_cutoff",
             s.velocity_filter_cutoff,
@@ -131,7 +137,7 @@ fn validate_imu(s: &Scenario, imu: &skyarm_sim::sensors::ImuConfig) -> Result<()
             s.motion_capture_latency, imu.rate
         ));
     }
-    if !(s.velocity_filter_cutoff > 0.0) {
+    if s.velocity_filter_cutoff <= 0.0 {
         return Err("imu: the IMU suite differentiates the encoders: velocity_filter_cutoff must be above 0 Hz".into());
     }
     Ok(())

@@ -34,6 +34,18 @@ pub struct Sample {
     pub orientation_error: f64,
     pub rotor_speeds: Vec<f64>,
     pub clearance: f64,
+    /// With the IMU suite: the base as the flight stack estimated it for this step's law.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub estimate: Option<BaseEstimate>,
+}
+
+/// The base's `(q, qd)` the law read (the navigation filter's) beside the true `qd` of the
+/// base frame (the true `q` is the sample's).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct BaseEstimate {
+    pub q: [f64; 6],
+    pub qd: [f64; 6],
+    pub true_qd: [f64; 6],
 }
 
 /// What a run measured.
@@ -88,6 +100,9 @@ pub struct Run {
     /// How many of the plant's hover inputs at the start state are past the rotor bounds
     /// (`hover.rs`; `usize::MAX` where its `G_w` loses rank): nonzero, no controller flies it.
     pub hover_clamped: usize,
+    /// With the IMU suite and samples recorded: every reading the flight stack took, the
+    /// alignment's first, in order (a control step follows each `Encoders`), to replay it.
+    pub readings: Vec<Reading>,
 }
 
 /// Position and orientation error of the plant's real end-effector against `desired`.
@@ -115,10 +130,15 @@ impl Simulation<'_> {
             let settings = ImuSuite::navigation_settings(&s, config);
             let single = self.controller.precision() == crate::flight::Precision::F32;
             let mut stack = FlightStack::new(settings, single, s.control_period, s.velocity_filter_cutoff);
-            suite.align(&frame_state(&plant.q, &plant.qd, com).0, com, &mut stack);
-            (suite, stack)
+            let aligned = suite.align(&frame_state(&plant.q, &plant.qd, com).0, com, &mut stack);
+            (suite, stack, aligned)
         });
-        let mut readings = Vec::new();
+        let (mut readings, mut taken) = (Vec::new(), Vec::new());
+        if let Some((_, _, aligned)) = imu_suite.as_mut()
+            && self.record_every > 0
+        {
+            taken = std::mem::take(aligned);
+        }
         let mut sensors = Sensors::new(sensor_rng, draw.joint_offsets.clone());
         let mut actuators = Actuators { rng: actuation_rng, queue: VecDeque::new(), applied: None };
         let hover_clamped = crate::hover::hover_inputs(&plant.model, &plant.q).map_or(usize::MAX, |(_, clamped)| clamped);
@@ -139,9 +159,9 @@ impl Simulation<'_> {
         for step in 0..=total_steps {
             let t = step as f64 * s.sim_dt;
             let (frame_q, frame_qd) = frame_state(&plant.q, &plant.qd, com);
-            sensors.record(t, frame_q.clone(), frame_qd, s.motion_capture_latency);
+            sensors.record(t, frame_q.clone(), frame_qd.clone(), s.motion_capture_latency);
             let dropout = s.sensor_dropouts.iter().any(|w| t >= w[0] && t <= w[1]);
-            if let Some((suite, stack)) = imu_suite.as_mut() {
+            if let Some((suite, stack, _)) = imu_suite.as_mut() {
                 // The accelerometer feels the command that drove the plant up to `t`.
                 let qdd = match actuators.applied.clone() {
                     Some(command) if step > 0 => match plant.acceleration(&command) {
@@ -162,14 +182,19 @@ impl Simulation<'_> {
                 for reading in readings.drain(..) {
                     if !dropout || matches!(reading, Reading::Encoders(_)) {
                         stack.read(&reading);
+                        if self.record_every > 0 {
+                            taken.push(reading);
+                        }
                     }
                 }
             }
             if step % steps_per_control == 0 {
                 let (mut qm, mut qdm) = match imu_suite.as_mut() {
-                    Some((_, stack)) => stack.measure(),
+                    Some((_, stack, _)) => stack.measure(),
                     None => sensors.measure(t, &s),
                 };
+                let six = |x: &[f64]| -> [f64; 6] { core::array::from_fn(|k| x[k]) };
+                let mut estimated = imu_suite.as_ref().map(|_| BaseEstimate { q: six(&qm), qd: six(&qdm), true_qd: six(&frame_qd) });
                 if dropout {
                     qm.fill(f64::NAN);
                     qdm.fill(f64::NAN);
@@ -196,7 +221,9 @@ impl Simulation<'_> {
                 if let Some(cmd) = &last_command {
                     tally.control(t, cmd);
                     if self.record_every > 0 && tally.control_steps % self.record_every == 1 % self.record_every.max(1) {
-                        samples.push(self.sample(t, &plant, &frame_q, pose.pos.0, &desired, cmd));
+                        let mut sample = self.sample(t, &plant, &frame_q, pose.pos.0, &desired, cmd);
+                        sample.estimate = estimated.take();
+                        samples.push(sample);
                     }
                     if let Some(stop) = self.bound_violation(&tally.summary, &plant, cmd) {
                         tally.summary.stop = Some((t, stop));
@@ -221,7 +248,7 @@ impl Simulation<'_> {
             }
             tally.summary.steps = step + 1;
         }
-        Run { summary: tally.finish(s.sim_dt), samples, draw, hover_clamped }
+        Run { summary: tally.finish(s.sim_dt), samples, draw, hover_clamped, readings: taken }
     }
 
     /// The plant at rest at `q0`: the given one, or the controller's model perturbed by the
@@ -292,6 +319,7 @@ impl Simulation<'_> {
                 cmd.rotors.iter().map(|u| u.sqrt()).collect()
             },
             clearance: cmd.clearance,
+            estimate: None,
         }
     }
 }

@@ -97,6 +97,13 @@ fn bad_scenarios_and_arguments_are_refused() {
         ("velocity_filter_cutoff: 1000.0\n", "velocity_filter_cutoff"),
         ("controller: {gains: {position: -3.0}}\n", "controller.gains.position"),
         ("controller: {observer: {bandwidth: 1.0e6}}\n", "controller.observer.bandwidth"),
+        ("velocity_filter_cutoff: 20.0\nimu: {rate: 50.0}\n", "imu.rate"),
+        ("velocity_filter_cutoff: 20.0\nimu: {rate: 300.0}\n", "whole number of integration steps"),
+        ("velocity_filter_cutoff: 20.0\nimu: {gyro_noise_density: -1.0}\n", "imu.gyro_noise_density"),
+        ("velocity_filter_cutoff: 20.0\nimu: {position: [0.0, 2.0, 0.0]}\n", "imu.position[1]"),
+        ("imu: {}\n", "velocity_filter_cutoff must be above 0"),
+        ("velocity_filter_cutoff: 20.0\nmotion_capture_latency: 0.09\nimu: {}\n", "history covers"),
+        ("motion_capture_rate: 5000.0\n", "motion_capture_rate"),
     ] {
         let path = scratch("range.yaml", body.as_bytes());
         refuses(&["montecarlo", "--trials", "1", "--scenario", path.to_str().unwrap()], field);
@@ -113,7 +120,7 @@ fn shipped_scenarios_ablations_and_experiments_on_any_model_run() {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     let out = std::env::temp_dir().join(format!("skyarm-cli-runs-{}", std::process::id()));
     let out = out.to_str().unwrap();
-    for scenario in ["full_uncertainty.yaml", "paper_controller.yaml", "rotors_misplaced.yaml"] {
+    for scenario in ["full_uncertainty.yaml", "full_uncertainty_differentiated.yaml", "paper_controller.yaml", "rotors_misplaced.yaml"] {
         let path = format!("{root}/scenarios/{scenario}");
         let (code, stdout, err) = skyarm(&["montecarlo", "--trials", "1", "--k", "1", "--scenario", &path, "--out", out]);
         assert_eq!(code, 0, "{scenario}: {err}");

@@ -42,6 +42,67 @@ pub struct Metrics {
     pub duration_s: f64,
     /// Why and when the run stopped early, if it did.
     pub stop: Option<String>,
+    /// With the IMU suite and samples recorded: the navigation filter's errors.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub estimation: Option<EstimationErrors>,
+}
+
+/// The base's estimation errors over a run's recorded control steps, RMS and largest:
+/// position (m, Euclidean), attitude (rad, the largest of roll, pitch and yaw), velocity
+/// (m/s, Euclidean) and roll-pitch-yaw rates (rad/s, the largest).
+#[derive(Clone, Debug, Serialize)]
+pub struct EstimationErrors {
+    pub position_rms_m: f64,
+    pub position_max_m: f64,
+    pub attitude_rms_rad: f64,
+    pub attitude_max_rad: f64,
+    pub velocity_rms_m_s: f64,
+    pub velocity_max_m_s: f64,
+    pub rate_rms_rad_s: f64,
+    pub rate_max_rad_s: f64,
+}
+
+/// Per sample: (t, position, attitude, velocity, rate) errors of the estimate.
+pub fn estimation_errors(run: &Run) -> Vec<(f64, [f64; 4])> {
+    let angle = |x: f64| x - std::f64::consts::TAU * (x / std::f64::consts::TAU).round();
+    run.samples
+        .iter()
+        .filter_map(|s| {
+            let e = s.estimate.as_ref()?;
+            let norm = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt();
+            let largest = |a: &[f64], b: &[f64], wrap: bool| {
+                a.iter().zip(b).map(|(x, y)| if wrap { angle(x - y).abs() } else { (x - y).abs() }).fold(0.0, f64::max)
+            };
+            let errors = [
+                norm(&e.q[..3], &s.q[..3]),
+                largest(&e.q[3..], &s.q[3..6], true),
+                norm(&e.qd[..3], &e.true_qd[..3]),
+                largest(&e.qd[3..], &e.true_qd[3..], false),
+            ];
+            Some((s.t, errors))
+        })
+        .collect()
+}
+
+impl EstimationErrors {
+    fn of(run: &Run) -> Option<EstimationErrors> {
+        let errors = estimation_errors(run);
+        if errors.is_empty() {
+            return None;
+        }
+        let rms = |k: usize| (errors.iter().map(|(_, e)| e[k] * e[k]).sum::<f64>() / errors.len() as f64).sqrt();
+        let max = |k: usize| errors.iter().map(|(_, e)| e[k]).fold(0.0, f64::max);
+        Some(EstimationErrors {
+            position_rms_m: rms(0),
+            position_max_m: max(0),
+            attitude_rms_rad: rms(1),
+            attitude_max_rad: max(1),
+            velocity_rms_m_s: rms(2),
+            velocity_max_m_s: max(2),
+            rate_rms_rad_s: rms(3),
+            rate_max_rad_s: max(3),
+        })
+    }
 }
 
 impl Metrics {
@@ -62,6 +123,7 @@ impl Metrics {
             seed: scenario.seed,
             duration_s: s.duration,
             stop: s.stop.as_ref().map(|(t, why)| format!("{} at t = {t:.3} s", why.label())),
+            estimation: EstimationErrors::of(run),
         }
     }
 }
@@ -101,6 +163,9 @@ fn series(label: &str, run: &Run, f: impl Fn(&crate::Sample) -> f64) -> Series {
 
 /// A run's recorded samples as CSV: end-effector and desired positions, errors, clearance,
 /// `q` and rotor speeds per row.
+/// The estimate's columns, `est_` before each: the base's coordinates, then their rates.
+const ESTIMATE_COLUMNS: [&str; 12] = ["x", "y", "z", "roll", "pitch", "yaw", "vx", "vy", "vz", "roll_rate", "pitch_rate", "yaw_rate"];
+
 pub(crate) fn write_csv(path: &Path, run: &Run, nq: usize) -> Result<(), String> {
     let mut out = String::from("t,pe_x,pe_y,pe_z,pd_x,pd_y,pd_z,position_error,orientation_error,clearance");
     for k in 0..nq {
@@ -109,6 +174,16 @@ pub(crate) fn write_csv(path: &Path, run: &Run, nq: usize) -> Result<(), String>
     let nu = run.samples.first().map_or(0, |s| s.rotor_speeds.len());
     for k in 0..nu {
         let _ = write!(out, ",rotor{}_rad_s", k + 1);
+    }
+    // With the IMU suite: the base's true rates and what the law read.
+    let estimated = run.samples.first().is_some_and(|s| s.estimate.is_some());
+    if estimated {
+        for k in 0..6 {
+            let _ = write!(out, ",qd{k}");
+        }
+        for name in ESTIMATE_COLUMNS {
+            let _ = write!(out, ",est_{name}");
+        }
     }
     out.push('\n');
     for s in &run.samples {
@@ -122,6 +197,11 @@ pub(crate) fn write_csv(path: &Path, run: &Run, nq: usize) -> Result<(), String>
             .chain(&s.rotor_speeds)
         {
             let _ = write!(out, ",{v:.6e}");
+        }
+        if let Some(e) = s.estimate.as_ref().filter(|_| estimated) {
+            for v in e.true_qd.iter().chain(&e.q).chain(&e.qd) {
+                let _ = write!(out, ",{v:.6e}");
+            }
         }
         out.push('\n');
     }
@@ -444,6 +524,7 @@ fn finish(
 ) -> Result<Outcome, String> {
     let (name, objective, description) = names;
     write_csv(&dir.join("timeseries.csv"), with, p.model.nq())?;
+    plot_estimation_errors(&dir.join("estimation_errors.png"), with, name)?;
     write_csv(&dir.join(format!("timeseries_without_{}.csv", objective.to_lowercase())), without, p.model.nq())?;
     let outcome = Outcome {
         name,
@@ -455,6 +536,27 @@ fn finish(
     };
     save(dir, "metrics.json", &Report { with: &outcome.with, without: &outcome.without, objective: description })?;
     Ok(outcome)
+}
+
+/// The navigation filter's errors against time (nothing without the IMU suite).
+fn plot_estimation_errors(path: &Path, run: &Run, name: &str) -> Result<(), String> {
+    let errors = estimation_errors(run);
+    if errors.is_empty() {
+        return Ok(());
+    }
+    let panel = |k: usize, title: &str, unit: &str| Panel {
+        title: title.into(),
+        x_label: "t [s]".into(),
+        y_label: unit.into(),
+        series: vec![Series { label: title.into(), points: errors.iter().map(|(t, e)| (*t, 1e3 * e[k])).collect() }],
+    };
+    let panels = [
+        panel(0, "base position error", "[mm]"),
+        panel(1, "largest roll, pitch or yaw error", "[mrad]"),
+        panel(2, "base velocity error", "[mm/s]"),
+        panel(3, "largest roll, pitch or yaw rate error", "[mrad/s]"),
+    ];
+    plot::panels(path, &format!("Experiment {name}: the navigation filter's errors"), &panels, 2)
 }
 
 /// Experiments I and II on one scenario seed: the runs with the objective, and II without.

@@ -231,7 +231,7 @@ fn targets(c: &Contents) -> Option<String> {
     let st = c.studies;
     st.iter().find(|p| p.dir == "montecarlo_full_uncertainty_previous")?;
     let mut r = String::from(
-        "## Robustness targets\n\nEach target on evaluation seeds (5 seeds x 100 trials pooled for tilthex_arm4, 50 trials on seed 1001 for each study model), beside the paper's controller as written and the previous default (velocities used as measured, no state estimator: it differs from the default only where velocities are differentiated). The studies are the sections below.\n\n| target | paper's controller | previous default | default | holds |\n|---|---|---|---|---|\n",
+        "## Robustness targets\n\nEach target on evaluation seeds (5 seeds x 100 trials pooled for tilthex_arm4, 50 trials on seed 1001 for each study model), beside the paper's controller as written and the previous default (velocities used as measured, no state estimator, on the differentiated sensing where it differs from the default; the default and the paper's controller sense with the IMU suite). The studies are the sections below.\n\n| target | paper's controller | previous default | default | holds |\n|---|---|---|---|---|\n",
     );
     let mut row = |target: String, paper: String, previous: String, now: String, holds: bool| {
         let _ = writeln!(r, "| {target} | {paper} | {previous} | {now} | {} |", if holds { "yes" } else { "**no**" });

@@ -22,7 +22,7 @@
 //! m/s^3/sqrt(Hz)) are those of MEMS parts of its class, which the datasheet does not state.
 
 use skyarm_controller::navigation::Imu as ImuSample;
-use skyarm_controller::navigation::rotation::{Mat3, Vec3, add, cross, matrix, from_rpy, mul_vec, sub, tr_mul_vec};
+use skyarm_controller::navigation::rotation::{Mat3, Vec3, add, cross, from_rpy, matrix, mul_vec, sub, tr_mul_vec};
 use skyarm_spec::reference::euler_rate_matrix;
 use skyarm_spec::sample::Rng;
 

@@ -4,8 +4,8 @@
 //! joint velocities are the encoders' filtered backward differences (`Differentiator`), and
 //! the law reads the filter's base estimate beside the encoders' angles.
 
-use skyarm_controller::navigation::{Estimate, Fix, Health, Imu, Navigation, NavigationSettings};
 use skyarm_controller::Real;
+use skyarm_controller::navigation::{Estimate, Fix, Health, Imu, Navigation, NavigationSettings};
 
 use super::Differentiator;
 
@@ -80,11 +80,8 @@ pub struct FlightStack {
 impl FlightStack {
     /// `single`: the filter in f32, as a Cortex-M4F runs it.
     pub fn new(settings: NavigationSettings, single: bool, control_period: f64, cutoff: f64) -> FlightStack {
-        let filter: Box<dyn NavigationFilter> = if single {
-            Box::new(Navigation::<f32, HISTORY>::new(settings))
-        } else {
-            Box::new(Navigation::<f64, HISTORY>::new(settings))
-        };
+        let filter: Box<dyn NavigationFilter> =
+            if single { Box::new(Navigation::<f32, HISTORY>::new(settings)) } else { Box::new(Navigation::<f64, HISTORY>::new(settings)) };
         FlightStack { filter, joints: Differentiator::default(), encoders: None, control_period, cutoff }
     }
 

@@ -9,8 +9,8 @@ use skyarm_spec::sample::Rng;
 
 use super::imu::{BaseMotion, ImuConfig, ImuModel};
 use super::motion_capture::MotionCapture;
-use super::stack::{FlightStack, Reading};
 use super::quantize;
+use super::stack::{FlightStack, Reading};
 use crate::Scenario;
 
 /// One trial's IMU suite.
@@ -75,12 +75,14 @@ impl ImuSuite {
 
     /// The encoders' reading of the plant's joints `q[6..]`.
     pub fn encoders(&self, q: &[f64]) -> Reading {
-        Reading::Encoders(q[6..].iter().zip(&self.joint_offsets).map(|(x, o)| quantize(x + o, self.encoder_resolution)).collect())
+        let offset = |j: usize| self.joint_offsets.get(j).copied().unwrap_or(0.0);
+        Reading::Encoders(q[6..].iter().enumerate().map(|(j, x)| quantize(x + offset(j), self.encoder_resolution)).collect())
     }
 
     /// The alignment: the platform at rest at the base frame's `frame_q0` for `alignment`
     /// seconds before the run, its sensors read by `stack` (the run starts at its last sample).
-    pub fn align(&mut self, frame_q0: &[f64], reference: [f64; 3], stack: &mut FlightStack) {
+    /// Returns the readings, in the order taken.
+    pub fn align(&mut self, frame_q0: &[f64], reference: [f64; 3], stack: &mut FlightStack) -> Vec<Reading> {
         let rest = BaseMotion::from_coordinates(frame_q0, &[0.0; 6], &[0.0; 6], reference);
         let period = self.imu.period();
         let samples = (self.alignment / period).round() as usize;
@@ -92,9 +94,10 @@ impl ImuSuite {
             }
             self.mocap.capture(t + self.alignment, self.stamp(t), frame_q0);
             readings.extend(self.mocap.arrived(t + self.alignment).map(Reading::Fix));
-            readings.drain(..).for_each(|r| stack.read(&r));
         }
         // The sample at t = 0 closes the alignment.
-        stack.read(&Reading::Imu(self.imu.sample_stamped(self.stamp(0.0), &rest)));
+        readings.push(Reading::Imu(self.imu.sample_stamped(self.stamp(0.0), &rest)));
+        readings.iter().for_each(|r| stack.read(r));
+        readings
     }
 }
