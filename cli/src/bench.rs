@@ -54,6 +54,12 @@ pub struct Report {
     /// rotor lead, observer) in f64 and in f32, ns.
     pub controller_step: f64,
     pub controller_step_f32: f64,
+    /// The navigation filter (`skyarm_sim::sensors::navigation_times`): an IMU sample and a
+    /// motion-capture fix 5 samples late, ns, in f64 (64 states kept, as the simulator) and
+    /// f32 (16, as the firmware); and the controller step plus one fix, f64.
+    pub navigation_f64: skyarm_sim::sensors::NavigationTimes,
+    pub navigation_f32: skyarm_sim::sensors::NavigationTimes,
+    pub controller_step_and_fix: f64,
     pub sim_step: f64,
     pub codegen_ms: f64,
     /// Operation counts by quantity, before and after optimisation (as `skyarm stats`).
@@ -280,6 +286,8 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
     let hover: Vec<Vec<f64>> =
         q.iter().map(|x| x.iter().enumerate().map(|(k, v)| if k == 3 || k == 4 { v * 0.1 } else { *v }).collect()).collect();
     let (controller_step, controller_step_f32) = skyarm_sim::registry::find(info.name)?.controller_step_times(&hover, &qd, rounds);
+    let navigation_f64 = skyarm_sim::sensors::navigation_times::<f64, { skyarm_sim::sensors::HISTORY }>(rounds);
+    let navigation_f32 = skyarm_sim::sensors::navigation_times::<f32, 16>(rounds);
     let mut plant = PlantStep::new(&model, &hover[0], 380.0);
     let sim_step = time(rounds, states, |_| {
         black_box(plant.step(1e-3));
@@ -303,6 +311,9 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
         speedup_f64: speedup,
         controller_step,
         controller_step_f32,
+        navigation_f64,
+        navigation_f32,
+        controller_step_and_fix: controller_step + navigation_f64.fix,
         sim_step,
         codegen_ms: stats.generation_ms,
         ops: stats.quantities.iter().map(|q| (q.quantity.clone(), serde_json::json!({"before": q.before, "after": q.after}))).collect(),
@@ -349,6 +360,10 @@ pub fn render(r: &Report) -> String {
     out += &format!(
         "controller step {:.0} ns (f32: {:.0} ns), simulation step (RK4) {:.0} ns, code generation {:.1} ms\n",
         r.controller_step, r.controller_step_f32, r.sim_step, r.codegen_ms
+    );
+    out += &format!(
+        "navigation filter: IMU sample {:.0} ns, fix 5 samples late {:.0} ns (f32: {:.0}, {:.0} ns); controller step plus a fix {:.0} ns\n",
+        r.navigation_f64.propagate, r.navigation_f64.fix, r.navigation_f32.propagate, r.navigation_f32.fix, r.controller_step_and_fix
     );
     if r.batched_all.is_empty() {
         out += &format!("batched kernels: {}\n", r.batched_note.unwrap_or("none"));

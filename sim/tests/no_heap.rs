@@ -79,3 +79,51 @@ fn no_control_step_of_experiment_one_allocates() {
     assert_eq!(replay::<f64>(&recorder.inputs, settings), (0, 0), "f64: allocations and faults over {steps} steps");
     assert_eq!(replay::<f32>(&recorder.inputs, settings), (0, 0), "f32: allocations and faults over {steps} steps");
 }
+
+/// The navigation filter allocates nothing either: every reading of experiment I flown with
+/// the IMU suite (alignment included) replayed through it, in f64 and in f32.
+#[test]
+fn no_navigation_update_allocates() {
+    use skyarm_controller::navigation::{Fix, Imu, Navigation};
+    use skyarm_sim::sensors::{ImuConfig, ImuSuite, Reading};
+    skyarm_sim::install_compiled_models!(skyarm_generated);
+    let scenario = Scenario {
+        imu: Some(ImuConfig::default()),
+        motion_capture_rate: 100.0,
+        motion_capture_latency: 0.005,
+        velocity_filter_cutoff: 20.0,
+        ..Scenario::default()
+    };
+    let (p, q0, trajectory) = experiment1_course("tilthex_arm2").unwrap();
+    let mut options = experiment1_options(&scenario);
+    options.record_every = 1;
+    let (mut controller, cylinder) = configured(&p, &options);
+    let run = fly(&p, &q0, trajectory, options, controller.as_mut(), cylinder);
+    assert!(run.summary.stop.is_none(), "{:?}", run.summary.stop);
+    let settings = ImuSuite::navigation_settings(&scenario, scenario.imu.as_ref().unwrap());
+    fn replay<T: Real, const H: usize>(readings: &[Reading], settings: skyarm_controller::NavigationSettings) -> (usize, usize) {
+        let mut filter = Box::new(Navigation::<T, H>::new(settings));
+        let narrow = |x: [f64; 3]| x.map(T::from_f64);
+        let (mut allocations, mut updates) = (0, 0);
+        for reading in readings {
+            let n = match reading {
+                Reading::Imu(s) => {
+                    count(|| filter.propagate(&Imu { stamp_us: s.stamp_us, gyro: narrow(s.gyro), accel: narrow(s.accel) })).1
+                }
+                Reading::Fix(f) => {
+                    let fix = Fix { stamp_us: f.stamp_us, position: narrow(f.position), attitude: f.attitude.map(T::from_f64) };
+                    count(|| filter.fix(&fix)).1
+                }
+                Reading::Encoders(_) => continue,
+            };
+            allocations += n;
+            updates += 1;
+            std::hint::black_box(filter.estimate());
+        }
+        (allocations, updates)
+    }
+    let (allocations, updates) = replay::<f64, 64>(&run.readings, settings);
+    assert_eq!(allocations, 0, "f64: allocations over {updates} updates");
+    assert!(updates > 14_000, "2 s of alignment and 12 s of flight at 1 kHz and 100 Hz: {updates}");
+    assert_eq!(replay::<f32, 16>(&run.readings, settings).0, 0, "f32");
+}

@@ -3,7 +3,8 @@
 //! `r` the IMU's position in base axes,
 //!
 //! `y = [z_p - (p - R r), Log(q^-1 z_q)]`,  `H = [[I, 0, R [r]x, 0, 0], [0, 0, I, 0, 0]]`,
-//! `S = H P H^T + V`,  `K = P H^T S^-1`,  `dx = K y`,  `P <- P - K S K^T`,
+//! `S = H P H^T + V`,  `K = P H^T S^-1`,  `dx = K y`,  `P <- P - K S K^T`
+//! (by `S`'s Cholesky factor: `W = P H^T L^-T`, `dx = W L^-1 y`, `K S K^T = W W^T`),
 //!
 //! refused when the normalised innovation `y^T S^-1 y` exceeds the gate (a chi-square
 //! quantile of 6 degrees of freedom). The error is injected into the nominal state
@@ -50,21 +51,21 @@ pub(super) fn update<T: Real>(x: &mut Nominal<T>, p: &mut Covariance<T>, fix: &F
         s[i][i] += if i < 3 { k.position_variance } else { k.attitude_variance };
     }
     let Some(l) = cholesky::factor(&s) else { return FixOutcome::NotFinite };
+    // With S = L L^T: the whitened innovation e = L^-1 y, W = P H^T L^-T, so that
+    // y^T S^-1 y = |e|^2, K = W L^-1, dx = W e and K S K^T = W W^T.
     let whitened = cholesky::forward(&l, y);
-    let nis = whitened.iter().fold(T::ZERO, |a, &w| a + w * w);
+    let nis = dot6(&whitened, &whitened);
     if !nis.is_finite() {
         return FixOutcome::NotFinite;
     }
     if nis > k.gate {
         return FixOutcome::Gated(nis);
     }
-    let innovation = cholesky::solve(&l, y);
-    let gain: [[T; MEASURED]; STATES] = core::array::from_fn(|a| cholesky::solve(&l, pht[a]));
-    let dx: [T; STATES] = core::array::from_fn(|a| (0..MEASURED).fold(T::ZERO, |acc, i| acc + pht[a][i] * innovation[i]));
-    // P - K S K^T = P - K (P H^T)^T.
+    let w: [[T; MEASURED]; STATES] = core::array::from_fn(|a| cholesky::forward(&l, pht[a]));
+    let dx: [T; STATES] = core::array::from_fn(|a| dot6(&w[a], &whitened));
     for a in 0..STATES {
         for b in 0..=a {
-            let v = p[a][b] - (0..MEASURED).fold(T::ZERO, |acc, i| acc + gain[a][i] * pht[b][i]);
+            let v = p[a][b] - dot6(&w[a], &w[b]);
             p[a][b] = v;
             p[b][a] = v;
         }
@@ -72,6 +73,10 @@ pub(super) fn update<T: Real>(x: &mut Nominal<T>, p: &mut Covariance<T>, fix: &F
     inject(x, &dx);
     reset(p, [dx[6], dx[7], dx[8]]);
     FixOutcome::Accepted(nis)
+}
+
+fn dot6<T: Real>(a: &[T; MEASURED], b: &[T; MEASURED]) -> T {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
 }
 
 /// `P H^T` (15 x 6): the position columns `P_:p + P_:theta (R [r]x)^T`, the attitude ones `P_:theta`.

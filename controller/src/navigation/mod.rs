@@ -14,6 +14,10 @@
 //! state of its stamp (the newest kept at or before it) and the samples since are propagated
 //! again, so a fix `d` late ends in the same state as the same fix on time followed by the
 //! same samples, operation for operation. A fix older than every kept state is refused.
+//! Only the nominal states are propagated again at once (what the law reads); the
+//! covariances after the fix catch up over the next samples, two per sample (the cost of a
+//! late fix is then one update and a few nominal steps, not as many covariance steps as
+//! the fix is late), with the very operations an on-time fix would have led to.
 //!
 //! What the law reads (`Estimate`): the base frame's origin (the IMU's position less
 //! `R r_I`), roll-pitch-yaw and their rates, the origin's velocity
@@ -196,6 +200,8 @@ pub struct Navigation<T, const H: usize> {
     /// The newest slot and how many are kept (0 before the first fix).
     newest: usize,
     kept: usize,
+    /// How many of the newest slots' covariances are still to be propagated.
+    stale: usize,
     /// The bias-corrected angular velocity (world axes) of the last two samples, and the
     /// period between them.
     rate: [Vec3<T>; 2],
@@ -216,6 +222,7 @@ impl<T: Real, const H: usize> Navigation<T, H> {
             ring: [slot; H],
             newest: 0,
             kept: 0,
+            stale: 0,
             rate: [zero; 2],
             rate_period: T::ONE,
             health: Health::default(),
@@ -235,10 +242,29 @@ impl<T: Real, const H: usize> Navigation<T, H> {
         self.health
     }
 
-    /// The present nominal state and covariance.
-    pub fn state(&self) -> (&Nominal<T>, &Covariance<T>) {
+    /// The present nominal state and covariance (the covariance caught up first).
+    pub fn state(&mut self) -> (&Nominal<T>, &Covariance<T>) {
+        self.catch_up(self.stale);
         let slot = &self.ring[self.newest];
         (&slot.state, &slot.covariance)
+    }
+
+    /// The present nominal state.
+    pub fn nominal(&self) -> &Nominal<T> {
+        &self.ring[self.newest].state
+    }
+
+    /// Propagates the covariances of the `steps` oldest stale slots.
+    fn catch_up(&mut self, steps: usize) {
+        for _ in 0..steps.min(self.stale) {
+            let slot = (self.newest + H + 1 - self.stale) % H;
+            let previous = (slot + H - 1) % H;
+            let (from, to) = pair(&mut self.ring, previous, slot);
+            let sample = to.sample.expect("every slot after the first has its sample");
+            let dt = period(from.stamp_us, sample.stamp_us);
+            propagate::covariance_after((&from.state, &from.covariance), &sample, dt, &self.coefficients, &mut to.covariance);
+            self.stale -= 1;
+        }
     }
 
     /// Starts the filter at `fix` at rest: velocity zero, biases zero, `P` the priors.
@@ -259,6 +285,7 @@ impl<T: Real, const H: usize> Navigation<T, H> {
         self.ring[0] = Slot { stamp_us: fix.stamp_us, sample: None, state, covariance };
         self.newest = 0;
         self.kept = 1;
+        self.stale = 0;
         self.rate = [zero; 2];
     }
 
@@ -268,18 +295,28 @@ impl<T: Real, const H: usize> Navigation<T, H> {
         if !self.started() {
             return;
         }
-        let last = self.ring[self.newest];
+        let last = &self.ring[self.newest];
         let finite = sample.gyro.iter().chain(&sample.accel).all(|x| x.is_finite());
         if !finite || sample.stamp_us <= last.stamp_us {
             self.health.samples_refused += 1;
             return;
         }
         let dt = period(last.stamp_us, sample.stamp_us);
-        let (mut state, mut covariance) = (last.state, last.covariance);
-        propagate::propagate(&mut state, &mut covariance, sample, dt, &self.coefficients);
-        self.newest = (self.newest + 1) % H;
+        let next = (self.newest + 1) % H;
+        if self.kept == H && self.stale == H - 1 {
+            // The oldest slot is about to go: its covariance is needed by the next one.
+            self.catch_up(1);
+        }
+        let (from, to) = pair(&mut self.ring, self.newest, next);
+        to.state = propagate::nominal(&from.state, sample, dt, &self.coefficients);
+        to.stamp_us = sample.stamp_us;
+        to.sample = Some(*sample);
+        self.newest = next;
         self.kept = (self.kept + 1).min(H);
-        self.ring[self.newest] = Slot { stamp_us: sample.stamp_us, sample: Some(*sample), state, covariance };
+        self.stale += 1;
+        // Two covariance steps while behind, one otherwise.
+        self.catch_up(2);
+        let state = self.ring[next].state;
         self.rate = [self.rate[1], self.angular_velocity(&state, sample)];
         self.rate_period = dt;
     }
@@ -298,13 +335,19 @@ impl<T: Real, const H: usize> Navigation<T, H> {
             return FixOutcome::Accepted(T::ZERO);
         }
         // The newest kept state at or before the stamp, `back` slots behind the newest.
-        let Some(back) = (0..self.kept).find(|&b| self.ring[(self.newest + H - b) % H].stamp_us <= fix.stamp_us) else {
-            self.health.too_old += 1;
-            return FixOutcome::TooOld;
-        };
+        let mut back = 0;
+        while self.ring[(self.newest + H - back) % H].stamp_us > fix.stamp_us {
+            back += 1;
+            if back == self.kept {
+                self.health.too_old += 1;
+                return FixOutcome::TooOld;
+            }
+        }
         let at = (self.newest + H - back) % H;
-        let (mut state, mut covariance) = (self.ring[at].state, self.ring[at].covariance);
-        let outcome = fix::update(&mut state, &mut covariance, fix, &self.coefficients);
+        // The fix needs the covariance at its stamp.
+        self.catch_up(self.stale.saturating_sub(back));
+        let slot = &mut self.ring[at];
+        let outcome = fix::update(&mut slot.state, &mut slot.covariance, fix, &self.coefficients);
         match outcome {
             FixOutcome::Accepted(_) => self.health.accepted += 1,
             FixOutcome::Gated(_) => self.health.gated += 1,
@@ -314,18 +357,17 @@ impl<T: Real, const H: usize> Navigation<T, H> {
         if !matches!(outcome, FixOutcome::Accepted(_)) {
             return outcome;
         }
-        self.ring[at].state = state;
-        self.ring[at].covariance = covariance;
         for b in (0..back).rev() {
             let slot = (self.newest + H - b) % H;
             let previous = (slot + H - 1) % H;
-            let sample = self.ring[slot].sample.expect("every slot after the first has its sample");
-            let dt = period(self.ring[previous].stamp_us, sample.stamp_us);
-            propagate::propagate(&mut state, &mut covariance, &sample, dt, &self.coefficients);
-            self.ring[slot].state = state;
-            self.ring[slot].covariance = covariance;
+            let (from, to) = pair(&mut self.ring, previous, slot);
+            let sample = to.sample.expect("every slot after the first has its sample");
+            to.state = propagate::nominal(&from.state, &sample, period(from.stamp_us, sample.stamp_us), &self.coefficients);
         }
-        if let Some(sample) = self.ring[self.newest].sample {
+        self.stale = back;
+        let newest = &self.ring[self.newest];
+        if let Some(sample) = newest.sample {
+            let state = newest.state;
             self.rate[1] = self.angular_velocity(&state, &sample);
         }
         outcome
@@ -338,8 +380,11 @@ impl<T: Real, const H: usize> Navigation<T, H> {
     }
 
     /// What the law reads, at the newest state.
+    /// The standard deviations come from the newest covariance propagated (a few samples
+    /// behind the state while it catches up after a late fix).
     pub fn estimate(&self) -> Estimate<T> {
-        let (x, p) = self.state();
+        let x = &self.ring[self.newest].state;
+        let p = &self.ring[(self.newest + H - self.stale) % H].covariance;
         let r = rotation::matrix(x.attitude);
         let lever = rotation::mul_vec(&r, self.coefficients.imu_position);
         let omega = self.rate[1];
@@ -364,6 +409,17 @@ impl<T: Real, const H: usize> Navigation<T, H> {
         let q = [e.position[0], e.position[1], e.position[2], e.rpy[0], e.rpy[1], e.rpy[2]];
         let qd = [e.velocity[0], e.velocity[1], e.velocity[2], e.rpy_rate[0], e.rpy_rate[1], e.rpy_rate[2]];
         (q, qd)
+    }
+}
+
+/// Slot `a` to read and slot `b` to write (`a != b`).
+fn pair<S>(ring: &mut [S], a: usize, b: usize) -> (&S, &mut S) {
+    if a < b {
+        let (low, high) = ring.split_at_mut(b);
+        (&low[a], &mut high[0])
+    } else {
+        let (low, high) = ring.split_at_mut(a);
+        (&high[0], &mut low[b])
     }
 }
 

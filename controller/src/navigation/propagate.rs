@@ -27,29 +27,35 @@ struct Transition<T> {
     c: Mat3<T>,
 }
 
-/// The nominal state after `sample`, and the transition that took it there.
-fn nominal<T: Real>(x: &Nominal<T>, sample: &Imu<T>, dt: T, k: &Coefficients<T>) -> (Nominal<T>, Transition<T>) {
-    let omega = sub(mul_vec(&k.imu_rotation, sample.gyro), x.gyro_bias);
-    let f = sub(mul_vec(&k.imu_rotation, sample.accel), x.accel_bias);
-    let r = matrix(x.attitude);
-    let a = add(mul_vec(&r, f), k.gravity);
-    let half = T::from_f64(0.5);
-    let rotation = exp(scale(dt, omega));
-    let next = Nominal {
-        position: add(x.position, add(scale(dt, x.velocity), scale(half * dt * dt, a))),
-        velocity: add(x.velocity, scale(dt, a)),
-        attitude: normalized(product(x.attitude, rotation)),
-        gyro_bias: x.gyro_bias,
-        accel_bias: x.accel_bias,
-    };
-    let minus_r_dt: Mat3<T> = r.map(|row| row.map(|v| -v * dt));
-    let transition = Transition { dt, a: mul_mat(&minus_r_dt, &skew(f)), b: minus_r_dt, c: transpose(&matrix(rotation)) };
-    (next, transition)
+/// The bias-corrected rate and specific force of `sample` in base axes.
+fn corrected<T: Real>(x: &Nominal<T>, sample: &Imu<T>, k: &Coefficients<T>) -> (Vec3<T>, Vec3<T>) {
+    (sub(mul_vec(&k.imu_rotation, sample.gyro), x.gyro_bias), sub(mul_vec(&k.imu_rotation, sample.accel), x.accel_bias))
 }
 
-/// `F P` (rows of blocks: `p`, `v`, `theta` change, the biases' rows stay).
-fn rows<T: Real>(f: &Transition<T>, p: &Covariance<T>) -> Covariance<T> {
-    let mut out = *p;
+/// The nominal state `dt` after `x` with `sample`.
+pub(super) fn nominal<T: Real>(x: &Nominal<T>, sample: &Imu<T>, dt: T, k: &Coefficients<T>) -> Nominal<T> {
+    let (omega, f) = corrected(x, sample, k);
+    let a = add(mul_vec(&matrix(x.attitude), f), k.gravity);
+    let half = T::from_f64(0.5);
+    Nominal {
+        position: add(x.position, add(scale(dt, x.velocity), scale(half * dt * dt, a))),
+        velocity: add(x.velocity, scale(dt, a)),
+        attitude: normalized(product(x.attitude, exp(scale(dt, omega)))),
+        gyro_bias: x.gyro_bias,
+        accel_bias: x.accel_bias,
+    }
+}
+
+/// The transition from `x` with `sample` over `dt`.
+fn transition<T: Real>(x: &Nominal<T>, sample: &Imu<T>, dt: T, k: &Coefficients<T>) -> Transition<T> {
+    let (omega, f) = corrected(x, sample, k);
+    let minus_r_dt: Mat3<T> = matrix(x.attitude).map(|row| row.map(|v| -v * dt));
+    Transition { dt, a: mul_mat(&minus_r_dt, &skew(f)), b: minus_r_dt, c: transpose(&matrix(exp(scale(dt, omega)))) }
+}
+
+/// `F P` on the rows `F` changes (`p`, `v`, `theta`; the biases' rows are `P`'s own).
+fn rows<T: Real>(f: &Transition<T>, p: &Covariance<T>) -> [[T; STATES]; 9] {
+    let mut out = [[T::ZERO; STATES]; 9];
     for j in 0..STATES {
         for i in 0..3 {
             out[i][j] = p[i][j] + f.dt * p[3 + i][j];
@@ -66,48 +72,59 @@ fn rows<T: Real>(f: &Transition<T>, p: &Covariance<T>) -> Covariance<T> {
     out
 }
 
-/// `G F^T` for `G = F P` (the same pattern on the columns).
-fn columns<T: Real>(f: &Transition<T>, g: &Covariance<T>) -> Covariance<T> {
-    let mut out = *g;
-    for row in 0..STATES {
-        let x = &g[row];
-        let o = &mut out[row];
-        for i in 0..3 {
-            o[i] = x[i] + f.dt * x[3 + i];
-            let mut v = x[3 + i];
-            let mut theta = -f.dt * x[9 + i];
-            for k in 0..3 {
-                v += f.a[i][k] * x[6 + k] + f.b[i][k] * x[12 + k];
-                theta += f.c[i][k] * x[6 + k];
-            }
-            o[3 + i] = v;
-            o[6 + i] = theta;
+/// The row `x F^T` on the columns `F` changes (the same pattern as [`rows`]).
+fn columns<T: Real>(f: &Transition<T>, x: &[T; STATES]) -> [T; 9] {
+    let mut out = [T::ZERO; 9];
+    for i in 0..3 {
+        out[i] = x[i] + f.dt * x[3 + i];
+        let mut v = x[3 + i];
+        let mut theta = -f.dt * x[9 + i];
+        for k in 0..3 {
+            v += f.a[i][k] * x[6 + k] + f.b[i][k] * x[12 + k];
+            theta += f.c[i][k] * x[6 + k];
         }
+        out[3 + i] = v;
+        out[6 + i] = theta;
     }
     out
 }
 
-/// One IMU sample `dt` after the state `x` with covariance `p`.
-pub(super) fn propagate<T: Real>(x: &mut Nominal<T>, p: &mut Covariance<T>, sample: &Imu<T>, dt: T, k: &Coefficients<T>) {
-    let (next, transition) = nominal(x, sample, dt, k);
-    *x = next;
-    let mut fpf = columns(&transition, &rows(&transition, p));
-    for (block, density) in [(1, k.accel_noise), (2, k.gyro_noise), (3, k.gyro_walk), (4, k.accel_walk)] {
+/// `out = F P F^T + Q`: the `9 x 9` block of `p`, `v`, `theta` by both products (the rows
+/// of `F P` times `F^T`, its lower triangle mirrored: exactly symmetric), their rows
+/// against the biases by `F P` alone, the biases' own block unchanged but for `Q`.
+fn covariance<T: Real>(f: &Transition<T>, p: &Covariance<T>, q: [T; 4], out: &mut Covariance<T>) {
+    let g = rows(f, p);
+    for r in 0..9 {
+        let full = columns(f, &g[r]);
+        for c in 0..=r {
+            out[r][c] = full[c];
+            out[c][r] = full[c];
+        }
+        for b in 9..STATES {
+            out[r][b] = g[r][b];
+            out[b][r] = g[r][b];
+        }
+    }
+    for a in 9..STATES {
+        out[a][9..].copy_from_slice(&p[a][9..]);
+    }
+    for (block, variance) in q.into_iter().enumerate() {
         for i in 0..3 {
-            fpf[3 * block + i][3 * block + i] += density * dt;
+            out[3 * (block + 1) + i][3 * (block + 1) + i] += variance * f.dt;
         }
     }
-    // Symmetric by construction up to round-off; kept exactly symmetric so that round-off
-    // cannot grow an antisymmetric part over thousands of steps.
-    let half = T::from_f64(0.5);
-    for i in 0..STATES {
-        for j in 0..i {
-            let s = half * (fpf[i][j] + fpf[j][i]);
-            fpf[i][j] = s;
-            fpf[j][i] = s;
-        }
-    }
-    *p = fpf;
+}
+
+/// The covariance `dt` after the state `x` with covariance `p`, with `sample`: `p_out`.
+pub(super) fn covariance_after<T: Real>(
+    (x, p): (&Nominal<T>, &Covariance<T>),
+    sample: &Imu<T>,
+    dt: T,
+    k: &Coefficients<T>,
+    p_out: &mut Covariance<T>,
+) {
+    let f = transition(x, sample, dt, k);
+    covariance(&f, p, [k.accel_noise, k.gyro_noise, k.gyro_walk, k.accel_walk], p_out);
 }
 
 /// The gravity vector `g_W = [0, 0, -g]` (world z up, docs/spec.md).
@@ -119,7 +136,7 @@ pub(super) fn gravity<T: Real>(g: f64) -> Vec3<T> {
 mod tests {
     use super::*;
 
-    /// The sparse `F P F^T` equals the dense product of the same `F`.
+    /// The sparse `F P F^T` equals the dense product of the same `F` (for a symmetric `P`).
     #[test]
     fn sparse_product_is_the_dense_one() {
         let f = Transition {
@@ -143,7 +160,9 @@ mod tests {
         }
         let p: Covariance<f64> =
             core::array::from_fn(|i| core::array::from_fn(|j| 1.0 / (1.0 + (i + j) as f64) + f64::from(u8::from(i == j))));
-        let sparse = columns(&f, &rows(&f, &p));
+        let p: Covariance<f64> = core::array::from_fn(|i| core::array::from_fn(|j| p[i.max(j)][i.min(j)]));
+        let mut sparse = [[0.0; STATES]; STATES];
+        covariance(&f, &p, [0.0; 4], &mut sparse);
         for i in 0..STATES {
             for j in 0..STATES {
                 let mut expected = 0.0;

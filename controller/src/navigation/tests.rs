@@ -109,7 +109,7 @@ fn nees(dx: &[f64; STATES], p: &Covariance<f64>) -> f64 {
 
 /// Flies `seconds` with fixes every 10 ms (100 Hz) arriving `late` IMU samples after their
 /// stamp; calls `check(t, filter, truth)` after every fix.
-fn fly(seed: u64, seconds: f64, late: usize, mut check: impl FnMut(f64, &Navigation<f64, 16>, &Nominal<f64>)) -> Navigation<f64, 16> {
+fn fly(seed: u64, seconds: f64, late: usize, mut check: impl FnMut(f64, &mut Navigation<f64, 16>, &Nominal<f64>)) -> Navigation<f64, 16> {
     let s = settings();
     let mut noise = Normal(seed);
     let biases = (noise.vector(s.gyro_bias_sigma), noise.vector(s.accel_bias_sigma));
@@ -132,7 +132,7 @@ fn fly(seed: u64, seconds: f64, late: usize, mut check: impl FnMut(f64, &Navigat
             let accepted = matches!(filter.fix(&f), FixOutcome::Accepted(_));
             pending = None;
             if accepted {
-                check(t, &filter, &true_state(&s, t, biases));
+                check(t, &mut filter, &true_state(&s, t, biases));
             }
         }
     }
@@ -190,10 +190,11 @@ fn a_late_fix_equals_the_same_fix_on_time() {
     let late = fly(3, 1.0, 5, |_, _, _| {});
     // The last fix of the late flight arrives 5 samples after the end: compare at the last
     // fix both applied, 0.99 s, by flying the on-time one to the same samples.
-    let on_time_short = fly(3, 0.995, 0, |_, _, _| {});
-    let late_short = fly(3, 0.995, 5, |_, _, _| {});
-    assert_eq!(on_time_short.state().0, late_short.state().0, "the state");
-    assert_eq!(on_time_short.state().1, late_short.state().1, "the covariance");
+    let mut on_time_short = fly(3, 0.995, 0, |_, _, _| {});
+    let mut late_short = fly(3, 0.995, 5, |_, _, _| {});
+    // Before the covariances catch up, the states are already the same.
+    assert_eq!(on_time_short.nominal(), late_short.nominal(), "the state at once");
+    assert_eq!(on_time_short.state(), late_short.state(), "the state and the covariance caught up");
     assert_eq!(on_time.health().accepted, 100);
     assert_eq!(late.health().accepted, 99, "the last fix of the late flight is still on its way");
 }
@@ -204,12 +205,12 @@ fn a_late_fix_equals_the_same_fix_on_time() {
 fn outliers_are_refused() {
     let s = settings();
     let mut filter = fly(11, 1.0, 0, |_, _, _| {});
-    let before = *filter.state().0;
+    let before = *filter.nominal();
     let mut noise = Normal(99);
     let mut bad = fix(&s, 1.0, &mut noise);
     bad.position[0] += 0.05;
     assert!(matches!(filter.fix(&bad), FixOutcome::Gated(nis) if nis > 1e3));
-    assert_eq!(*filter.state().0, before, "a refused fix changes nothing");
+    assert_eq!(*filter.nominal(), before, "a refused fix changes nothing");
     assert!(matches!(filter.fix(&fix(&s, 1.0, &mut noise)), FixOutcome::Accepted(nis) if nis < s.gate));
     let old = fix(&s, 0.5, &mut noise);
     assert_eq!(filter.fix(&old), FixOutcome::TooOld);

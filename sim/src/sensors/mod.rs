@@ -23,7 +23,7 @@ mod suite;
 
 pub use imu::{BaseMotion, ImuConfig, ImuModel, ideal_reading};
 pub use motion_capture::MotionCapture;
-pub use stack::{FlightStack, HISTORY, NavigationFilter, Reading};
+pub use stack::{FlightStack, HISTORY, NavigationFilter, NavigationTimes, Reading, navigation_times};
 pub use suite::ImuSuite;
 
 use std::collections::VecDeque;

@@ -102,3 +102,72 @@ impl FlightStack {
         (base.iter().chain(&angles).copied().collect(), base_rates.iter().chain(&rates).copied().collect())
     }
 }
+
+/// What one IMU sample and one motion-capture fix cost the flight computer, ns (medians over
+/// rounds of the mean per call): a filter at hover takes samples at 1 kHz and a fix every 10
+/// samples, 5 samples late (the latency of the study's motion capture): a fix is its update
+/// and 5 nominal steps again, a sample its nominal step and one or two covariance steps (two
+/// while the covariances catch up after a fix).
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct NavigationTimes {
+    pub propagate: f64,
+    pub fix: f64,
+}
+
+/// [`NavigationTimes`] of the filter in `T` with `H` states kept.
+pub fn navigation_times<T: Real, const H: usize>(rounds: usize) -> NavigationTimes {
+    use std::hint::black_box;
+    let config = super::ImuConfig::default();
+    let settings = NavigationSettings { imu_rotation: config.axes(), imu_position: config.position, ..NavigationSettings::default() };
+    let hover = [0.0, 0.0, 1.5, 0.0, 0.0, 0.3];
+    let rest = super::BaseMotion::from_coordinates(&hover, &[0.0; 6], &[0.0; 6], [0.0; 3]);
+    let mut imu = super::ImuModel::new(&config, true, skyarm_spec::sample::Rng::new(5));
+    let mut mocap = super::MotionCapture::new(100.0, 0.0, (3e-4, 1e-3), skyarm_spec::sample::Rng::new(6));
+    // A second of readings, played again with their stamps shifted a second each time.
+    let samples: Vec<Imu<f64>> = (1..=1000).map(|k| imu.sample_stamped(k * 1000, &rest)).collect();
+    let fixes: Vec<Fix<f64>> = (0..100)
+        .map(|k| {
+            mocap.capture(k as f64 * 0.01, k * 10_000, &hover);
+            mocap.arrived(k as f64 * 0.01).next().expect("a frame every 10 ms")
+        })
+        .collect();
+    let narrow = |x: [f64; 3]| x.map(T::from_f64);
+    let sample = move |k: u64| {
+        let s = &samples[(k % 1000) as usize];
+        Imu { stamp_us: s.stamp_us + 1_000_000 * (k / 1000), gyro: narrow(s.gyro), accel: narrow(s.accel) }
+    };
+    let fix = move |k: u64| {
+        let f = &fixes[(k % 100) as usize];
+        Fix { stamp_us: f.stamp_us + 1_000_000 * (k / 100), position: narrow(f.position), attitude: f.attitude.map(T::from_f64) }
+    };
+    let mut filter = Box::new(Navigation::<T, H>::new(settings));
+    filter.start(&fix(0));
+    (1..=2000).for_each(|k| filter.propagate(&sample(k)));
+    // Each call timed on its own (Instant costs ~25 ns here, inside both figures).
+    let mut cycle = 201u64;
+    let (mut propagate, mut update) = (Vec::with_capacity(rounds), Vec::with_capacity(rounds));
+    for round in 0..=rounds {
+        let (mut p, mut f) = (0.0, 0.0);
+        for _ in 0..100 {
+            for j in 0..10 {
+                let s = sample(10 * cycle - 4 + j);
+                let start = std::time::Instant::now();
+                filter.propagate(black_box(&s));
+                p += start.elapsed().as_nanos() as f64;
+            }
+            // The fix taken 5 samples before the newest.
+            let x = fix(cycle);
+            let start = std::time::Instant::now();
+            black_box(filter.fix(black_box(&x)));
+            f += start.elapsed().as_nanos() as f64;
+            black_box(filter.estimate());
+            cycle += 1;
+        }
+        // The first round warms up.
+        if round > 0 {
+            propagate.push(p / 1000.0);
+            update.push(f / 100.0);
+        }
+    }
+    NavigationTimes { propagate: crate::timing::median(&propagate), fix: crate::timing::median(&update) }
+}
