@@ -25,6 +25,8 @@ pub trait Real:
     const EPSILON: Self;
     const INFINITY: Self;
     fn from_f64(x: f64) -> Self;
+    /// A count (microseconds, samples) without a detour through f64 (soft on a Cortex-M4F).
+    fn from_u32(x: u32) -> Self;
     fn to_f64(self) -> f64;
     fn sqrt(self) -> Self;
     fn sin(self) -> Self;
@@ -59,6 +61,10 @@ macro_rules! real {
             const INFINITY: Self = <$t>::INFINITY;
             #[inline]
             fn from_f64(x: f64) -> Self {
+                x as $t
+            }
+            #[inline]
+            fn from_u32(x: u32) -> Self {
                 x as $t
             }
             #[inline]

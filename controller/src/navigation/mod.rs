@@ -89,21 +89,24 @@ pub struct NavigationSettings {
 }
 
 impl Default for NavigationSettings {
+    /// The IMU of the simulator's defaults (an ICM-42688-P class part 3 cm above the base
+    /// frame's origin, `sim/src/sensors/imu.rs`) and its motion capture (0.3 mm, 1 mrad).
     fn default() -> Self {
+        const G: f64 = 9.81;
         NavigationSettings {
             imu_rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-            imu_position: [0.0; 3],
-            gyro_noise_density: 0.005f64.to_radians(),
-            accel_noise_density: 150e-6 * 9.81,
-            gyro_bias_walk: 5e-5,
-            accel_bias_walk: 1e-3,
-            gyro_bias_sigma: 0.2f64.to_radians(),
-            accel_bias_sigma: 0.05,
+            imu_position: [0.0, 0.0, 0.03],
+            gyro_noise_density: 0.005 * core::f64::consts::PI / 180.0,
+            accel_noise_density: 150e-6 * G,
+            gyro_bias_walk: 1e-5,
+            accel_bias_walk: 2e-4,
+            gyro_bias_sigma: 0.1 * core::f64::consts::PI / 180.0,
+            accel_bias_sigma: 5e-3 * G,
             velocity_sigma: 0.05,
             position_noise: 3e-4,
             attitude_noise: 1e-3,
             gate: 22.46,
-            gravity: 9.81,
+            gravity: G,
         }
     }
 }
@@ -423,9 +426,11 @@ fn pair<S>(ring: &mut [S], a: usize, b: usize) -> (&S, &mut S) {
     }
 }
 
-/// Seconds from `from` to `to` (microseconds, `to > from`).
+/// Seconds from `from` to `to` (microseconds, `to > from`; a gap beyond u32's 71 minutes
+/// saturates), in the filter's precision alone.
 fn period<T: Real>(from: u64, to: u64) -> T {
-    T::from_f64((to - from) as f64 * 1e-6)
+    let micros = u32::try_from(to - from).unwrap_or(u32::MAX);
+    T::from_u32(micros) / T::from_u32(1_000_000)
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! IMU propagation of the error-state Kalman filter (Sola 2017, Sec. 5.4): the nominal state
 //! by strapdown integration of the bias-corrected sample over its period `dt`,
 //!
-//! `omega = R_BI omega_m - b_g`,  `f = R_BI f_m - b_a`,  `a = R f + g`,
+//! `omega = R_BI omega_m - b_g`,  `f = R_BI f_m - b_a`,  `a = R (f + omega dt / 2 x f) + g`,
 //! `p <- p + v dt + a dt^2 / 2`,  `v <- v + a dt`,  `q <- q Exp(omega dt)`,
 //!
 //! and the covariance of the error state `dx = [dp, dv, dtheta, db_g, db_a]` (`dtheta` in
@@ -16,7 +16,7 @@
 
 use skyarm_model::Real;
 
-use super::rotation::{Mat3, Vec3, add, exp, matrix, mul_mat, mul_vec, normalized, product, scale, skew, sub, transpose};
+use super::rotation::{Mat3, Vec3, add, cross, exp, matrix, mul_mat, mul_vec, normalized, product, scale, skew, sub, transpose};
 use super::{Coefficients, Covariance, Imu, Nominal, STATES};
 
 /// The `F` blocks that are not identities: `A = -R [f]x dt`, `B = -R dt`, `C = Exp(omega dt)^T`.
@@ -35,8 +35,12 @@ fn corrected<T: Real>(x: &Nominal<T>, sample: &Imu<T>, k: &Coefficients<T>) -> (
 /// The nominal state `dt` after `x` with `sample`.
 pub(super) fn nominal<T: Real>(x: &Nominal<T>, sample: &Imu<T>, dt: T, k: &Coefficients<T>) -> Nominal<T> {
     let (omega, f) = corrected(x, sample, k);
-    let a = add(mul_vec(&matrix(x.attitude), f), k.gravity);
     let half = T::from_f64(0.5);
+    // The force turned to the middle of the period, `Exp(omega dt / 2) f` to first order: at
+    // the start's attitude alone it would lag by `omega dt / 2`, an error that a constant
+    // body rate makes look like a constant accelerometer bias.
+    let f = add(f, cross(scale(half * dt, omega), f));
+    let a = add(mul_vec(&matrix(x.attitude), f), k.gravity);
     Nominal {
         position: add(x.position, add(scale(dt, x.velocity), scale(half * dt * dt, a))),
         velocity: add(x.velocity, scale(dt, a)),
