@@ -8,4 +8,5 @@ fn main() {
     println!("cargo:rustc-link-search={}", out.display());
     println!("cargo:rerun-if-changed=memory.x");
     println!("cargo:rerun-if-changed=io/inputs.bin");
+    println!("cargo:rerun-if-changed=io/navigation.bin");
 }

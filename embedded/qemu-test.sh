@@ -5,7 +5,9 @@
 #     gets it, a standalone no_std crate the firmware depends on;
 #  2. a host flight (figure eight, every Sec. 4.1 effect on) records STEPS control inputs;
 #  3. the firmware (embedded/src/main.rs) runs the f32 kernels on the first 16 of them and
-#     the f32 controller on all, printing every output bit for bit over semihosting;
+#     the f32 controller on all, and the f32 navigation filter on the IMU samples and
+#     motion-capture fixes of a flight sensed by the IMU suite, printing every output bit
+#     for bit over semihosting;
 #  4. the host replays the inputs through its f64 kernels and controller and prints one JSON
 #     line (errors, flash, stack) as its last line, exiting non-zero beyond the tolerances
 #     that sim/examples/firmware_io.rs states and justifies.
@@ -51,13 +53,17 @@ timeout 300 qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none 
 sizes="$("$nm" --demangle --print-size -t d "$elf")"
 bytes() { echo "$sizes" | awk -v pat="$1" '$3 ~ /^[tT]$/ { name = $4; for (i = 5; i <= NF; i++) name = name " " $i; if (name ~ pat) s += $2 } END { print s + 0 }'; }
 kernels=$(bytes "^($MODEL::|skyarm_firmware::kernels)")
-controller=$(bytes "^(<)?(skyarm_(controller|model)::|skyarm_firmware::control_step)")
+# The navigation filter's own (its module's path and the firmware's `navigation_update`
+# wrapper), counted apart from the controller's.
+estimator=$(bytes "^(<)?(skyarm_controller::navigation::|skyarm_firmware::navigation_update)")
+filter_in_controller=$(bytes "^(<)?skyarm_controller::navigation::")
+controller=$(( $(bytes "^(<)?(skyarm_(controller|model)::|skyarm_firmware::control_step)") - filter_in_controller ))
 total=$(bytes ".")
 # The f32 path must not run emulated double precision (the M4F's FPU is single precision):
 # no call from the kernels, the controller or the step to a soft-double routine.
 objdump="$(dirname "$nm")/llvm-objdump"
 if [ -x "$objdump" ]; then
-  doubles=$("$objdump" -d --demangle "$elf" | awk -v pat="^<($MODEL::|skyarm_controller::|skyarm_firmware::(kernels|control_step))" '
+  doubles=$("$objdump" -d --demangle "$elf" | awk -v pat="^<($MODEL::|skyarm_controller::|skyarm_firmware::(kernels|control_step|navigation_update))" '
     /^[0-9a-f]+ <.*>:$/ { inside = ($2 ~ pat) }
     inside && /\tbl\t/ && /<(__aeabi_d|__(add|sub|mul|div)df3|__aeabi_f2d|libm::math::[a-z0-9_]+::[a-z0-9_]*[^f]::)/ { n++ }
     END { print n + 0 }')
@@ -66,4 +72,4 @@ else
 fi
 [ "$doubles" = "0" ] || [ "$doubles" = "null" ] || { echo "error: the f32 step calls $doubles soft-double routines" >&2; exit 1; }
 cargo run -q --release -p skyarm-sim --example firmware_io -- compare "$MODEL" "$here/io" "$log" \
-  "flash_kernels_bytes=$kernels" "flash_controller_bytes=$controller" "flash_text_total_bytes=$total" "double_precision_calls=$doubles"
+  "flash_kernels_bytes=$kernels" "flash_controller_bytes=$controller" "flash_estimator_bytes=$estimator" "flash_text_total_bytes=$total" "double_precision_calls=$doubles"

@@ -1,7 +1,8 @@
 //! skyarm on a Cortex-M4F: the compiled kernels of `robot` (a crate `skyarm gen --crate`
-//! wrote) and the no_std controller, in f32 on the FPU, on inputs recorded from a host flight
-//! (`io/inputs.bin`, written by qemu-test.sh). Prints every output as f32 bit patterns over
-//! semihosting for the host to compare, and the peak stack of one controller step, measured
+//! wrote), the no_std controller and its navigation filter, in f32 on the FPU, on inputs
+//! recorded from host flights (`io/inputs.bin` and `io/navigation.bin`, written by
+//! qemu-test.sh). Prints every output as f32 bit patterns over semihosting for the host to
+//! compare, and the peak stack of one controller step and of one filter update, measured
 //! by painting the stack.
 //!
 //! No heap: the global allocator calls a function that is defined nowhere, so any heap use
@@ -15,6 +16,7 @@ use core::fmt::Write;
 
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
+use robot::skyarm_controller::navigation::{Fix, Imu, Navigation, NavigationSettings};
 use robot::skyarm_controller::{Controller, Desired, Output};
 use robot::skyarm_model::{Kernels, Quantities};
 use robot::{Model, NQ, NU};
@@ -47,6 +49,68 @@ const KERNEL_STATES: usize = 16;
 /// Steps whose stack is measured (each painted afresh).
 const STACK_STEPS: usize = 20;
 const PAINT: u32 = 0x5ca1_ab1e;
+
+/// The navigation filter's readings: `NAV_WORDS` little-endian words each, kind (1 IMU,
+/// 2 fix), stamp (low, high), then seven f32 (`sim/examples/firmware_io.rs` writes them).
+static NAVIGATION: &[u8] = include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/io/navigation.bin"));
+const NAV_WORDS: usize = 10;
+/// Latency the filter covers: 16 samples, 16 ms at 1 kHz.
+type Filter = Navigation<f32, 16>;
+/// Readings whose stack is measured (the alignment's first fixes among them).
+const NAV_STACK_READINGS: usize = 60;
+
+fn nav_word(i: usize) -> u32 {
+    let b = &NAVIGATION[4 * i..4 * i + 4];
+    u32::from_le_bytes([b[0], b[1], b[2], b[3]])
+}
+
+/// Reading `r`: an IMU sample or a fix.
+fn nav_reading(r: usize) -> Result<Imu<f32>, Fix<f32>> {
+    let at = r * NAV_WORDS;
+    let stamp_us = u64::from(nav_word(at + 1)) | (u64::from(nav_word(at + 2)) << 32);
+    let f = |k: usize| f32::from_bits(nav_word(at + 3 + k));
+    if nav_word(at) == 1 {
+        Ok(Imu { stamp_us, gyro: [f(0), f(1), f(2)], accel: [f(3), f(4), f(5)] })
+    } else {
+        Err(Fix { stamp_us, position: [f(0), f(1), f(2)], attitude: [f(3), f(4), f(5), f(6)] })
+    }
+}
+
+/// One filter update behind one call, for the flash and stack figures.
+#[inline(never)]
+fn navigation_update(filter: &mut Filter, reading: &Result<Imu<f32>, Fix<f32>>) {
+    match reading {
+        Ok(sample) => filter.propagate(sample),
+        Err(fix) => {
+            filter.fix(fix);
+        }
+    }
+}
+
+/// The filter over every recorded reading, the base state after each fix printed.
+fn navigate(out: &mut hio::HostStream) {
+    let mut filter = Filter::new(NavigationSettings::default());
+    let mut peak = 0;
+    for r in 0..NAVIGATION.len() / (4 * NAV_WORDS) {
+        let reading = nav_reading(r);
+        let mut update = || navigation_update(&mut filter, &reading);
+        if r < NAV_STACK_READINGS {
+            peak = peak.max(stack_used(&mut update));
+        } else {
+            update();
+        }
+        if reading.is_err() {
+            let (q, qd) = filter.base_state();
+            let mut line = Line::new("N");
+            line.words(q);
+            line.words(qd);
+            line.send(out);
+        }
+    }
+    let mut line = Line::new("NSTACK");
+    let _ = write!(line, " {peak}");
+    line.send(out);
+}
 
 fn value(i: usize) -> f32 {
     let b = &INPUTS[4 * i..4 * i + 4];
@@ -178,6 +242,7 @@ fn main() -> ! {
     let mut line = Line::new("STACK");
     let _ = write!(line, " {peak}");
     line.send(&mut out);
+    navigate(&mut out);
     exit(debug::EXIT_SUCCESS)
 }
 

@@ -11,6 +11,12 @@
 //! line with the errors, the extra KEY=VALUE pairs (flash sizes) and the firmware's stack
 //! figure; it exits non-zero beyond the tolerances below.
 //!
+//! `record` also writes `DIR/navigation.bin`: the readings the navigation filter took in a
+//! flight of the same course sensed by the IMU suite (alignment first), `NAV_READINGS` of
+//! them, `NAV_WORDS` little-endian words each (`navigation.rs` of the firmware reads them);
+//! `compare` replays them through the host's f32 filter (which the firmware must equal bit
+//! for bit) and f64 filter, against the base states the firmware printed after each fix.
+//!
 //! Errors are max-norm relative per quantity, `|a - b|_inf / max(|b|_inf, 1e-9 max_s |b|_inf)`
 //! (a quantity is a vector or matrix: the rotor inputs, the generalized forces, each kernel
 //! output), maximised over states and quantities.
@@ -18,10 +24,12 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use skyarm_controller::navigation::{Fix, Imu, Navigation, NavigationSettings};
 use skyarm_controller::{Controller, Desired, Kernels, Output, Robot};
 use skyarm_sim::experiments::montecarlo::eight;
 use skyarm_sim::experiments::setup::{Plantable, bent_arm, start_state};
 use skyarm_sim::flight::Recorder;
+use skyarm_sim::sensors::{ImuSuite, Reading};
 use skyarm_sim::{Precision, Scenario, Simulation};
 
 /// States whose kernels the firmware evaluates (the first ones of the recording).
@@ -36,6 +44,131 @@ const KERNEL_STATES: usize = 16;
 /// stable filters whose round-off does not grow over the steps: 1e-4 (measured 4e-6).
 const KERNELS_TOLERANCE: f64 = 1e-5;
 const CONTROLLER_TOLERANCE: f64 = 1e-4;
+/// The f32 filter against the f64 one on the base's position (m), angles (rad), velocity
+/// (m/s) and rates (rad/s), each relative to the larger of its size and 1 (an absolute error
+/// for the small angles and rates of hover): the f32 state's round-off, one ulp of values
+/// ~1.5 (1.2e-7) per sample, is pulled back at every fix by a gain below one, so it settles
+/// near ten samples' worth; the rates carry the gyro sample's own f32 rounding and the
+/// bias estimate's. 1e-4 (tilthex_arm4's course measures 8.5e-6).
+const ESTIMATOR_TOLERANCE: f64 = 1e-4;
+/// Readings of the navigation flight the firmware replays: the 2 s alignment (2,000 IMU
+/// samples, 200 fixes) and 1.6 s of flight.
+const NAV_READINGS: usize = 4000;
+/// A reading: kind (1 IMU, 2 fix), stamp (two words, low first), then the IMU's rate and
+/// specific force and a zero, or the fix's position and quaternion, as f32.
+const NAV_WORDS: usize = 10;
+
+fn imu_scenario() -> Scenario {
+    Scenario {
+        imu: Some(skyarm_sim::sensors::ImuConfig::default()),
+        motion_capture_rate: 100.0,
+        motion_capture_latency: 0.005,
+        velocity_filter_cutoff: 20.0,
+        ..Scenario::default()
+    }
+}
+
+/// The readings of the course flown with the IMU suite, encoded for the firmware.
+fn record_navigation(p: &Plantable, dir: &Path) -> Result<(), String> {
+    let q0 = start_state(&p.model, 1.5, &bent_arm(&p.model));
+    let (position, rotation) = p.end_effector(&q0);
+    let scenario = imu_scenario();
+    let settings = ImuSuite::navigation_settings(&scenario, scenario.imu.as_ref().expect("the IMU suite"));
+    if settings != NavigationSettings::default() {
+        return Err("the firmware's filter runs NavigationSettings::default(): the suite's settings must be those".into());
+    }
+    let mut controller = p.controller(Precision::F64);
+    let mut sim = Simulation {
+        scenario,
+        bounds: Default::default(),
+        controller: controller.as_mut(),
+        model: &p.model,
+        trajectory: eight(position, rotation),
+        record_every: 1,
+        stop_at_bounds: true,
+        obstacles: Vec::new(),
+        cylinder: (0.0, 0.0),
+        plant: None,
+    };
+    let run = sim.run(&q0);
+    let readings: Vec<&Reading> = run.readings.iter().filter(|r| !matches!(r, Reading::Encoders(_))).take(NAV_READINGS).collect();
+    if readings.len() < NAV_READINGS {
+        return Err(format!("the IMU-suite flight has {} readings, fewer than {NAV_READINGS}", readings.len()));
+    }
+    let mut bytes = Vec::new();
+    for reading in readings {
+        let (kind, stamp, values): (u32, u64, Vec<f64>) = match reading {
+            Reading::Imu(s) => (1, s.stamp_us, s.gyro.iter().chain(&s.accel).copied().chain([0.0]).collect()),
+            Reading::Fix(f) => (2, f.stamp_us, f.position.iter().chain(&f.attitude).copied().collect()),
+            Reading::Encoders(_) => unreachable!("filtered out"),
+        };
+        for word in [kind, stamp as u32, (stamp >> 32) as u32] {
+            bytes.extend(word.to_le_bytes());
+        }
+        for v in values {
+            bytes.extend((v as f32).to_le_bytes());
+        }
+    }
+    std::fs::write(dir.join("navigation.bin"), bytes).map_err(|e| format!("{}: {e}", dir.display()))
+}
+
+/// The navigation readings of `navigation.bin`, in f32.
+fn navigation_readings(dir: &Path) -> Result<Vec<NavReading>, String> {
+    let bytes = std::fs::read(dir.join("navigation.bin")).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let words: Vec<u32> = bytes.chunks_exact(4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+    words
+        .chunks_exact(NAV_WORDS)
+        .map(|w| {
+            let stamp_us = u64::from(w[1]) | (u64::from(w[2]) << 32);
+            let f = |k: usize| f32::from_bits(w[3 + k]);
+            match w[0] {
+                1 => Ok(NavReading::Imu(Imu { stamp_us, gyro: [f(0), f(1), f(2)], accel: [f(3), f(4), f(5)] })),
+                2 => Ok(NavReading::Fix(Fix { stamp_us, position: [f(0), f(1), f(2)], attitude: [f(3), f(4), f(5), f(6)] })),
+                kind => Err(format!("navigation.bin: unknown reading kind {kind}")),
+            }
+        })
+        .collect()
+}
+
+enum NavReading {
+    Imu(Imu<f32>),
+    Fix(Fix<f32>),
+}
+
+/// The base states after each fix of the readings, by the filter in `T`.
+fn replay_navigation<T: skyarm_controller::Real>(readings: &[NavReading]) -> Vec<[T; 12]> {
+    let mut filter = Box::new(Navigation::<T, 16>::new(NavigationSettings::default()));
+    let wide = |x: f32| T::from_f64(f64::from(x));
+    let mut out = Vec::new();
+    for reading in readings {
+        match reading {
+            NavReading::Imu(s) => filter.propagate(&Imu { stamp_us: s.stamp_us, gyro: s.gyro.map(wide), accel: s.accel.map(wide) }),
+            NavReading::Fix(f) => {
+                filter.fix(&Fix { stamp_us: f.stamp_us, position: f.position.map(wide), attitude: f.attitude.map(wide) });
+                let (q, qd) = filter.base_state();
+                out.push(core::array::from_fn(|k| if k < 6 { q[k] } else { qd[k - 6] }));
+            }
+        }
+    }
+    out
+}
+
+/// The firmware's base states against the host's: `(mismatched f32 words, f32 against f64)`.
+fn compare_navigation(dir: &Path, log: &Log) -> Result<(usize, f64), String> {
+    let readings = navigation_readings(dir)?;
+    let (single, double) = (replay_navigation::<f32>(&readings), replay_navigation::<f64>(&readings));
+    if log.navigation.len() != single.len() {
+        return Err(format!("the firmware printed {} navigation states; the readings have {} fixes", log.navigation.len(), single.len()));
+    }
+    let mut mismatched = 0;
+    let mut error = 0.0f64;
+    for ((printed, host), wide) in log.navigation.iter().zip(&single).zip(&double) {
+        mismatched += printed.iter().zip(host).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
+        let got: Vec<f64> = printed.iter().map(|&x| f64::from(x)).collect();
+        error = chunk_errors(&got, wide, &[3, 3, 3, 3], &[1.0; 4]).into_iter().fold(error, f64::max);
+    }
+    Ok((mismatched, error))
+}
 
 fn record(p: &Plantable, steps: usize, dir: &Path) -> Result<(), String> {
     let q0 = start_state(&p.model, 1.5, &bent_arm(&p.model));
@@ -67,7 +200,8 @@ fn record(p: &Plantable, steps: usize, dir: &Path) -> Result<(), String> {
         }
     }
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    std::fs::write(dir.join("inputs.bin"), bytes).map_err(|e| format!("{}: {e}", dir.display()))
+    std::fs::write(dir.join("inputs.bin"), bytes).map_err(|e| format!("{}: {e}", dir.display()))?;
+    record_navigation(p, dir)
 }
 
 /// What the firmware printed: kernel outputs per state, controller outputs per step, stack.
@@ -76,6 +210,9 @@ struct Log {
     kernels: Vec<Vec<f32>>,
     steps: Vec<(u32, Vec<f32>)>,
     stack: Option<u64>,
+    /// The base state after each fix, and the filter's peak stack.
+    navigation: Vec<Vec<f32>>,
+    navigation_stack: Option<u64>,
 }
 
 fn hex_values(words: &[&str]) -> Result<Vec<f32>, String> {
@@ -94,6 +231,8 @@ fn read_log(path: &Path) -> Result<Log, String> {
                 log.steps.push((status, hex_values(&words[2..])?));
             }
             Some(&"STACK") => log.stack = words.get(1).and_then(|w| w.parse().ok()),
+            Some(&"N") => log.navigation.push(hex_values(&words[1..])?),
+            Some(&"NSTACK") => log.navigation_stack = words.get(1).and_then(|w| w.parse().ok()),
             _ => {}
         }
     }
@@ -225,12 +364,17 @@ fn compare(p: &Plantable, dir: &Path, log_path: &Path, extra: &[String]) -> Resu
         let _ = write!(json, ", \"{key}\": {value}");
     }
     let stack = log.stack.ok_or("the firmware printed no STACK line")?;
+    let navigation_stack = log.navigation_stack.ok_or("the firmware printed no NSTACK line")?;
+    let (mismatched, estimator) = compare_navigation(dir, &log)?;
     let _ = write!(
         json,
-        ", \"stack_step_bytes\": {stack}, \"kernels_tolerance\": {KERNELS_TOLERANCE:e}, \"controller_tolerance\": {CONTROLLER_TOLERANCE:e}}}"
+        ", \"stack_step_bytes\": {stack}, \"estimator_max_rel_err\": {estimator:.3e}, \"estimator_host_f32_mismatched_words\": {mismatched}, \"stack_estimator_bytes\": {navigation_stack}, \"kernels_tolerance\": {KERNELS_TOLERANCE:e}, \"controller_tolerance\": {CONTROLLER_TOLERANCE:e}, \"estimator_tolerance\": {ESTIMATOR_TOLERANCE:e}}}"
     );
     println!("{json}");
-    Ok(e.kernels <= KERNELS_TOLERANCE && e.controller <= CONTROLLER_TOLERANCE)
+    if mismatched > 0 {
+        eprintln!("error: the firmware's filter differs from the host's f32 filter in {mismatched} words");
+    }
+    Ok(e.kernels <= KERNELS_TOLERANCE && e.controller <= CONTROLLER_TOLERANCE && estimator <= ESTIMATOR_TOLERANCE && mismatched == 0)
 }
 
 fn main() -> std::process::ExitCode {
@@ -252,7 +396,7 @@ fn main() -> std::process::ExitCode {
         Ok(true) => std::process::ExitCode::SUCCESS,
         Ok(false) => {
             eprintln!(
-                "error: the firmware's results are beyond the tolerances (kernels {KERNELS_TOLERANCE:e}, controller {CONTROLLER_TOLERANCE:e})"
+                "error: the firmware's results are beyond the tolerances (kernels {KERNELS_TOLERANCE:e}, controller {CONTROLLER_TOLERANCE:e}, estimator {ESTIMATOR_TOLERANCE:e}, or the host's f32 filter bit for bit)"
             );
             std::process::ExitCode::FAILURE
         }

@@ -124,6 +124,8 @@ struct Coefficients<T> {
     attitude_variance: T,
     gate: T,
     gravity: Vec3<T>,
+    /// The start's variances of position, velocity, attitude and the biases.
+    priors: [T; 5],
 }
 
 impl<T: Real> Coefficients<T> {
@@ -140,6 +142,7 @@ impl<T: Real> Coefficients<T> {
             attitude_variance: sq(s.attitude_noise),
             gate: T::from_f64(s.gate),
             gravity: propagate::gravity(s.gravity),
+            priors: [s.position_noise, s.velocity_sigma, s.attitude_noise, s.gyro_bias_sigma, s.accel_bias_sigma].map(sq),
         }
     }
 }
@@ -273,16 +276,14 @@ impl<T: Real, const H: usize> Navigation<T, H> {
     /// Starts the filter at `fix` at rest: velocity zero, biases zero, `P` the priors.
     pub fn start(&mut self, fix: &Fix<T>) {
         let k = &self.coefficients;
-        let s = &self.settings;
         let attitude = rotation::normalized(fix.attitude);
         let lever = rotation::mul_vec(&rotation::matrix(attitude), k.imu_position);
         let zero = [T::ZERO; 3];
         let state = Nominal { position: rotation::add(fix.position, lever), velocity: zero, attitude, gyro_bias: zero, accel_bias: zero };
         let mut covariance = [[T::ZERO; STATES]; STATES];
-        let priors = [s.position_noise, s.velocity_sigma, s.attitude_noise, s.gyro_bias_sigma, s.accel_bias_sigma];
-        for (block, sigma) in priors.into_iter().enumerate() {
+        for (block, variance) in k.priors.into_iter().enumerate() {
             for i in 0..3 {
-                covariance[3 * block + i][3 * block + i] = T::from_f64(sigma * sigma);
+                covariance[3 * block + i][3 * block + i] = variance;
             }
         }
         self.ring[0] = Slot { stamp_us: fix.stamp_us, sample: None, state, covariance };
