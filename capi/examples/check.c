@@ -77,5 +77,30 @@ int main(int argc, char **argv) {
     }
     free(controller);
     fclose(f);
+
+    /* The navigation filter on a hover that rocks: IMU samples at 1 kHz, a fix every 10 ms
+     * taken 3 samples before it arrives (the Rust side feeds its own filter the same). */
+    skyarm_navigation_settings settings;
+    if (skyarm_navigation_default_settings(&settings) != SKYARM_OK) return 5;
+    size_t align = skyarm_navigation_align();
+    void *filter = aligned_alloc(align, (skyarm_navigation_size() + align - 1) / align * align);
+    if (!filter || skyarm_navigation_init(filter, &settings) != SKYARM_OK) return 6;
+    for (int k = 0; k <= 300; k++) {
+        if (k % 10 == 3) {
+            int taken = k - 3;
+            double position[3] = {0.001 * (taken % 5 - 2), -0.0005 * (taken % 3 - 1), 1.5};
+            double quaternion[4] = {1.0, 0.0, 0.0, 0.0};
+            int status = skyarm_navigation_fix(filter, (uint64_t)taken * 1000, position, quaternion);
+            double state[12];
+            if (skyarm_navigation_base_state(filter, state, state + 6) != SKYARM_OK) return 7;
+            char name[32];
+            snprintf(name, sizeof name, "navigation %d", status);
+            print(name, state, 12);
+        }
+        double gyro[3] = {0.002 * (k % 7 - 3), -0.001 * (k % 5 - 2), 0.0005 * (k % 3 - 1)};
+        double accel[3] = {0.01 * (k % 4 - 1.5), -0.02 * (k % 3 - 1), 9.81 + 0.01 * (k % 6 - 2.5)};
+        if (skyarm_navigation_imu(filter, (uint64_t)(k + 1) * 1000, gyro, accel) != SKYARM_OK) return 8;
+    }
+    free(filter);
     return 0;
 }

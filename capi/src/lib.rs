@@ -3,6 +3,7 @@
 //! versions end in `_f32`), and the controller in caller-provided memory
 //! (`skyarm_<m>_controller_size`, `_align`, `_init`, `_step`, each also `_f32`). Layouts are
 //! those of docs/spec.md: matrices row-major, `evaluate` in `skyarm_model::registry::Layout`.
+//! The navigation filter, for every model alike: `skyarm_navigation_*` (`navigation.rs`).
 //! The header is `skyarm header` (cli/src/header.rs), from the same model list.
 //!
 //! No heap, and nothing unwinds across the boundary: a panic in an `extern "C"` function
@@ -16,6 +17,7 @@
 #![cfg_attr(target_os = "none", no_std)]
 
 pub mod exports;
+pub mod navigation;
 
 use skyarm_controller::{ControlFault, Desired, Real, Report};
 

@@ -2,13 +2,14 @@
 //! against `skyarm header`'s output and the static library, evaluates every kernel of
 //! tilthex_arm2 on the golden states and runs 100 controller steps; what it prints must
 //! equal `skyarm eval --model tilthex_arm2` (the same function, `evaluate_generated`) and the
-//! Rust controller on the same inputs. Both sides run the same code on the same doubles, so
+//! Rust controller on the same inputs, and its navigation filter the Rust filter's. Both sides run the same code on the same doubles, so
 //! the tolerance is round-off of the text round trip, none with %.17g: 1e-12 relative is a
 //! margin, not an allowance. The header also compiles as C11 and C++17 with -Wall -Werror.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use skyarm_controller::navigation::{Fix, FixOutcome, Imu, Navigation, NavigationSettings};
 use skyarm_controller::{Controller, Desired, Kernels, Output};
 use skyarm_generated::tilthex_arm2::{Model, NQ, NU};
 
@@ -106,7 +107,7 @@ fn the_c_program_agrees_with_the_rust_side() {
     let mut next = |name: &str| -> Vec<f64> {
         let line = lines.next().unwrap_or_else(|| panic!("the C program stopped before {name}"));
         let mut words = line.split_whitespace();
-        let tag = if name.starts_with("step") {
+        let tag = if name.starts_with("step") || name.starts_with("navigation") {
             format!("{} {}", words.next().unwrap(), words.next().unwrap())
         } else {
             words.next().unwrap().to_string()
@@ -140,6 +141,23 @@ fn the_c_program_agrees_with_the_rust_side() {
         let want: Vec<f64> = out.rotors.iter().chain(&out.tau).copied().collect();
         let got = next("step 0");
         assert!(relative_error(&got, &want) <= 1e-12, "step {s}: {got:?} vs {want:?}");
+    }
+    // The navigation filter: the same readings through the Rust filter of the C interface's size.
+    let mut filter = Box::new(Navigation::<f64, { skyarm_capi::navigation::HISTORY }>::new(NavigationSettings::default()));
+    for k in 0..=300i64 {
+        if k % 10 == 3 {
+            let taken = k - 3;
+            let position = [0.001 * (taken % 5 - 2) as f64, -0.0005 * (taken % 3 - 1) as f64, 1.5];
+            let outcome = filter.fix(&Fix { stamp_us: taken as u64 * 1000, position, attitude: [1.0, 0.0, 0.0, 0.0] });
+            let status = if matches!(outcome, FixOutcome::Accepted(_)) { 0 } else { -1 };
+            let (q, qd) = filter.base_state();
+            let want: Vec<f64> = q.iter().chain(&qd).copied().collect();
+            let got = next(&format!("navigation {status}"));
+            assert!(relative_error(&got, &want) <= 1e-12, "fix at {k}: {got:?} vs {want:?}");
+        }
+        let gyro = [0.002 * (k % 7 - 3) as f64, -0.001 * (k % 5 - 2) as f64, 0.0005 * (k % 3 - 1) as f64];
+        let accel = [0.01 * ((k % 4) as f64 - 1.5), -0.02 * (k % 3 - 1) as f64, 9.81 + 0.01 * ((k % 6) as f64 - 2.5)];
+        filter.propagate(&Imu { stamp_us: (k as u64 + 1) * 1000, gyro, accel });
     }
     assert!(lines.next().is_none(), "the C program printed more than expected");
     let _ = std::fs::remove_dir_all(dir);

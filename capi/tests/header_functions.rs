@@ -1,5 +1,5 @@
 //! The C header's functions are the kernel table's rows and the controller's, for every
-//! compiled model and both precisions, and each is a symbol the static library exports (so
+//! compiled model and both precisions, and the navigation filter's, and each is a symbol the static library exports (so
 //! a row added to the table reaches the header and the library together, or this fails).
 
 use std::collections::BTreeSet;
@@ -32,7 +32,11 @@ fn the_header_declares_every_row_of_the_kernel_table_and_the_library_exports_it(
             }
         }
     }
-    assert_eq!(declared(&header), want, "the header's functions against the kernel table's");
+    for suffix in ["", "_f32"] {
+        want.extend(skyarm_capi::navigation::FUNCTIONS.iter().map(|name| format!("skyarm_{name}{suffix}")));
+    }
+    want.insert("skyarm_navigation_default_settings".into());
+    assert_eq!(declared(&header), want, "the header's functions against the kernel table's and the navigation filter's");
 
     // Built with this test's crate: in deps/ when it was built as this test's dependency, in
     // the profile directory after `cargo build -p skyarm-capi`; the newer is this build's.

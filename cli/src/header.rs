@@ -38,6 +38,8 @@ extern "C" {
 #define SKYARM_ALLOCATION 3             /* G_w is singular at this attitude */
 #define SKYARM_EULER_SINGULARITY 4      /* |cos(pitch)| < 1e-3 */
 #define SKYARM_BAD_ARGUMENT 5           /* a null or misaligned pointer */
+#define SKYARM_FIX_GATED 6              /* a fix refused by the innovation gate */
+#define SKYARM_FIX_TOO_OLD 7            /* a fix older than every state kept */
 
 "#;
 
@@ -144,11 +146,73 @@ int32_t {step}(void *controller, const {real} *q, const {real} *qd, const skyarm
     );
 }
 
+/// The navigation filter's settings (double in both precisions) and its functions in one
+/// precision (`capi/src/navigation.rs`).
+fn navigation(out: &mut String, real: &str, suffix: &str) {
+    let f = |name: &str| format!("skyarm_navigation_{name}{suffix}");
+    let _ = write!(
+        out,
+        r#"/* The navigation filter ({real}), for every model: an error-state Kalman filter of the base
+ * from an IMU and motion-capture fixes, in caller memory of navigation_size bytes aligned to
+ * navigation_align. settings may be null (the defaults). It keeps 16 states: a fix up to
+ * 15 IMU samples late is applied at its stamp. */
+uint32_t {size}(void);
+uint32_t {align}(void);
+int32_t {init}(void *memory, const skyarm_navigation_settings *settings);
+/* An IMU sample in the IMU's axes taken at stamp_us: gyro[3] rad/s, accel[3] specific force m/s^2. */
+int32_t {imu}(void *filter, uint64_t stamp_us, const {real} *gyro, const {real} *accel);
+/* A fix of the base frame taken at stamp_us: position[3] m in W, quaternion[4] (w, x, y, z),
+ * base to W. SKYARM_OK applied, SKYARM_FIX_GATED, SKYARM_FIX_TOO_OLD or
+ * SKYARM_NON_FINITE_MEASUREMENT refused. */
+int32_t {fix}(void *filter, uint64_t stamp_us, const {real} *position, const {real} *quaternion);
+/* The base as the controller reads it: q[6] (origin in W, roll-pitch-yaw), qd[6] (their rates). */
+int32_t {base_state}(void *filter, {real} *q, {real} *qd);
+
+"#,
+        size = f("size"),
+        align = f("align"),
+        init = f("init"),
+        imu = f("imu"),
+        fix = f("fix"),
+        base_state = f("base_state"),
+    );
+}
+
+const NAVIGATION_SETTINGS: &str = r#"/* The navigation filter's settings: the IMU's axes in base axes (rows) and its position from
+ * the base frame's origin (m, base axes); white noise densities (rad/s/sqrt(Hz),
+ * m/s^2/sqrt(Hz)); bias random walks (rad/s^2/sqrt(Hz), m/s^3/sqrt(Hz)); the start's
+ * standard deviations of the biases (rad/s, m/s^2) and velocity (m/s); a fix's standard
+ * deviations (m, rad); the gate on the normalised innovation squared (chi-square, 6 degrees
+ * of freedom); gravity (m/s^2). */
+typedef struct skyarm_navigation_settings {
+    double imu_rotation[9];
+    double imu_position[3];
+    double gyro_noise_density;
+    double accel_noise_density;
+    double gyro_bias_walk;
+    double accel_bias_walk;
+    double gyro_bias_sigma;
+    double accel_bias_sigma;
+    double velocity_sigma;
+    double position_noise;
+    double attitude_noise;
+    double gate;
+    double gravity;
+} skyarm_navigation_settings;
+SKYARM_STATIC_ASSERT(sizeof(skyarm_navigation_settings) == 184, "skyarm_navigation_settings layout");
+/* The defaults: an ICM-42688-P class IMU 3 cm above the origin, motion capture of 0.3 mm, 1 mrad. */
+int32_t skyarm_navigation_default_settings(skyarm_navigation_settings *out);
+
+"#;
+
 /// The whole header for `models`.
 pub fn render(models: &[&ModelInfo]) -> String {
     let mut out = String::from(PREAMBLE);
     structs(&mut out, "double", "", 192, 48);
     structs(&mut out, "float", "_f32", 96, 28);
+    out += NAVIGATION_SETTINGS;
+    navigation(&mut out, "double", "");
+    navigation(&mut out, "float", "_f32");
     for info in models {
         let upper = info.name.to_uppercase();
         let _ = writeln!(out, "#define SKYARM_{upper}_NQ {}", info.nq);
