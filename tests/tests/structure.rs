@@ -13,13 +13,15 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
 }
 
-/// Every `.rs` file of the repository but build output and golden fixtures.
+/// Every `.rs` file of the repository but build output, golden fixtures and what
+/// `embedded/qemu-test.sh` generates (`embedded/robot`, a model crate `skyarm gen` writes).
 fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
         let name = path.file_name().unwrap().to_string_lossy().to_string();
         if path.is_dir() {
-            if !matches!(name.as_str(), "target" | ".git" | "fixtures" | "node_modules") {
+            let generated = path.ends_with("embedded/robot") || path.ends_with("embedded/io");
+            if !generated && !matches!(name.as_str(), "target" | ".git" | "fixtures" | "node_modules") {
                 sources(&path, out);
             }
         } else if name.ends_with(".rs") {
