@@ -119,10 +119,14 @@ pub fn configured(plantable: &Plantable, options: &RunOptions) -> (Box<dyn Fligh
         configure(&mut settings);
     }
     // A flight stack knows its sensors: without a velocity sensor (velocities differentiated
-    // from the positions) it estimates them, told the motion capture's latency; with the IMU
-    // suite the navigation filter gives the base's (and takes the latency out).
-    if options.scenario.velocity_filter_cutoff > 0.0 && options.scenario.imu.is_none() && settings.estimator.is_none() {
-        settings.estimator = Some(Estimator { base_latency: options.scenario.motion_capture_latency, ..Estimator::default() });
+    // from the positions) it estimates them, told the motion capture's latency. With the IMU
+    // suite the navigation filter has taken the latency out of the base, and the estimator
+    // runs on its positions and the encoders' (on tuning seeds 1 and 2 at k = 1 it loses 11
+    // of 200 trials, against 20 with the filter's velocities and the velocity observer:
+    // docs/simulation.md, "The IMU suite").
+    if options.scenario.velocity_filter_cutoff > 0.0 && settings.estimator.is_none() {
+        let base_latency = if options.scenario.imu.is_some() { 0.0 } else { options.scenario.motion_capture_latency };
+        settings.estimator = Some(Estimator { base_latency, ..Estimator::default() });
     }
     // The scenario's own settings last: what a user wrote wins over an experiment's choice.
     options.scenario.controller.apply(&mut settings, plantable.model.rotor_reach());
