@@ -112,6 +112,8 @@ fn validate_imu(s: &Scenario, imu: &skyarm_sim::sensors::ImuConfig) -> Result<()
         range("imu.accel_bias", imu.accel_bias, 0.0, 5.0, "m/s^2"),
         range("imu.accel_resolution", imu.accel_resolution, 0.0, 1.0, "m/s^2"),
         range("imu.alignment", imu.alignment, 0.0, 60.0, "s"),
+        range("imu.rotor_telemetry.noise", imu.rotor_telemetry.map_or(0.0, |t| t.noise), 0.0, 100.0, "rad/s"),
+        range("imu.rotor_telemetry.delay", imu.rotor_telemetry.map_or(0.0, |t| t.delay), 0.0, 0.1, "s"),
     ];
     for r in ranges {
         if !(r.value.is_finite() && r.value >= r.lo && r.value <= r.hi) {

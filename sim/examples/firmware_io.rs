@@ -91,7 +91,8 @@ fn record_navigation(p: &Plantable, dir: &Path) -> Result<(), String> {
         plant: None,
     };
     let run = sim.run(&q0);
-    let readings: Vec<&Reading> = run.readings.iter().filter(|r| !matches!(r, Reading::Encoders(_))).take(NAV_READINGS).collect();
+    let readings: Vec<&Reading> =
+        run.readings.iter().filter(|r| matches!(r, Reading::Imu(_) | Reading::Fix(_))).take(NAV_READINGS).collect();
     if readings.len() < NAV_READINGS {
         return Err(format!("the IMU-suite flight has {} readings, fewer than {NAV_READINGS}", readings.len()));
     }
@@ -100,7 +101,7 @@ fn record_navigation(p: &Plantable, dir: &Path) -> Result<(), String> {
         let (kind, stamp, values): (u32, u64, Vec<f64>) = match reading {
             Reading::Imu(s) => (1, s.stamp_us, s.gyro.iter().chain(&s.accel).copied().chain([0.0]).collect()),
             Reading::Fix(f) => (2, f.stamp_us, f.position.iter().chain(&f.attitude).copied().collect()),
-            Reading::Encoders(_) => unreachable!("filtered out"),
+            Reading::Encoders(_) | Reading::Rotors(..) => unreachable!("filtered out"),
         };
         for word in [kind, stamp as u32, (stamp >> 32) as u32] {
             bytes.extend(word.to_le_bytes());

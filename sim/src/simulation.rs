@@ -176,6 +176,7 @@ impl Simulation<'_> {
                 let motion = BaseMotion::from_coordinates(&plant.q, &plant.qd, &qdd, com);
                 suite.base_readings(step, t, &frame_q, &motion, &mut readings);
                 if step % steps_per_control == 0 {
+                    suite.rotor_readings(t, &plant.rotor_speed, &mut readings);
                     readings.push(suite.encoders(&plant.q));
                 }
                 // A dropout silences every sensor.

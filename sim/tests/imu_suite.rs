@@ -5,11 +5,11 @@ use skyarm_sim::Scenario;
 use skyarm_sim::experiments::paper::{experiment1_course, experiment1_options};
 use skyarm_sim::experiments::setup::{configured, fly};
 use skyarm_sim::flight::Recorder;
-use skyarm_sim::sensors::{FlightStack, ImuConfig, ImuSuite, Reading};
+use skyarm_sim::sensors::{FlightStack, ImuConfig, ImuSuite, Reading, TelemetryConfig};
 
 fn imu_scenario() -> Scenario {
     Scenario {
-        imu: Some(ImuConfig::default()),
+        imu: Some(ImuConfig { rotor_telemetry: Some(TelemetryConfig::default()), ..ImuConfig::default() }),
         motion_capture_rate: 100.0,
         motion_capture_latency: 0.005,
         velocity_filter_cutoff: 20.0,
@@ -17,7 +17,7 @@ fn imu_scenario() -> Scenario {
     }
 }
 
-/// No part of the flight stack reads the truth: every reading the stack took, replayed into
+/// No part of the flight stack reads the truth (the ESCs' rotor-speed reports on too): every reading the stack took, replayed into
 /// a fresh stack that never met the plant, gives the law the very `(q, qd)` of the flight at
 /// every control step. The estimate is also close to the truth: the base within 2 mm and
 /// 3 mrad of the plant's frame over the whole flight (the fixes' noise is 0.3 mm and 1 mrad;
@@ -52,6 +52,10 @@ fn the_flight_stack_sees_only_its_readings() {
         }
     }
     assert_eq!(steps, recorder.inputs.len(), "every control step replayed");
+    // The ESCs' reports: one a control step, each 4 ms (two steps) after its stamp.
+    let reports = run.readings.iter().filter(|r| matches!(r, Reading::Rotors(..))).count();
+    assert_eq!(reports, steps - 2, "rotor-speed reports");
+    assert!(replay.rotor_speeds.as_ref().is_some_and(|(_, w)| w.len() == 6), "the stack keeps the newest");
     assert!(steps > 6000, "12 s at 500 Hz: {steps}");
     assert!(worst_position < 2e-3 && worst_angle < 3e-3, "estimate against truth: {worst_position} m, {worst_angle} rad");
 }

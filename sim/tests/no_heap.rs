@@ -114,7 +114,7 @@ fn no_navigation_update_allocates() {
                     let fix = Fix { stamp_us: f.stamp_us, position: narrow(f.position), attitude: f.attitude.map(T::from_f64) };
                     count(|| filter.fix(&fix)).1
                 }
-                Reading::Encoders(_) => continue,
+                Reading::Encoders(_) | Reading::Rotors(..) => continue,
             };
             allocations += n;
             updates += 1;

@@ -52,6 +52,8 @@ pub struct ImuConfig {
     /// Seconds the navigation filter runs on the platform at rest at its start pose before
     /// the run (the flight computer's alignment before take-off).
     pub alignment: f64,
+    /// Rotor-speed feedback from the ESCs beside the IMU (`telemetry.rs`; none by default).
+    pub rotor_telemetry: Option<super::TelemetryConfig>,
 }
 
 impl Default for ImuConfig {
@@ -71,6 +73,7 @@ impl Default for ImuConfig {
             accel_bias: 5e-3 * G,
             accel_resolution: 16.0 * G / 32768.0,
             alignment: 2.0,
+            rotor_telemetry: None,
         }
     }
 }

@@ -20,11 +20,13 @@ mod imu;
 mod motion_capture;
 mod stack;
 mod suite;
+mod telemetry;
 
 pub use imu::{BaseMotion, ImuConfig, ImuModel, ideal_reading};
 pub use motion_capture::MotionCapture;
 pub use stack::{FlightStack, HISTORY, NavigationFilter, NavigationTimes, Reading, navigation_times};
 pub use suite::ImuSuite;
+pub use telemetry::{Telemetry, TelemetryConfig};
 
 use std::collections::VecDeque;
 

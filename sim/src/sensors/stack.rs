@@ -19,6 +19,8 @@ pub enum Reading {
     Fix(Fix<f64>),
     /// The joints' angles (or prismatic positions) at a control step.
     Encoders(Vec<f64>),
+    /// The ESCs' report of the rotors' speeds (rad/s), stamped when measured.
+    Rotors(u64, Vec<f64>),
 }
 
 /// The navigation filter in either precision, behind f64.
@@ -73,6 +75,8 @@ pub struct FlightStack {
     pub filter: Box<dyn NavigationFilter>,
     joints: Differentiator,
     encoders: Option<Vec<f64>>,
+    /// The newest rotor-speed report (stamp, speeds), for laws that use it.
+    pub rotor_speeds: Option<(u64, Vec<f64>)>,
     control_period: f64,
     cutoff: f64,
 }
@@ -82,7 +86,7 @@ impl FlightStack {
     pub fn new(settings: NavigationSettings, single: bool, control_period: f64, cutoff: f64) -> FlightStack {
         let filter: Box<dyn NavigationFilter> =
             if single { Box::new(Navigation::<f32, HISTORY>::new(settings)) } else { Box::new(Navigation::<f64, HISTORY>::new(settings)) };
-        FlightStack { filter, joints: Differentiator::default(), encoders: None, control_period, cutoff }
+        FlightStack { filter, joints: Differentiator::default(), encoders: None, rotor_speeds: None, control_period, cutoff }
     }
 
     pub fn read(&mut self, reading: &Reading) {
@@ -90,6 +94,7 @@ impl FlightStack {
             Reading::Imu(sample) => self.filter.propagate(sample),
             Reading::Fix(fix) => self.filter.fix(fix),
             Reading::Encoders(angles) => self.encoders = Some(angles.clone()),
+            Reading::Rotors(stamp, speeds) => self.rotor_speeds = Some((*stamp, speeds.clone())),
         }
     }
 

@@ -11,6 +11,7 @@ use super::imu::{BaseMotion, ImuConfig, ImuModel};
 use super::motion_capture::MotionCapture;
 use super::quantize;
 use super::stack::{FlightStack, Reading};
+use super::telemetry::Telemetry;
 use crate::Scenario;
 
 /// One trial's IMU suite.
@@ -22,6 +23,7 @@ pub struct ImuSuite {
     alignment: f64,
     joint_offsets: Vec<f64>,
     encoder_resolution: f64,
+    telemetry: Option<Telemetry>,
 }
 
 impl ImuSuite {
@@ -37,6 +39,7 @@ impl ImuSuite {
             alignment: config.alignment,
             joint_offsets,
             encoder_resolution: if noise { s.encoder_resolution } else { 0.0 },
+            telemetry: config.rotor_telemetry.map(|c| Telemetry::new(c, noise, rng.fork(3))),
         }
     }
 
@@ -71,6 +74,16 @@ impl ImuSuite {
         }
         self.mocap.capture(t + self.alignment, self.stamp(t), frame_q);
         out.extend(self.mocap.arrived(t + self.alignment).map(Reading::Fix));
+    }
+
+    /// At a control step at `t`: the ESCs measure the rotors' reached `speeds`, and the
+    /// reports that have arrived.
+    pub fn rotor_readings(&mut self, t: f64, speeds: &[f64], out: &mut Vec<Reading>) {
+        let stamp = self.stamp(t);
+        if let Some(telemetry) = self.telemetry.as_mut() {
+            telemetry.measure(t, stamp, speeds);
+            out.extend(telemetry.arrived(t).map(|(stamp, speeds)| Reading::Rotors(stamp, speeds)));
+        }
     }
 
     /// The encoders' reading of the plant's joints `q[6..]`.
