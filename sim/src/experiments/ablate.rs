@@ -68,15 +68,15 @@ pub const VARIANTS: [Variant; 15] = [
     },
     Variant {
         name: "with_estimator",
-        what: "with the state estimator on the measured positions, told the motion capture's latency",
+        what: "with the state estimator on the measured positions, told the motion capture's latency (none left after the IMU suite's filter)",
         apply: |s| {
-            s.controller.estimator =
-                EstimatorConfig { enabled: Some(true), base_latency: Some(s.motion_capture_latency), ..Default::default() }
+            let latency = if s.imu.is_some() { 0.0 } else { s.motion_capture_latency };
+            s.controller.estimator = EstimatorConfig { enabled: Some(true), base_latency: Some(latency), ..Default::default() }
         },
     },
     Variant {
         name: "no_estimator",
-        what: "velocities used as measured, also where they are differentiated positions (the previous default)",
+        what: "velocities used as measured: the navigation filter's and the encoders' differences with the IMU suite, differentiated positions otherwise (the previous default)",
         apply: |s| s.controller.estimator = ControllerConfig::previous().estimator,
     },
     Variant {
