@@ -120,6 +120,20 @@ impl Simulation<'_> {
     /// and bounds are tallied (`Tally`); then the plant integrates one step under the command
     /// that has arrived.
     pub fn run(&mut self, q0: &[f64]) -> Run {
+        let (mut flow, draw, hover_clamped) = self.start(q0);
+        let total_steps = (self.trajectory.duration() / flow.s.sim_dt).round() as usize;
+        for step in 0..=total_steps {
+            if flow.advance(self, step, step == total_steps).is_break() {
+                break;
+            }
+        }
+        let ClosedLoop { s, tally, samples, taken, .. } = flow;
+        Run { summary: tally.finish(s.sim_dt), samples, draw, hover_clamped, readings: taken }
+    }
+
+    /// The loop at `t = 0`: the plant at rest at `q0` (and what it drew, and how many of its
+    /// hover inputs are past the rotor bounds), its sensors aligned, nothing commanded yet.
+    pub(crate) fn start(&mut self, q0: &[f64]) -> (ClosedLoop, Draw, usize) {
         let s = self.scenario.clone();
         let root = Rng::new(s.seed);
         let (mut param_rng, sensor_rng, actuation_rng) = (root.fork(1), root.fork(2), root.fork(3));
@@ -133,14 +147,15 @@ impl Simulation<'_> {
             let aligned = suite.align(&frame_state(&plant.q, &plant.qd, com).0, com, &mut stack);
             (suite, stack, aligned)
         });
-        let (mut readings, mut taken) = (Vec::new(), Vec::new());
+        let mut taken = Vec::new();
         if let Some((_, _, aligned)) = imu_suite.as_mut()
             && self.record_every > 0
         {
             taken = std::mem::take(aligned);
         }
-        let mut sensors = Sensors::new(sensor_rng, draw.joint_offsets.clone());
-        let mut actuators = Actuators { rng: actuation_rng, queue: VecDeque::new(), applied: None };
+        let imu_suite = imu_suite.map(|(suite, stack, _)| (suite, stack));
+        let sensors = Sensors::new(sensor_rng, draw.joint_offsets.clone());
+        let actuators = Actuators { rng: actuation_rng, queue: VecDeque::new(), applied: None };
         let hover_clamped = crate::hover::hover_inputs(&plant.model, &plant.q).map_or(usize::MAX, |(_, clamped)| clamped);
         if s.release > 0.0 {
             let mut reference = Reference::new(&plant.model);
@@ -152,104 +167,21 @@ impl Simulation<'_> {
             self.controller.set_settings(settings);
         }
         let steps_per_control = ((s.control_period / s.sim_dt).round() as usize).max(1);
-        let total_steps = (self.trajectory.duration() / s.sim_dt).round() as usize;
-        let mut last_command: Option<Command> = None;
-        let mut tally = Tally::new();
-        let mut samples = Vec::new();
-        for step in 0..=total_steps {
-            let t = step as f64 * s.sim_dt;
-            let (frame_q, frame_qd) = frame_state(&plant.q, &plant.qd, com);
-            sensors.record(t, frame_q.clone(), frame_qd.clone(), s.motion_capture_latency);
-            let dropout = s.sensor_dropouts.iter().any(|w| t >= w[0] && t <= w[1]);
-            if let Some((suite, stack, _)) = imu_suite.as_mut() {
-                // The accelerometer feels the command that drove the plant up to `t`.
-                let qdd = match actuators.applied.clone() {
-                    Some(command) if step > 0 => match plant.acceleration(&command) {
-                        Ok(qdd) => qdd,
-                        Err(stop) => {
-                            tally.summary.stop = Some((t, stop));
-                            break;
-                        }
-                    },
-                    _ => vec![0.0; plant.q.len()],
-                };
-                let motion = BaseMotion::from_coordinates(&plant.q, &plant.qd, &qdd, com);
-                suite.base_readings(step, t, &frame_q, &motion, &mut readings);
-                if step % steps_per_control == 0 {
-                    suite.rotor_readings(t, &plant.rotor_speed, &mut readings);
-                    readings.push(suite.encoders(&plant.q));
-                }
-                // A dropout silences every sensor.
-                for reading in readings.drain(..) {
-                    if !dropout || matches!(reading, Reading::Encoders(_)) {
-                        stack.read(&reading);
-                        if self.record_every > 0 {
-                            taken.push(reading);
-                        }
-                    }
-                }
-            }
-            if step % steps_per_control == 0 {
-                let (mut qm, mut qdm) = match imu_suite.as_mut() {
-                    Some((_, stack, _)) => stack.measure(),
-                    None => sensors.measure(t, &s),
-                };
-                let six = |x: &[f64]| -> [f64; 6] { core::array::from_fn(|k| x[k]) };
-                let mut estimated = imu_suite.as_ref().map(|_| BaseEstimate { q: six(&qm), qd: six(&qdm), true_qd: six(&frame_qd) });
-                if dropout {
-                    qm.fill(f64::NAN);
-                    qdm.fill(f64::NAN);
-                }
-                let desired = self.trajectory.at(t);
-                match self.controller.step(&qm, &qdm, &desired) {
-                    Ok(cmd) => {
-                        actuators.command(&s, &cmd, t, step == 0, &mut plant);
-                        last_command = Some(cmd);
-                    }
-                    Err(ControlFault::NonFiniteMeasurement(..)) => tally.rejected(t),
-                    Err(fault) => {
-                        tally.summary.stop = Some((t, Stop::ControlFault(fault.to_string())));
-                        break;
-                    }
-                }
-                // The true errors, from the plant's own kinematics (the controller only sees its
-                // nominal model and noisy sensors), and the bounds.
-                let pose = plant.reference.end_effector(&plant.q);
-                if let Some(cmd) = last_command.as_mut() {
-                    (cmd.position_error, cmd.orientation_error) = true_errors(&pose, &desired);
-                    cmd.clearance = skyarm_controller::redundancy::clearance(&frame_q, self.cylinder.0, self.cylinder.1, &self.obstacles);
-                }
-                if let Some(cmd) = &last_command {
-                    tally.control(t, cmd);
-                    if self.record_every > 0 && tally.control_steps % self.record_every == 1 % self.record_every.max(1) {
-                        let mut sample = self.sample(t, &plant, &frame_q, pose.pos.0, &desired, cmd);
-                        sample.estimate = estimated.take();
-                        samples.push(sample);
-                    }
-                    if let Some(stop) = self.bound_violation(&tally.summary, &plant, cmd) {
-                        tally.summary.stop = Some((t, stop));
-                        if self.stop_at_bounds {
-                            break;
-                        }
-                    }
-                }
-            }
-            actuators.arrive(t, step == 0);
-            tally.plant(&plant, &actuators, s.rotor_dynamics);
-            if step == total_steps {
-                break;
-            }
-            if let Some(support) = plant.support.as_mut() {
-                support.at(t);
-            }
-            let Some(command) = actuators.applied.clone() else { continue };
-            if let Err(stop) = plant.step(s.sim_dt, &command) {
-                tally.summary.stop = Some((t, stop));
-                break;
-            }
-            tally.summary.steps = step + 1;
-        }
-        Run { summary: tally.finish(s.sim_dt), samples, draw, hover_clamped, readings: taken }
+        let flow = ClosedLoop {
+            s,
+            plant,
+            com,
+            sensors,
+            imu_suite,
+            readings: Vec::new(),
+            taken,
+            actuators,
+            last_command: None,
+            tally: Tally::new(),
+            samples: Vec::new(),
+            steps_per_control,
+        };
+        (flow, draw, hover_clamped)
     }
 
     /// The plant at rest at `q0`: the given one, or the controller's model perturbed by the
@@ -379,6 +311,129 @@ impl Actuators {
         if first && self.applied.is_none() {
             self.applied = self.queue.front().cloned();
         }
+    }
+}
+
+/// What a run carries from one integration step to the next: the plant, the sensors and the
+/// flight stack's sensing, the actuators' delay line, the tally and what is recorded.
+pub(crate) struct ClosedLoop {
+    pub(crate) s: Scenario,
+    pub(crate) plant: Plant,
+    com: [f64; 3],
+    sensors: Sensors,
+    imu_suite: Option<(ImuSuite, FlightStack)>,
+    readings: Vec<Reading>,
+    taken: Vec<Reading>,
+    actuators: Actuators,
+    last_command: Option<Command>,
+    tally: Tally,
+    samples: Vec<Sample>,
+    pub(crate) steps_per_control: usize,
+}
+
+impl ClosedLoop {
+    /// Integration step `step` of `sim`'s run (`last`: the run's final instant, recorded but
+    /// not integrated past): every `sim_dt` the sensors record the plant; every control
+    /// period they are read, the law steps and its command enters the actuators' delay line,
+    /// the true errors and bounds are tallied; then the plant integrates one step under the
+    /// command that has arrived. `Break` when the run ends here.
+    pub(crate) fn advance(&mut self, sim: &mut Simulation, step: usize, last: bool) -> std::ops::ControlFlow<()> {
+        use std::ops::ControlFlow::{Break, Continue};
+        let s = &self.s;
+        let (plant, tally, actuators) = (&mut self.plant, &mut self.tally, &mut self.actuators);
+        let com = self.com;
+        let t = step as f64 * s.sim_dt;
+        let (frame_q, frame_qd) = frame_state(&plant.q, &plant.qd, com);
+        self.sensors.record(t, frame_q.clone(), frame_qd.clone(), s.motion_capture_latency);
+        let dropout = s.sensor_dropouts.iter().any(|w| t >= w[0] && t <= w[1]);
+        if let Some((suite, stack)) = self.imu_suite.as_mut() {
+            // The accelerometer feels the command that drove the plant up to `t`.
+            let qdd = match actuators.applied.clone() {
+                Some(command) if step > 0 => match plant.acceleration(&command) {
+                    Ok(qdd) => qdd,
+                    Err(stop) => {
+                        tally.summary.stop = Some((t, stop));
+                        return Break(());
+                    }
+                },
+                _ => vec![0.0; plant.q.len()],
+            };
+            let motion = BaseMotion::from_coordinates(&plant.q, &plant.qd, &qdd, com);
+            suite.base_readings(step, t, &frame_q, &motion, &mut self.readings);
+            if step % self.steps_per_control == 0 {
+                suite.rotor_readings(t, &plant.rotor_speed, &mut self.readings);
+                self.readings.push(suite.encoders(&plant.q));
+            }
+            // A dropout silences every sensor.
+            for reading in self.readings.drain(..) {
+                if !dropout || matches!(reading, Reading::Encoders(_)) {
+                    stack.read(&reading);
+                    if sim.record_every > 0 {
+                        self.taken.push(reading);
+                    }
+                }
+            }
+        }
+        if step % self.steps_per_control == 0 {
+            let (mut qm, mut qdm) = match self.imu_suite.as_mut() {
+                Some((_, stack)) => stack.measure(),
+                None => self.sensors.measure(t, s),
+            };
+            let six = |x: &[f64]| -> [f64; 6] { core::array::from_fn(|k| x[k]) };
+            let mut estimated = self.imu_suite.as_ref().map(|_| BaseEstimate { q: six(&qm), qd: six(&qdm), true_qd: six(&frame_qd) });
+            if dropout {
+                qm.fill(f64::NAN);
+                qdm.fill(f64::NAN);
+            }
+            let desired = sim.trajectory.at(t);
+            match sim.controller.step(&qm, &qdm, &desired) {
+                Ok(cmd) => {
+                    actuators.command(s, &cmd, t, step == 0, plant);
+                    self.last_command = Some(cmd);
+                }
+                Err(ControlFault::NonFiniteMeasurement(..)) => tally.rejected(t),
+                Err(fault) => {
+                    tally.summary.stop = Some((t, Stop::ControlFault(fault.to_string())));
+                    return Break(());
+                }
+            }
+            // The true errors, from the plant's own kinematics (the controller only sees its
+            // nominal model and noisy sensors), and the bounds.
+            let pose = plant.reference.end_effector(&plant.q);
+            if let Some(cmd) = self.last_command.as_mut() {
+                (cmd.position_error, cmd.orientation_error) = true_errors(&pose, &desired);
+                cmd.clearance = skyarm_controller::redundancy::clearance(&frame_q, sim.cylinder.0, sim.cylinder.1, &sim.obstacles);
+            }
+            if let Some(cmd) = &self.last_command {
+                tally.control(t, cmd);
+                if sim.record_every > 0 && tally.control_steps % sim.record_every == 1 % sim.record_every.max(1) {
+                    let mut sample = sim.sample(t, plant, &frame_q, pose.pos.0, &desired, cmd);
+                    sample.estimate = estimated.take();
+                    self.samples.push(sample);
+                }
+                if let Some(stop) = sim.bound_violation(&tally.summary, plant, cmd) {
+                    tally.summary.stop = Some((t, stop));
+                    if sim.stop_at_bounds {
+                        return Break(());
+                    }
+                }
+            }
+        }
+        actuators.arrive(t, step == 0);
+        tally.plant(plant, actuators, s.rotor_dynamics);
+        if last {
+            return Break(());
+        }
+        if let Some(support) = plant.support.as_mut() {
+            support.at(t);
+        }
+        let Some(command) = actuators.applied.clone() else { return Continue(()) };
+        if let Err(stop) = plant.step(s.sim_dt, &command) {
+            tally.summary.stop = Some((t, stop));
+            return Break(());
+        }
+        tally.summary.steps = step + 1;
+        Continue(())
     }
 }
 
