@@ -360,7 +360,7 @@ impl ClosedLoop {
             };
             let motion = BaseMotion::from_coordinates(&plant.q, &plant.qd, &qdd, com);
             suite.base_readings(step, t, &frame_q, &motion, &mut self.readings);
-            if step % self.steps_per_control == 0 {
+            if step.is_multiple_of(self.steps_per_control) {
                 suite.rotor_readings(t, &plant.rotor_speed, &mut self.readings);
                 self.readings.push(suite.encoders(&plant.q));
             }
@@ -374,7 +374,7 @@ impl ClosedLoop {
                 }
             }
         }
-        if step % self.steps_per_control == 0 {
+        if step.is_multiple_of(self.steps_per_control) {
             let (mut qm, mut qdm) = match self.imu_suite.as_mut() {
                 Some((_, stack)) => stack.measure(),
                 None => self.sensors.measure(t, s),
