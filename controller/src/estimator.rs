@@ -122,6 +122,15 @@ impl<T: Real, const NQ: usize> Default for EstimatorState<T, NQ> {
 }
 
 impl<T: Real, const NQ: usize> EstimatorState<T, NQ> {
+    /// Calls `f` on every number the estimator carries between steps (nothing before its
+    /// first step).
+    pub fn visit_states(&mut self, f: &mut dyn FnMut(&mut T)) {
+        if let Some(applied) = self.last_applied.as_mut() {
+            let estimates = self.position.iter_mut().chain(self.velocity.iter_mut()).chain(self.disturbance.iter_mut());
+            estimates.chain(self.past.iter_mut().flatten()).chain(applied.iter_mut()).for_each(f);
+        }
+    }
+
     pub fn position(&self) -> &[T; NQ] {
         &self.position
     }

@@ -315,7 +315,7 @@ impl<T: Real, const NQ: usize> Coefficients<T, NQ> {
 }
 
 /// The controller of model `M` in precision `T` (`f32` or `f64`).
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct Controller<M, T, const NQ: usize, const NU: usize> {
     settings: Settings,
     coefficients: Coefficients<T, NQ>,
@@ -330,6 +330,23 @@ pub struct Controller<M, T, const NQ: usize, const NU: usize> {
     /// stack: a firmware's stack is small).
     kernels: Quantities<T, NQ, NU>,
     model: PhantomData<M>,
+}
+
+// By hand: a derive would ask `M: Clone` of the model's marker type.
+impl<M, T: Real, const NQ: usize, const NU: usize> Clone for Controller<M, T, NQ, NU> {
+    fn clone(&self) -> Self {
+        Controller {
+            settings: self.settings,
+            coefficients: self.coefficients,
+            observer: self.observer,
+            estimator: self.estimator,
+            rotor_lead: self.rotor_lead,
+            inverse_guess: self.inverse_guess,
+            com: self.com,
+            kernels: self.kernels,
+            model: PhantomData,
+        }
+    }
 }
 
 impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: usize> Default for Controller<M, T, NQ, NU> {
@@ -351,6 +368,27 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             com: settings.base_com.map(T::from_f64),
             kernels: Quantities::zeros(),
             model: PhantomData,
+        }
+    }
+
+    /// Calls `f` on every number the law carries from one step to the next (the observer's,
+    /// the estimator's, the rotor lead's, the centre of mass while it is estimated): what a
+    /// linearisation of the closed loop perturbs (`skyarm margins`). The damped inverse's
+    /// iteration vector is not among them: it only estimates `sigma_min`, which steers the
+    /// damping only near a singularity.
+    /// Only the parts that are on: a part that is off keeps numbers nothing reads.
+    pub fn visit_states(&mut self, f: &mut dyn FnMut(&mut T)) {
+        let c = &self.coefficients;
+        if c.estimator.is_some() {
+            self.estimator.visit_states(f);
+        } else if c.observer.is_some() {
+            self.observer.visit_states(f);
+        }
+        if c.lead.is_some() {
+            self.rotor_lead.visit_states(f);
+        }
+        if self.coefficients.com_estimation.is_some() {
+            self.com.iter_mut().for_each(f);
         }
     }
 

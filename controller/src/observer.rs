@@ -65,6 +65,14 @@ impl<T: Real, const NQ: usize> Default for ObserverState<T, NQ> {
 }
 
 impl<T: Real, const NQ: usize> ObserverState<T, NQ> {
+    /// Calls `f` on every number the observer carries between steps (for a linearisation
+    /// of the closed loop; nothing before its first step).
+    pub fn visit_states(&mut self, f: &mut dyn FnMut(&mut T)) {
+        if let Some(applied) = self.last_applied.as_mut() {
+            self.velocity.iter_mut().chain(self.disturbance.iter_mut()).chain(applied.iter_mut()).for_each(f);
+        }
+    }
+
     pub fn disturbance(&self) -> &[T; NQ] {
         &self.disturbance
     }

@@ -46,6 +46,15 @@ impl<T, const NU: usize> Default for RotorLeadState<T, NU> {
     }
 }
 
+impl<T, const NU: usize> RotorLeadState<T, NU> {
+    /// Calls `f` on every number the lead carries between steps.
+    pub fn visit_states(&mut self, f: &mut dyn FnMut(&mut T)) {
+        if let Some((desired, commanded)) = self.previous.as_mut() {
+            desired.iter_mut().chain(commanded.iter_mut()).for_each(f);
+        }
+    }
+}
+
 /// The filter's coefficients at a control period, in the law's precision: `z`, `p`, `K`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LeadCoefficients<T> {

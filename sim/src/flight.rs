@@ -49,12 +49,23 @@ pub trait Flight: Send {
     /// The base's centre of mass the law uses (estimated in flight when it is on), m in R.
     fn base_com(&self) -> [f64; 3];
     fn precision(&self) -> Precision;
+    /// Calls `f` on every number the law carries between steps, in f64 (`Controller::visit_states`).
+    fn visit_states(&mut self, f: &mut dyn FnMut(&mut f64));
+    /// A copy in the same state.
+    fn clone_box(&self) -> Box<dyn Flight>;
 }
 
 struct Law<M, T, const NQ: usize, const NU: usize> {
     controller: Controller<M, T, NQ, NU>,
     out: Output<T, NQ, NU>,
     precision: Precision,
+}
+
+// By hand: a derive would ask `M: Clone` of the model's marker type.
+impl<M, T: Real, const NQ: usize, const NU: usize> Clone for Law<M, T, NQ, NU> {
+    fn clone(&self) -> Self {
+        Law { controller: self.controller.clone(), out: self.out, precision: self.precision }
+    }
 }
 
 fn narrow<T: Real, const N: usize>(x: &[f64]) -> [T; N] {
@@ -107,6 +118,16 @@ where
     fn precision(&self) -> Precision {
         self.precision
     }
+    fn visit_states(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        self.controller.visit_states(&mut |x: &mut T| {
+            let mut wide = x.to_f64();
+            f(&mut wide);
+            *x = T::from_f64(wide);
+        });
+    }
+    fn clone_box(&self) -> Box<dyn Flight> {
+        Box::new(self.clone())
+    }
 }
 
 /// The controller of model `M` in `precision` with its default settings.
@@ -149,5 +170,11 @@ impl Flight for Recorder {
     }
     fn precision(&self) -> Precision {
         self.inner.precision()
+    }
+    fn visit_states(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        self.inner.visit_states(f);
+    }
+    fn clone_box(&self) -> Box<dyn Flight> {
+        Box::new(Recorder { inner: self.inner.clone_box(), inputs: self.inputs.clone() })
     }
 }

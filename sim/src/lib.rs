@@ -10,6 +10,7 @@ pub mod experiments;
 pub mod flight;
 pub mod hover;
 pub mod lqr;
+pub mod margins;
 pub mod perturb;
 mod plant;
 pub mod registry;

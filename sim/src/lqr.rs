@@ -106,6 +106,7 @@ impl std::fmt::Display for LqrError {
 }
 
 /// The LQR hover law of one compiled model.
+#[derive(Clone)]
 pub struct LqrHover {
     settings: Settings,
     info: &'static ModelInfo,
@@ -316,6 +317,12 @@ impl Flight for LqrHover {
     }
     fn set_settings(&mut self, settings: Settings) {
         self.settings = settings;
+    }
+    fn visit_states(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        self.integral.iter_mut().chain(self.in_flight.iter_mut()).for_each(f);
+    }
+    fn clone_box(&self) -> Box<dyn Flight> {
+        Box::new(self.clone())
     }
     fn step(&mut self, q: &[f64], qd: &[f64], _desired: &Desired) -> Result<Command, ControlFault> {
         let nq = self.hover_q.len();

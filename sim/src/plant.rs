@@ -9,6 +9,7 @@ use skyarm_spec::reference::{Reference, allocation};
 use crate::scenario::Stop;
 
 /// The plant and its actuators.
+#[derive(Clone)]
 pub(crate) struct Plant {
     pub(crate) reference: Reference,
     pub(crate) model: Model,

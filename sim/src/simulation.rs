@@ -259,6 +259,7 @@ impl Simulation<'_> {
 
 /// The command path from the law to the plant: quantisation and noise of Sec. 4.1, then the
 /// communication delay (a queue of commands stamped with when they arrive).
+#[derive(Clone)]
 struct Actuators {
     rng: Rng,
     queue: VecDeque<Applied>,
@@ -267,6 +268,13 @@ struct Actuators {
 }
 
 impl Actuators {
+    /// Calls `f` on every command on its way and the one applied.
+    fn visit_states(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        for a in self.queue.iter_mut().chain(self.applied.as_mut()) {
+            a.rotor_speed.iter_mut().chain(a.joints.iter_mut()).for_each(&mut *f);
+        }
+    }
+
     /// The law's `cmd` at `t` as the actuators will apply it `delay` later: rotor speeds
     /// `sqrt(u)` quantised and with noise on the command or on the speed reached, joint torques
     /// quantised and with noise. At the first step the rotors already spin at it (the run
@@ -316,6 +324,7 @@ impl Actuators {
 
 /// What a run carries from one integration step to the next: the plant, the sensors and the
 /// flight stack's sensing, the actuators' delay line, the tally and what is recorded.
+#[derive(Clone)]
 pub(crate) struct ClosedLoop {
     pub(crate) s: Scenario,
     pub(crate) plant: Plant,
@@ -332,6 +341,33 @@ pub(crate) struct ClosedLoop {
 }
 
 impl ClosedLoop {
+    /// Calls `f` on every number the loop carries from one control period to the next but
+    /// the law's: the plant's `q`, `qd` and rotor speeds, the commands on their way, the
+    /// sensors' memory. `Err` with the IMU suite, whose filter's states are not visited yet.
+    pub(crate) fn visit_states(&mut self, f: &mut dyn FnMut(&mut f64)) -> Result<(), String> {
+        if self.imu_suite.is_some() {
+            return Err("the IMU suite's navigation filter is not in the linearisation yet: use a scenario without `imu:`".into());
+        }
+        let p = &mut self.plant;
+        p.q.iter_mut().chain(p.qd.iter_mut()).chain(p.rotor_speed.iter_mut()).for_each(&mut *f);
+        self.actuators.visit_states(f);
+        self.sensors.visit_states(f);
+        Ok(())
+    }
+
+    /// Why and when the run stopped, if it did.
+    pub(crate) fn stop(&self) -> Option<String> {
+        self.tally.summary.stop.as_ref().map(|(t, stop)| match stop {
+            Stop::ControlFault(fault) => format!("{} at {t:.3} s ({fault})", stop.label()),
+            _ => format!("{} at {t:.3} s", stop.label()),
+        })
+    }
+
+    /// The base frame's offset from the plant's (its centre of mass), m in R.
+    pub(crate) fn set_com(&mut self, com: [f64; 3]) {
+        self.com = com;
+    }
+
     /// Integration step `step` of `sim`'s run (`last`: the run's final instant, recorded but
     /// not integrated past): every `sim_dt` the sensors record the plant; every control
     /// period they are read, the law steps and its command enters the actuators' delay line,
@@ -438,6 +474,7 @@ impl ClosedLoop {
 }
 
 /// What a run measures as it goes: the [`Summary`] and the sums behind its means.
+#[derive(Clone)]
 struct Tally {
     summary: Summary,
     saturated_since: Option<f64>,

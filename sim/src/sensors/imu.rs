@@ -133,6 +133,7 @@ pub fn ideal_reading(motion: &BaseMotion, position: Vec3<f64>, axes: &Mat3<f64>,
 }
 
 /// One trial's IMU: its drawn errors and its biases' walk.
+#[derive(Clone)]
 pub struct ImuModel {
     config: ImuConfig,
     axes: Mat3<f64>,

@@ -75,6 +75,7 @@ fn angle_difference(x: f64, y: f64) -> f64 {
 }
 
 /// The sensor chain of one run.
+#[derive(Clone)]
 pub struct Sensors {
     /// The base frame's true `(t, q, qd)`, newest last, as long as the latency needs.
     history: VecDeque<(f64, Vec<f64>, Vec<f64>)>,
@@ -87,6 +88,16 @@ pub struct Sensors {
 impl Sensors {
     pub fn new(rng: Rng, joint_offsets: Vec<f64>) -> Sensors {
         Sensors { history: VecDeque::new(), velocities: Differentiator::default(), joint_offsets, rng }
+    }
+
+    /// Calls `f` on every number the sensor chain carries between steps: the kept frame
+    /// states and the differentiation's filter (a linearisation of the closed loop).
+    pub fn visit_states(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        for (_, q, qd) in self.history.iter_mut() {
+            q.iter_mut().chain(qd.iter_mut()).for_each(&mut *f);
+        }
+        let d = &mut self.velocities;
+        d.previous.iter_mut().flatten().chain(d.velocity.iter_mut()).for_each(f);
     }
 
     /// Keeps the true frame state at time `t` (every integration step).
@@ -134,7 +145,7 @@ impl Sensors {
 
 /// Velocities by the filtered backward difference of sampled positions (the module's
 /// equation), the coordinates in `angles` differenced across their wrap.
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct Differentiator {
     previous: Option<Vec<f64>>,
     velocity: Vec<f64>,

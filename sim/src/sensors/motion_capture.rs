@@ -12,6 +12,7 @@ use skyarm_controller::navigation::rotation::{add, exp, from_rpy, product};
 use skyarm_spec::sample::Rng;
 
 /// One trial's motion-capture system.
+#[derive(Clone)]
 pub struct MotionCapture {
     rate: f64,
     latency: f64,

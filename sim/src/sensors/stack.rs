@@ -30,6 +30,7 @@ pub trait NavigationFilter: Send {
     fn estimate(&self) -> Estimate<f64>;
     fn base_state(&self) -> ([f64; 6], [f64; 6]);
     fn health(&self) -> Health;
+    fn clone_box(&self) -> Box<dyn NavigationFilter>;
 }
 
 fn narrow<T: Real, const N: usize>(x: [f64; N]) -> [T; N] {
@@ -68,9 +69,19 @@ impl<T: Real + Send, const H: usize> NavigationFilter for Navigation<T, H> {
     fn health(&self) -> Health {
         Navigation::health(self)
     }
+    fn clone_box(&self) -> Box<dyn NavigationFilter> {
+        Box::new(self.clone())
+    }
+}
+
+impl Clone for Box<dyn NavigationFilter> {
+    fn clone(&self) -> Self {
+        self.clone_box()
+    }
 }
 
 /// The flight computer's sensing.
+#[derive(Clone)]
 pub struct FlightStack {
     pub filter: Box<dyn NavigationFilter>,
     joints: Differentiator,

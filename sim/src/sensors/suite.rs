@@ -15,6 +15,7 @@ use super::telemetry::Telemetry;
 use crate::Scenario;
 
 /// One trial's IMU suite.
+#[derive(Clone)]
 pub struct ImuSuite {
     imu: ImuModel,
     mocap: MotionCapture,

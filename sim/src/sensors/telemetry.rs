@@ -25,6 +25,7 @@ impl Default for TelemetryConfig {
 }
 
 /// One trial's telemetry: reports in flight, newest last.
+#[derive(Clone)]
 pub struct Telemetry {
     config: TelemetryConfig,
     noise: bool,
