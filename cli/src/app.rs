@@ -155,6 +155,32 @@ enum Command {
         #[arg(long, default_value = "results")]
         out: String,
     },
+    /// Stability margins at hover from the linearisation of the closed loop: the spectral
+    /// radius of the one-control-period map and its slowest modes, then for each error kind
+    /// alone the smallest magnitude at which hover loses stability, and the smallest at which
+    /// a start from rest fails within 2 s. Assumes hover at the study's start, noise,
+    /// quantisation and dropouts off, the law keeping its nominal model; saturation and
+    /// manoeuvres are not in it (docs/simulation.md, "Margins").
+    Margins {
+        #[arg(long, default_value = "tilthex_arm4")]
+        model: String,
+        /// A scenario file (YAML); without `imu:` (the navigation filter is not linearised yet).
+        #[arg(long)]
+        scenario: Option<String>,
+        /// A controller variant of `skyarm ablate` (shipped, paper, no_observer, ...), or
+        /// `all` for every one (the nominal spectral radius and the margins of each).
+        #[arg(long, default_value = "shipped")]
+        variant: String,
+        /// The rotor whose placement, tilt, k_f and time constant are varied (1-based).
+        #[arg(long, default_value_t = 1)]
+        rotor: usize,
+        /// Print JSON (keys: spectral_radius, modes, margins with value, from_rest, unit, limited_by).
+        #[arg(long)]
+        json: bool,
+        /// Worker threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+    },
     /// Time generated (f64, f32) against numeric dynamics, the controller and simulator steps.
     Bench {
         #[arg(long, default_value = "tilthex_arm4")]
@@ -216,6 +242,9 @@ fn run(args: Args) -> Result<(), String> {
         Command::Run { out, trials, threads, full } => cli::run::run_all(std::path::Path::new(&out), trials, threads, full),
         Command::Ablate { model, trials, seed, threads, out } => ablate(&model, trials, &seed, threads, &out),
         Command::Bench { model, json, states, rounds } => bench(&model, json, states, rounds),
+        Command::Margins { model, scenario, variant, rotor, json, threads } => {
+            margins(&model, scenario.as_deref(), &variant, rotor, json, threads)
+        }
         Command::Stats { file, json } => {
             let model = skyarm_spec::load(&file).map_err(|e| e.to_string())?;
             let (stats, _) = cli::codegen::stats(&model);
@@ -365,6 +394,60 @@ fn ablate(model: &str, trials: usize, seed: &[u64], threads: usize, out: &str) -
     print!("{}", skyarm_sim::experiments::ablate::table(&a));
     println!("ablations: {} in {:.1} s", dir.join("summary.json").display(), start.elapsed().as_secs_f64());
     Ok(())
+}
+
+/// `skyarm margins`.
+fn margins(model: &str, scenario: Option<&str>, variant: &str, rotor: usize, json: bool, threads: usize) -> Result<(), String> {
+    use skyarm_sim::experiments::ablate::VARIANTS;
+    use skyarm_sim::margins::report;
+    let scenario = cli::scenario::load(scenario)?;
+    if rotor == 0 {
+        return Err("--rotor counts from 1".into());
+    }
+    let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads };
+    let chosen: Vec<&skyarm_sim::experiments::ablate::Variant> = if variant == "all" {
+        VARIANTS.iter().collect()
+    } else {
+        let names: Vec<&str> = VARIANTS.iter().map(|v| v.name).collect();
+        vec![
+            VARIANTS
+                .iter()
+                .find(|v| v.name == variant)
+                .ok_or_else(|| format!("--variant {variant}: not one of all, {}", names.join(", ")))?,
+        ]
+    };
+    if chosen.len() == 1 && !json {
+        let v = chosen[0];
+        print!("{}", report::render(&report::report(model, &scenario, (v.name != "shipped").then_some(v), rotor - 1, threads)?));
+        return Ok(());
+    }
+    let mut reports = Vec::new();
+    for v in chosen {
+        let variant = (v.name != "shipped").then_some(v);
+        reports.push(report::report(model, &scenario, variant, rotor - 1, threads));
+    }
+    if json {
+        let values: Vec<serde_json::Value> = reports
+            .iter()
+            .map(|r| match r {
+                Ok(r) => serde_json::to_value(r).map_err(|e| e.to_string()),
+                Err(e) => Ok(serde_json::json!({ "error": e })),
+            })
+            .collect::<Result<_, _>>()?;
+        let out = if values.len() == 1 { values.into_iter().next().unwrap_or_default() } else { serde_json::Value::Array(values) };
+        println!("{}", pretty(&out)?);
+    } else {
+        for r in &reports {
+            match r {
+                Ok(r) => print!("{}", report::render(r)),
+                Err(e) => println!("{e}"),
+            }
+        }
+    }
+    match reports.into_iter().next() {
+        Some(Err(e)) if variant != "all" => Err(e),
+        _ => Ok(()),
+    }
 }
 
 /// `skyarm bench`.

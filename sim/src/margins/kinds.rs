@@ -178,44 +178,58 @@ pub struct Margin {
 }
 
 /// The flight from rest that `Margin::from_rest` asks to survive, s.
-pub const FROM_REST: f64 = 3.0;
+pub const FROM_REST: f64 = 2.0;
 
 /// Continuation segments over the whole range, and control periods per segment and at
 /// the end: the loop is carried from the nominal hover to the error's magnitude in steps
-/// of at most an eighth of the range, so that the fixed point is reached without the
+/// of at most a sixth of the range, so that the fixed point is reached without the
 /// transient of a start from rest (which `from_rest` measures apart).
-const SEGMENTS: f64 = 8.0;
+const SEGMENTS: f64 = 6.0;
 const SEGMENT_PERIODS: usize = 100;
-const FINAL_PERIODS: usize = 300;
+const FINAL_PERIODS: usize = 250;
 
-/// The linearisation of `hover` with `kind` at `m`, reached from the nominal loop state
-/// `start` by continuation.
-fn linearize(hover: &Hover, kind: ErrorKind, start: &[f64], m: f64, range: f64) -> Result<super::Linearization, String> {
+/// The linearisation of `hover` with `kind` at `m`, reached by continuation from the loop
+/// state `from.1` of the plant at magnitude `from.0`.
+fn linearize(hover: &Hover, kind: ErrorKind, from: (f64, &[f64]), m: f64, range: f64) -> Result<super::Linearization, String> {
     if !kind.continuous() || m == 0.0 {
         return kind.apply(hover, m).linearize();
     }
-    let segments = ((SEGMENTS * m / range).ceil() as usize).max(1);
+    let (m0, start) = from;
+    let segments = ((SEGMENTS * (m - m0).abs() / range).ceil() as usize).max(1);
     let mut x = start.to_vec();
     for i in 1..segments {
-        x = kind.apply(hover, m * i as f64 / segments as f64).settle_from(&x, SEGMENT_PERIODS)?;
+        x = kind.apply(hover, m0 + (m - m0) * i as f64 / segments as f64).settle_from(&x, SEGMENT_PERIODS)?;
     }
     kind.apply(hover, m).linearize_from(&x, FINAL_PERIODS)
+}
+
+/// The linearisation of `hover` with `kind` at `m`, reached by continuation from the
+/// nominal hover (what a margin's bisection probes).
+pub fn linearize_with(hover: &Hover, kind: ErrorKind, m: f64) -> Result<super::Linearization, String> {
+    linearize(hover, kind, (0.0, &hover.warm_up()?), m, kind.range(hover))
 }
 
 /// The margin of `kind` for `hover`.
 pub fn margin(hover: &Hover, kind: ErrorKind) -> Margin {
     let range = kind.range(hover);
+    let critical = super::critical_radius(hover.scenario.control_period);
     let base = Margin { kind: kind.name(), value: None, from_rest: None, unit: kind.unit(), range, limited_by: String::new() };
     let start = match hover.warm_up() {
         Ok(x) => x,
         Err(e) => return Margin { limited_by: format!("unstable at nominal: {e}"), ..base },
     };
+    // Each probe continues from the last stable one (the bisection's lower end).
+    let mut anchor = (0.0, start);
     let found = boundary(range, kind.steps(hover), |m| {
-        let lin = linearize(hover, kind, &start, m, range);
-        (lin.as_ref().map_or(true, |l| l.spectral_radius >= 1.0), lin)
+        let lin = linearize(hover, kind, (anchor.0, &anchor.1), m, range);
+        let unstable = lin.as_ref().map_or(true, |l| l.spectral_radius >= critical);
+        if let (false, Ok(l)) = (unstable, &lin) {
+            anchor = (m, l.state.clone());
+        }
+        (unstable, lin)
     });
     let coarse = match kind.steps(hover) {
-        Steps::Halvings(_) => Steps::Halvings(7),
+        Steps::Halvings(_) => Steps::Halvings(6),
         multiples => multiples,
     };
     let from_rest = match boundary(range, coarse, |m| (kind.apply(hover, m).fly(FROM_REST).1.is_some(), ())) {

@@ -11,11 +11,12 @@
 mod dense;
 mod eigen;
 mod kinds;
+pub mod report;
 mod search;
 
 pub use dense::{Complex, eigenvector, solve};
 pub use eigen::eigenvalues;
-pub use kinds::{ErrorKind, Margin, margin, margins};
+pub use kinds::{ErrorKind, FROM_REST, Margin, linearize_with, margin, margins};
 pub use search::{Boundary, Steps, boundary};
 
 use skyarm_spec::Model;
@@ -66,6 +67,22 @@ pub struct Linearization {
     /// `|F(x*) - x*|_inf` at the end of Newton's iterations, and how many it took.
     pub residual: f64,
     pub newton_steps: usize,
+    /// The loop state linearised at (the start of a continuation to a nearby plant).
+    #[serde(skip)]
+    pub state: Vec<f64>,
+}
+
+/// The growth that counts as a loss of stability: a mode that grows by `e` within
+/// `GROWTH_HORIZON` s, `|z| >= exp(T / GROWTH_HORIZON)` for the control period `T`. A law
+/// that damps the arm's self-motion but gives its position no stiffness leaves modes at
+/// `|z| = 1 - 1e-6` or so (e-folding in tens of minutes, `skyarm margins` lists them), which
+/// the smallest error tips past 1 into a drift as slow: a flight of the study's 16 s does
+/// not see it, nor should a margin. 10 s is the length of the margins' check flights.
+pub const GROWTH_HORIZON: f64 = 10.0;
+
+/// `exp(T / GROWTH_HORIZON)`: the spectral radius at which a margin is reached.
+pub fn critical_radius(period: f64) -> f64 {
+    (period / GROWTH_HORIZON).exp()
 }
 
 /// One mode of the linearised loop: an eigenvalue `z` of `A` and what it means in
@@ -230,6 +247,30 @@ impl Hover<'_> {
         Ok(s)
     }
 
+    /// How a small kick grows: from the loop state `start`, two flights of `duration` s, one
+    /// with the base's pitch rate kicked by `kick` rad/s; their plants' largest `q` difference
+    /// every control period (the perturbation's own evolution, whatever slow drift both
+    /// share), and why a flight stopped if one did.
+    pub fn kicked(&self, start: &[f64], kick: f64, duration: f64) -> Result<(Vec<f64>, Option<String>), String> {
+        let trajectory = self.hold();
+        let still = self.settle(Some(start), 0)?;
+        let mut kicked = still.clone();
+        let mut x = kicked.state()?;
+        let nq = self.nominal.joints.len() + 6;
+        x[nq + 4] += kick;
+        kicked.set(&x)?;
+        let (mut a, mut b) = (still, kicked);
+        let mut out = Vec::new();
+        for _ in 0..(duration / self.scenario.control_period).round() as usize {
+            (a, b) = match (self.run(a, 1, &trajectory), self.run(b, 1, &trajectory)) {
+                (Ok(a), Ok(b)) => (a, b),
+                (Err(e), _) | (_, Err(e)) => return Ok((out, Some(e))),
+            };
+            out.push(a.flow.plant.q.iter().zip(&b.flow.plant.q).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())));
+        }
+        Ok((out, None))
+    }
+
     /// Flies the hover from rest for `duration` s (the check of a margin by simulation):
     /// the plant's `q` every control period, and why the flight stopped if it did.
     pub fn fly(&self, duration: f64) -> (Vec<Vec<f64>>, Option<String>) {
@@ -331,7 +372,7 @@ impl Hover<'_> {
         values.sort_by(|p, q| q.0.hypot(q.1).total_cmp(&p.0.hypot(p.1)));
         let spectral_radius = values.first().map_or(0.0, |v| v.0.hypot(v.1));
         let modes = self.modes(&a, n, &values);
-        Ok(Linearization { spectral_radius, eigenvalues: values, modes, states: n, residual, newton_steps })
+        Ok(Linearization { spectral_radius, eigenvalues: values, modes, states: n, residual, newton_steps, state: x })
     }
 
     /// The [`MODES`] slowest modes with the plant coordinates they move (the plant's `q` is
