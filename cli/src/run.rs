@@ -4,7 +4,7 @@ use std::io::IsTerminal;
 use std::path::Path;
 
 use skyarm_sim::Scenario;
-use skyarm_sim::experiments::montecarlo::{Study, Summary, run_study};
+use skyarm_sim::experiments::montecarlo::{Study, Summary};
 use skyarm_sim::experiments::{paper, report};
 
 /// A progress bar only where a person watches.
@@ -79,6 +79,60 @@ pub fn replay(study: &Study, index: usize, dir: &Path) -> Result<(), String> {
 /// ablations.
 /// Trials per condition of each study model (`model-spec/study/`) in `skyarm run --full`.
 pub const MODEL_TRIALS: usize = 50;
+
+/// The margins of the shipped controller on every shipped model and of the paper's
+/// controller (as written and with `K_N` alone) on the study's, into `out/margins.json`, and
+/// the report's section.
+/// The study whose failures are set beside the margins: the IMU suite's navigation filter is
+/// not linearised yet, so the same plants sensed by differentiation.
+const DIFFERENTIATED: &str = "montecarlo_full_uncertainty_differentiated";
+
+fn margins_section(out: &Path, threads: usize, differentiated: &[skyarm_sim::experiments::montecarlo::Trial]) -> Result<String, String> {
+    use skyarm_sim::experiments::ablate::VARIANTS;
+    use skyarm_sim::margins::report;
+    let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads };
+    let scenario = Scenario::default();
+    let variant = |name: &str| VARIANTS.iter().find(|v| v.name == name);
+    let mut runs: Vec<(String, &str, Option<&skyarm_sim::experiments::ablate::Variant>)> =
+        ["tilthex_arm2", "tilthex_arm4", "tilthex_arm7_urdf"].iter().map(|m| (format!("skyarm margins --model {m}"), *m, None)).collect();
+    for name in ["paper", "paper_with_null_damping"] {
+        runs.push((format!("skyarm margins --model tilthex_arm4 --variant {name}"), "tilthex_arm4", variant(name)));
+    }
+    let reports: Vec<(String, Result<report::Report, String>)> =
+        runs.into_iter().map(|(command, model, v)| (command, report::report(model, &scenario, v, 0, threads))).collect();
+    let full = Scenario::full_uncertainty_differentiated();
+    let command = "skyarm margins --model tilthex_arm4 --scenario scenarios/full_uncertainty_differentiated.yaml";
+    let beside = report::report("tilthex_arm4", &full, None, 0, threads);
+    let mut section = report::markdown(&reports);
+    section += &format!(
+        "### The study's failures beside the margins
+
+The margins of every realistic error's setting (`{command}`) beside the trials of `{DIFFERENTIATED}` (the same plants as the IMU suite's study, sensed by differentiation, since the navigation filter is not linearised yet): each kind's magnitude as the trial drew it (the largest over the rotors, whose margins are rotor 1's: the platform is symmetric).\n\n"
+    );
+    match &beside {
+        Ok(r) => {
+            section += &report::markdown(&[(command.to_string(), Ok(r.clone()))]).replacen("## Stability margins at hover\n\n", "", 1);
+            for k in [1.0, 2.0] {
+                section += &skyarm_sim::margins::beside::table(r, differentiated, k, full.rotor_time_constant);
+                section += "\n";
+            }
+        }
+        Err(e) => section += &format!("`{command}`: {e}\n\n"),
+    }
+    let mut reports = reports;
+    reports.push((command.to_string(), beside));
+    let json: Vec<serde_json::Value> = reports
+        .iter()
+        .map(|(command, r)| match r {
+            Ok(r) => serde_json::json!({ "command": command, "report": r }),
+            Err(e) => serde_json::json!({ "command": command, "error": e }),
+        })
+        .collect();
+    let path = out.join("margins.json");
+    let text = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?;
+    std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(section)
+}
 
 pub fn run_all(out: &Path, trials: usize, threads: usize, full: bool) -> Result<(), String> {
     use skyarm_sim::experiments::{ablate, seeds};
@@ -164,16 +218,30 @@ pub fn run_all(out: &Path, trials: usize, threads: usize, full: bool) -> Result<
         }
     }
     let mut studies = Vec::new();
+    let mut differentiated = Vec::new();
     for (title, dir, study) in plan {
-        let summary = run_study(&study, &out.join(&dir), progress())?;
+        let (summary, trials) = skyarm_sim::experiments::montecarlo::run_study_with_trials(&study, &out.join(&dir), progress())?;
+        if dir == DIFFERENTIATED {
+            differentiated = trials;
+        }
         eprint!("{title}: {}", render_study(&summary));
         studies.push(report::Part { title, dir, command: command.into(), summary });
     }
     let ablations =
         if full { Some(ablate::run("tilthex_arm4", trials, &first, threads, &out.join("ablations"), progress())?) } else { None };
+    let margins = margins_section(out, threads, &differentiated)?;
+    eprintln!("margins done ({:.1} s)", start.elapsed().as_secs_f64());
     let seconds = start.elapsed().as_secs_f64();
-    let contents =
-        report::Contents { one: &one, two: &two, seeds: &spread, studies: &studies, ablations: ablations.as_ref(), command, seconds };
+    let contents = report::Contents {
+        one: &one,
+        two: &two,
+        seeds: &spread,
+        studies: &studies,
+        ablations: ablations.as_ref(),
+        margins: &margins,
+        command,
+        seconds,
+    };
     report::write(&out.join("report.md"), &contents)?;
     println!("report: {} (run time {seconds:.1} s)", out.join("report.md").display());
     Ok(())

@@ -127,7 +127,12 @@ impl<T: Real, const NQ: usize> EstimatorState<T, NQ> {
     pub fn visit_states(&mut self, f: &mut dyn FnMut(&mut T)) {
         if let Some(applied) = self.last_applied.as_mut() {
             let estimates = self.position.iter_mut().chain(self.velocity.iter_mut()).chain(self.disturbance.iter_mut());
-            estimates.chain(self.past.iter_mut().flatten()).chain(applied.iter_mut()).for_each(f);
+            estimates.chain(applied.iter_mut()).for_each(&mut *f);
+            // The ring oldest first: in memory order its meaning would turn with `steps`,
+            // and a map over one period would not be the same map the next period.
+            self.past.rotate_left((self.steps + 1) % MAX_LATENCY_STEPS);
+            self.past.iter_mut().flatten().for_each(&mut *f);
+            self.past.rotate_right((self.steps + 1) % MAX_LATENCY_STEPS);
         }
     }
 

@@ -283,3 +283,30 @@ fn eval_derivatives_by_spec_match_the_golden_values() {
         "`qdd` has 0 entries",
     );
 }
+
+/// `skyarm margins --json` has the documented keys, every margin below its range or absent
+/// with a reason; a scenario the linearisation cannot take and an unknown variant are refused.
+#[test]
+fn margins_json_has_the_documented_keys() {
+    let (code, out, err) = skyarm(&["margins", "--model", "tilthex_arm2", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let rho = v["spectral_radius"].as_f64().unwrap();
+    assert!(rho > 0.9 && rho < 1.0, "the shipped controller hovers: {rho}");
+    assert!(!v["modes"].as_array().unwrap().is_empty());
+    let margins = v["margins"].as_array().unwrap();
+    assert!(margins.len() >= 12);
+    for m in margins {
+        let (kind, limited_by) = (m["kind"].as_str().unwrap(), m["limited_by"].as_str().unwrap());
+        assert!(m["unit"].is_string() && !limited_by.is_empty(), "{m}");
+        match m["value"].as_f64() {
+            // A time constant and a delay are reported as reached (the nominal 25 ms and 4 ms on).
+            Some(value) => assert!(value > 0.0 && value <= m["range"].as_f64().unwrap() + 0.03, "{kind}: {value}"),
+            None => assert!(limited_by.starts_with("stable over the whole range"), "{kind}: {limited_by}"),
+        }
+    }
+    refuses(&["margins", "--model", "tilthex_arm2", "--variant", "nosuch"], "not one of all, shipped");
+    let imu = format!("{}/../../scenarios/full_uncertainty.yaml", env!("CARGO_MANIFEST_DIR"));
+    refuses(&["margins", "--model", "tilthex_arm2", "--scenario", &imu], "navigation filter is not in the linearisation");
+    refuses(&["margins", "--model", "tilthex_arm2", "--variant", "take_off"], "not the loop at hover");
+}

@@ -171,13 +171,18 @@ pub fn eight(position: [f64; 3], rotation: [[f64; 3]; 3]) -> Trajectory {
 
 /// Runs the study and writes `summary.json`, `trials.csv` and `fig7.png` into `dir`.
 pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, String> {
+    run_study_with_trials(study, dir, progress).map(|(summary, _)| summary)
+}
+
+/// [`run_study`], the trials kept.
+pub fn run_study_with_trials(study: &Study, dir: &Path, progress: bool) -> Result<(Summary, Vec<Trial>), String> {
     let start = std::time::Instant::now();
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let trials = fly_trials(study, |_| true, progress)?;
     let mut summary = summarize(study, &trials);
     summary.seconds = start.elapsed().as_secs_f64();
     write_results(dir, &summary, &trials)?;
-    Ok(summary)
+    Ok((summary, trials))
 }
 
 /// The trials of the study (in the order of its seeds, then conditions, then index) whose

@@ -27,6 +27,8 @@ pub struct Contents<'a> {
     pub seeds: &'a [SeedOutcome],
     pub studies: &'a [Part],
     pub ablations: Option<&'a Ablations>,
+    /// The "Stability margins" section (`margins::report::markdown`).
+    pub margins: &'a str,
     /// The command that wrote the report (`skyarm run` or `skyarm run --full`).
     pub command: &'a str,
     pub seconds: f64,
@@ -211,6 +213,7 @@ pub fn write(path: &std::path::Path, c: &Contents) -> Result<(), String> {
         );
         let _ = writeln!(r, "{}", super::ablate::table(a));
     }
+    r += c.margins;
     std::fs::write(path, r).map_err(|e| format!("{}: {e}", path.display()))
 }
 

@@ -85,6 +85,32 @@ fn eliminate<T: Field>(mut m: Vec<Vec<T>>, mut b: Vec<T>) -> Option<Vec<T>> {
     Some(x)
 }
 
+/// `det(M)` by elimination with partial pivoting (for tests of eigenvalues).
+#[cfg(test)]
+pub(super) fn determinant(mut m: Vec<Vec<Complex>>) -> Complex {
+    let n = m.len();
+    let mut det = Complex(1.0, 0.0);
+    for col in 0..n {
+        let pivot = (col..n).max_by(|&i, &j| m[i][col].norm().total_cmp(&m[j][col].norm())).unwrap_or(col);
+        if m[pivot][col].norm() == 0.0 {
+            return Complex(0.0, 0.0);
+        }
+        if pivot != col {
+            m.swap(col, pivot);
+            det = Complex(0.0, 0.0) - det;
+        }
+        det = det * m[col][col];
+        for row in col + 1..n {
+            let factor = m[row][col] / m[col][col];
+            for k in col..n {
+                let sub = factor * m[col][k];
+                m[row][k] = m[row][k] - sub;
+            }
+        }
+    }
+    det
+}
+
 /// `x` with `A x = b` for the row-major `n x n` matrix `a`, or `None` for a singular `A`.
 pub fn solve(a: &[f64], n: usize, b: &[f64]) -> Option<Vec<f64>> {
     eliminate((0..n).map(|i| a[i * n..(i + 1) * n].to_vec()).collect(), b.to_vec())

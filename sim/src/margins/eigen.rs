@@ -9,7 +9,7 @@
 #![allow(clippy::needless_range_loop)]
 
 /// Eigenvalues `(re, im)` of the row-major `n x n` matrix `a`, or `None` when the QR
-/// iteration does not converge (within `100 n` iterations) or `a` is not finite.
+/// iteration does not converge (100 iterations on one eigenvalue) or `a` is not finite.
 pub fn eigenvalues(a: &[f64], n: usize) -> Option<Vec<(f64, f64)>> {
     if a.iter().any(|v| !v.is_finite()) {
         return None;
@@ -81,8 +81,6 @@ fn balance(a: &mut [Vec<f64>]) {
         }
     }
 }
-
-/// Upper Hessenberg form by Gaussian elimination with pivoting, each step a similarity; the
 
 /// Reduces `a` to upper Hessenberg form by stabilised elementary similarities (`elmhes`).
 fn hessenberg(a: &mut [Vec<f64>]) {
@@ -332,5 +330,41 @@ mod tests {
             // The repeated 0.2 is defective-free (diagonal) here: round-off, not its square root.
             assert!((g.0 - w.0).abs() < 1e-12 && (g.1 - w.1).abs() < 1e-12, "{got:?} against {want:?}");
         }
+    }
+
+    /// A delay line (a nilpotent chain, each state the previous one's copy) feeding a
+    /// rotation block, and a state nobody reads: what a closed loop's Jacobian looks like.
+    /// The chain's zeros and the unread state are isolated; the pair is the rotation's.
+    #[test]
+    fn isolates_delay_lines_and_unread_states() {
+        let n = 6;
+        let (c, s) = (0.95 * 0.2f64.cos(), 0.95 * 0.2f64.sin());
+        let mut a = vec![0.0; n * n];
+        // States 0..3: a delay line x0 <- input from state 4, x1 <- x0, x2 <- x1.
+        a[4] = 0.3;
+        a[n] = 1.0;
+        a[2 * n + 1] = 1.0;
+        // States 3, 4: a rotation fed by the line's end; state 5 copies 3, nobody reads it.
+        a[3 * n + 2] = 0.5;
+        a[3 * n + 3] = c;
+        a[3 * n + 4] = -s;
+        a[4 * n + 3] = s;
+        a[4 * n + 4] = c;
+        a[5 * n + 3] = 1.0;
+        let got = eigenvalues(&a, n).unwrap();
+        // Whatever the coupling, the spectrum is the loop's: here the line feeds back through
+        // the rotation, so compare against the characteristic polynomial's roots by residual.
+        for &(re, im) in &got {
+            // det(A - z I) = 0 at each eigenvalue: |det| by Gaussian elimination over C.
+            let z = super::super::dense::Complex(re, im);
+            let m: Vec<Vec<super::super::dense::Complex>> = (0..n)
+                .map(|i| {
+                    (0..n).map(|j| super::super::dense::Complex(a[i * n + j], 0.0) - if i == j { z } else { Default::default() }).collect()
+                })
+                .collect();
+            assert!(super::super::dense::determinant(m).norm() < 1e-12, "{re} {im}: {got:?}");
+        }
+        assert_eq!(got.len(), n);
+        assert!(got.iter().any(|&(re, im)| re == 0.0 && im == 0.0), "the unread state's 0: {got:?}");
     }
 }

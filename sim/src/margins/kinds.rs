@@ -212,7 +212,7 @@ pub fn linearize_with(hover: &Hover, kind: ErrorKind, m: f64) -> Result<super::L
 /// The margin of `kind` for `hover`.
 pub fn margin(hover: &Hover, kind: ErrorKind) -> Margin {
     let range = kind.range(hover);
-    let critical = super::critical_radius(hover.scenario.control_period);
+    let critical = super::critical_radius(hover.map_period());
     let base = Margin { kind: kind.name(), value: None, from_rest: None, unit: kind.unit(), range, limited_by: String::new() };
     let start = match hover.warm_up() {
         Ok(x) => x,

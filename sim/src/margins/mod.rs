@@ -8,6 +8,7 @@
 //! A margin is the smallest magnitude of one error kind, alone, at which `rho` reaches 1
 //! (bisection). It is a statement about hover: saturation, manoeuvres and noise are not in it.
 
+pub mod beside;
 mod dense;
 mod eigen;
 mod kinds;
@@ -80,7 +81,8 @@ pub struct Linearization {
 /// not see it, nor should a margin. 10 s is the length of the margins' check flights.
 pub const GROWTH_HORIZON: f64 = 10.0;
 
-/// `exp(T / GROWTH_HORIZON)`: the spectral radius at which a margin is reached.
+/// `exp(T / GROWTH_HORIZON)`: the spectral radius at which a margin is reached, for a map
+/// over `T` s.
 pub fn critical_radius(period: f64) -> f64 {
     (period / GROWTH_HORIZON).exp()
 }
@@ -290,11 +292,29 @@ impl Hover<'_> {
         (qs, None)
     }
 
-    /// `F(x)`: one control period from `base` with its state set to `x`.
+    /// The control periods the map `F` spans: one, or with the IMU suite as many as one
+    /// motion-capture sample takes when it comes slower (the loop is then periodic in that,
+    /// not in one period; a rate that is no whole fraction of the control rate makes no
+    /// periodic loop and is linearised over the nearest whole number). The sensing without
+    /// the suite samples the motion capture every control period.
+    pub fn map_periods(&self) -> usize {
+        let rate = self.scenario.motion_capture_rate;
+        match self.scenario.imu {
+            Some(_) if rate > 0.0 => (1.0 / (rate * self.scenario.control_period)).round().max(1.0) as usize,
+            _ => 1,
+        }
+    }
+
+    /// The time the map `F` spans, s.
+    pub fn map_period(&self) -> f64 {
+        self.map_periods() as f64 * self.scenario.control_period
+    }
+
+    /// `F(x)`: [`Hover::map_periods`] control periods from `base` with its state set to `x`.
     fn period(&self, base: &Snapshot, x: &[f64], trajectory: &Trajectory) -> Result<Vec<f64>, String> {
         let mut s = base.clone();
         s.set(x)?;
-        self.run(s, 1, trajectory)?.state()
+        self.run(s, self.map_periods(), trajectory)?.state()
     }
 
     /// `dF/dx` at `x`, row-major, by central differences with steps `1e-6 max(1, |x_i|)`
@@ -394,7 +414,7 @@ impl Hover<'_> {
                     moved.sort_by(|p, q| q.1.total_cmp(&p.1));
                     moved
                 });
-                Mode::new(z, self.scenario.control_period, coordinates)
+                Mode::new(z, self.map_period(), coordinates)
             })
             .collect()
     }

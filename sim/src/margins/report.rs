@@ -90,7 +90,7 @@ pub fn report(model_name: &str, scenario: &Scenario, variant: Option<&Variant>, 
         }
         let lin = hover.linearize()?;
         let kinds = ErrorKind::all(hover.nominal.joints.len(), rotor);
-        let margins = if lin.spectral_radius >= super::critical_radius(hover.scenario.control_period) {
+        let margins = if lin.spectral_radius >= super::critical_radius(hover.map_period()) {
             kinds
                 .iter()
                 .map(|k| Margin {
@@ -147,4 +147,30 @@ pub fn render(r: &Report) -> String {
 
 fn moves(m: &super::Mode) -> String {
     m.coordinates.iter().take(4).map(|(c, w)| format!("{c} {w:.2}")).collect::<Vec<_>>().join(", ")
+}
+
+/// The report's "Stability margins" section: each report's table (markdown), with the
+/// command that reproduces it.
+pub fn markdown(reports: &[(String, Result<Report, String>)]) -> String {
+    let mut out = String::from("## Stability margins at hover\n\n");
+    out += "Written by `skyarm margins` (docs/simulation.md, \"Margins\"). ";
+    out += ASSUMPTIONS;
+    out += "\n\n";
+    for (command, r) in reports {
+        out += &format!("`{command}`");
+        match r {
+            Err(e) => out += &format!(": {e}\n\n"),
+            Ok(r) => {
+                let slowest = r.modes.first().map_or(String::new(), |m| format!("; slowest mode |z| {:.6}, {}", m.modulus, moves(m)));
+                out += &format!(": spectral radius {:.6} over {} states{slowest} ({:.0} s)\n\n", r.spectral_radius, r.states, r.seconds);
+                out += "| error | margin | from rest | unit | limited by |\n|---|---|---|---|---|\n";
+                for m in &r.margins {
+                    let value = |v: Option<f64>| v.map_or("-".into(), |v| format!("{v:.4}"));
+                    out += &format!("| {} | {} | {} | {} | {} |\n", m.kind, value(m.value), value(m.from_rest), m.unit, m.limited_by);
+                }
+                out += "\n";
+            }
+        }
+    }
+    out
 }

@@ -87,9 +87,12 @@ mod tests {
 
     #[test]
     fn gain_margin_of_a_delayed_scalar_loop() {
+        // At K = 0 the loop is an integrator, |z| = 1: the search starts from a small gain.
+        let base = 0.01;
         for d in [1, 2, 5] {
-            let found = boundary(1.5, Steps::Halvings(52), |k| (rho(k, d) >= 1.0, ()));
-            let Boundary::At(k, ()) = found else { panic!("{found:?}") };
+            let found = boundary(1.5, Steps::Halvings(52), |m| (rho(base + m, d) >= 1.0, ()));
+            let Boundary::At(m, ()) = found else { panic!("{found:?}") };
+            let k = base + m;
             // rho crosses 1 with slope O(1) in K: the bisection's 1.5 / 2^52 and the
             // eigenvalues' round-off (~1e-15) bound the error.
             assert!((k - critical_gain(d)).abs() < 1e-13, "d = {d}: {k} against {}", critical_gain(d));
@@ -104,6 +107,7 @@ mod tests {
             (rho(0.2, (delay / period).round() as usize) >= 1.0, (delay / period).round())
         });
         assert_eq!(found, Boundary::At(8.0 * period, 8.0));
+        assert!(rho(0.2, 7) < 1.0 && rho(0.2, 8) > 1.0);
         assert!(critical_gain(7) > 0.2 && critical_gain(8) < 0.2);
         assert_eq!(boundary(1.0, Steps::Halvings(4), |_| (true, ())), Boundary::UnstableAtNominal);
         assert_eq!(boundary(1.0, Steps::Halvings(4), |_| (false, ())), Boundary::BeyondRange);
