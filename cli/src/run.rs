@@ -119,6 +119,13 @@ The margins of every realistic error's setting (`{command}`) beside the trials o
         }
         Err(e) => section += &format!("`{command}`: {e}\n\n"),
     }
+    let envelope = skyarm_sim::margins::envelope::envelope("tilthex_arm4", threads)?;
+    section += &skyarm_sim::margins::envelope::markdown(&envelope);
+    skyarm_sim::margins::envelope::plot(&envelope, &out.join("envelope.png"))?;
+    section += "\n![The delay margin against the rotor time constant](envelope.png)\n";
+    let path = out.join("envelope.json");
+    let text = serde_json::to_string_pretty(&envelope).map_err(|e| e.to_string())?;
+    std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut reports = reports;
     reports.push((command.to_string(), beside));
     let json: Vec<serde_json::Value> = reports

@@ -11,6 +11,7 @@
 pub mod beside;
 mod dense;
 mod eigen;
+pub mod envelope;
 mod kinds;
 pub mod report;
 mod search;
