@@ -111,7 +111,7 @@ The margins of every realistic error's setting (`{command}`) beside the trials o
     );
     match &beside {
         Ok(r) => {
-            section += &report::markdown(&[(command.to_string(), Ok(r.clone()))]).replacen("## Stability margins at hover\n\n", "", 1);
+            section += &report::tables(&[(command.to_string(), Ok(r.clone()))]);
             for k in [1.0, 2.0] {
                 section += &skyarm_sim::margins::beside::table(r, differentiated, k, full.rotor_time_constant);
                 section += "\n";

@@ -18,6 +18,7 @@ use core::marker::PhantomData;
 use skyarm_model::{Kernels, Parameters, Quantities, Real, Robot};
 
 use crate::allocation::bounded_inputs;
+use crate::attitude_task::{AttitudeCoefficients, AttitudeTask, attitude_correction};
 use crate::base_com::base_com_wrench;
 use crate::com_estimation::{ComCoefficients, ComEstimation, update_com};
 use crate::damped_inverse::{Damping, damped_inverse};
@@ -25,6 +26,7 @@ use crate::equations::{generalized_forces, joint_acceleration, row_dot, task_acc
 use crate::estimator::{Estimator, EstimatorCoefficients, EstimatorState};
 use crate::geometry::Mat3;
 use crate::observer::{Observer, ObserverCoefficients, ObserverState};
+use crate::redundancy::posture_gradient;
 use crate::redundancy::{Prepared, Redundancy};
 use crate::rotor_lead::{LeadCoefficients, RotorLead, RotorLeadState};
 
@@ -74,6 +76,9 @@ pub struct Settings {
     /// `Some`: the centre of mass is estimated in flight from `base_com` on
     /// (`com_estimation.rs`).
     pub com_estimation: Option<ComEstimation>,
+    /// `Some`: the base's roll and pitch held level as a second task under the end
+    /// effector's (`attitude_task.rs`) instead of by H1's gradient alone.
+    pub attitude: Option<AttitudeTask>,
     /// Control period (s), for the observer's integration and the rotor lead.
     pub period: f64,
     /// `|cos theta|` below which commands are flagged `near_singularity` (0.1: 84 deg).
@@ -94,6 +99,7 @@ impl Settings {
             rotor_lead: Some(RotorLead::default()),
             base_com: [0.0; 3],
             com_estimation: None,
+            attitude: None,
             period: 0.002,
             singularity_warning: 0.1,
             singularity_limit: 1e-3,
@@ -286,6 +292,9 @@ struct Coefficients<T, const NQ: usize> {
     /// `K_N`: the estimator's while it is on, else the redundancy's.
     null_damping: T,
     com_estimation: Option<ComCoefficients<T>>,
+    attitude: Option<AttitudeCoefficients<T>>,
+    /// H4's `k4`.
+    posture: Option<T>,
 }
 
 impl<T: Real, const NQ: usize> Coefficients<T, NQ> {
@@ -310,6 +319,8 @@ impl<T: Real, const NQ: usize> Coefficients<T, NQ> {
             model_com: model.base_com.map(T::from_f64),
             null_damping: T::from_f64(s.estimator.map_or(s.redundancy.null_damping, |e| e.null_damping)),
             com_estimation: s.com_estimation.map(|e| ComCoefficients::new(&e, s.period, model.base_mass)),
+            attitude: s.attitude.as_ref().map(AttitudeCoefficients::new),
+            posture: s.redundancy.posture.map(|p| T::from_f64(p.gain)),
         }
     }
 }
@@ -324,6 +335,8 @@ pub struct Controller<M, T, const NQ: usize, const NU: usize> {
     rotor_lead: RotorLeadState<T, NU>,
     /// The damped inverse's inverse-iteration vector, carried between steps.
     inverse_guess: [T; 6],
+    /// H4's `q^0`: the posture at the first step (`None` before it).
+    rest: Option<[T; NQ]>,
     /// The base's centre of mass the inner loop uses (`Settings::base_com`, then estimated).
     com: [T; 3],
     /// The kernels' outputs of the step, written in place (no copy of them through the
@@ -342,6 +355,7 @@ impl<M, T: Real, const NQ: usize, const NU: usize> Clone for Controller<M, T, NQ
             estimator: self.estimator,
             rotor_lead: self.rotor_lead,
             inverse_guess: self.inverse_guess,
+            rest: self.rest,
             com: self.com,
             kernels: self.kernels,
             model: PhantomData,
@@ -365,6 +379,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             estimator: EstimatorState::default(),
             rotor_lead: RotorLeadState::default(),
             inverse_guess: [T::ZERO; 6],
+            rest: None,
             com: settings.base_com.map(T::from_f64),
             kernels: Quantities::zeros(),
             model: PhantomData,
@@ -460,8 +475,15 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         let inverse = damped_inverse(&k.jacobian, c.damping, &mut self.inverse_guess).ok_or(ControlFault::Jacobian)?;
         let mut gradient = [T::ZERO; NQ];
         let objectives = c.objectives.gradient(q, &mut gradient);
+        if let Some(gain) = c.posture {
+            let rest = *self.rest.get_or_insert(*q);
+            posture_gradient(gain, &rest, q, &mut gradient);
+        }
         let z: [T; NQ] = core::array::from_fn(|i| -gradient[i] - c.null_damping * qd[i]);
-        let uq = joint_acceleration(k, qd, &task.task, &inverse, &z);
+        let mut uq = joint_acceleration(k, qd, &task.task, &inverse, &z);
+        if let Some(attitude) = &c.attitude {
+            attitude_correction(attitude, &k.jacobian, &inverse, q, qd, &mut uq);
+        }
 
         // Eq. (8): [u; tau_arm] = K^-1 (M u_q + c + d + g), K = blockdiag(G_w, I), with the
         // observer's estimate taken out of what is asked of the plant.

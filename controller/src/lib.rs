@@ -29,6 +29,7 @@
 extern crate std;
 
 pub mod allocation;
+pub mod attitude_task;
 pub mod base_com;
 mod cholesky;
 pub mod com_estimation;
@@ -42,6 +43,7 @@ pub mod observer;
 pub mod redundancy;
 pub mod rotor_lead;
 
+pub use attitude_task::AttitudeTask;
 pub use com_estimation::ComEstimation;
 pub use damped_inverse::Damping;
 pub use estimator::Estimator;

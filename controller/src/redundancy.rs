@@ -22,6 +22,15 @@
 //!   continuous), since a joint driven deep into `tan^2` meets a stiffness no delayed loop
 //!   follows (`JointLimits::bounded`).
 //!
+//! - H4 (not in the paper), a posture: `k4 / 2 sum_arm (q_i - q_i^0)^2` about the arm's
+//!   posture at the first step. H1 and H3 leave the arm's self-motion (the base translating
+//!   while the arm turns back under it, the end effector still) with damping `K_N` but
+//!   almost no stiffness: a constant moment the observer has not yet learnt (a centre of mass
+//!   off the frame) throws the arm 0.24 rad within a second (8 mm on tilthex_arm4), and it
+//!   takes minutes to return; the displaced posture spreads the rotors towards their bounds
+//!   (docs/simulation.md, "Margins"). H4 is applied by the law (`Posture`), which keeps
+//!   `q^0`.
+//!
 //! `m` is the number of terms of each sum (the paper's `n`), so that gains do not scale
 //! with the number of joints.
 
@@ -115,12 +124,27 @@ pub struct JointLimits {
     pub bounded: bool,
 }
 
+/// H4 settings: the stiffness `k4` (1/s^2) of the arm's posture about the first step's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Posture {
+    pub gain: f64,
+}
+
+/// `grad H4 = k4 (q - q^0)` on the arm's coordinates (from 6 on), added into `grad`.
+pub fn posture_gradient<T: Real, const NQ: usize>(gain: T, rest: &[T; NQ], q: &[T; NQ], grad: &mut [T; NQ]) {
+    for i in 6..NQ {
+        grad[i] += gain * (q[i] - rest[i]);
+    }
+}
+
 /// The objectives in use (each optional) and the self-motion damping `K_N`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Redundancy {
     pub level: Option<LevelPlatform>,
     pub obstacles: Option<ObstacleAvoidance>,
     pub joint_limits: Option<JointLimits>,
+    pub posture: Option<Posture>,
     /// `K_N` (1/s). Self-motions the task does not see (the base rotating while the arm
     /// turns back under it) have little inertia, and a body lighter than the model raises
     /// their loop gain by the inverse of that fraction; a lighter damping leaves room for
@@ -143,6 +167,7 @@ impl Redundancy {
                 obstacles: Obstacles::default(),
             }),
             joint_limits: Some(JointLimits { gain: 1.0, normalized: true, bounded: true }),
+            posture: None,
             null_damping: 16.0,
         }
     }

@@ -19,12 +19,12 @@
 //! ```
 
 use serde::{Deserialize, Serialize};
-use skyarm_controller::ComEstimation;
 use skyarm_controller::Settings;
 use skyarm_controller::estimator::Estimator;
 use skyarm_controller::observer::Observer;
-use skyarm_controller::redundancy::{JointLimits, LevelPlatform};
+use skyarm_controller::redundancy::{JointLimits, LevelPlatform, Posture};
 use skyarm_controller::rotor_lead::RotorLead;
+use skyarm_controller::{AttitudeTask, ComEstimation};
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -40,8 +40,29 @@ pub struct ControllerConfig {
     pub joint_limits: JointLimitsConfig,
     pub inverse: InverseConfig,
     pub com_estimation: ComEstimationConfig,
+    pub attitude: AttitudeConfig,
+    pub posture: PostureConfig,
     /// m in R: where the controller takes the base's centre of mass to be at the start.
     pub base_com: Option<[f64; 3]>,
+}
+
+/// H4, the arm's posture (`skyarm_controller::redundancy::Posture`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PostureConfig {
+    pub enabled: Option<bool>,
+    /// 1/s^2
+    pub gain: Option<f64>,
+}
+
+/// The base's attitude as a second task (`skyarm_controller::attitude_task`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AttitudeConfig {
+    pub enabled: Option<bool>,
+    /// rad/s
+    pub frequency: Option<f64>,
+    pub damping: Option<f64>,
 }
 
 /// The centre-of-mass estimation (`skyarm_controller::com_estimation`).
@@ -243,6 +264,9 @@ impl ControllerConfig {
         check("inverse.lambda_max", self.inverse.lambda_max, 0.0, 10.0, false, "")?;
         check("com_estimation.time_constant", self.com_estimation.time_constant, 0.0, 60.0, true, "s")?;
         check("com_estimation.limit", self.com_estimation.limit, 0.0, 1.0, true, "m")?;
+        check("attitude.frequency", self.attitude.frequency, 0.0, 100.0, true, "rad/s")?;
+        check("attitude.damping", self.attitude.damping, 0.0, 1.0, false, "")?;
+        check("posture.gain", self.posture.gain, 0.0, 1e4, false, "1/s^2")?;
         for (axis, c) in self.base_com.iter().flatten().enumerate() {
             check(&format!("base_com[{axis}]"), Some(*c), -1.0, 1.0, false, "m")?;
         }
@@ -282,6 +306,11 @@ impl ControllerConfig {
             set(&mut e.time_constant, self.com_estimation.time_constant);
             set(&mut e.limit, self.com_estimation.limit);
         }
+        toggle(&mut settings.attitude, self.attitude.enabled, AttitudeTask::default);
+        if let Some(a) = settings.attitude.as_mut() {
+            set(&mut a.frequency, self.attitude.frequency);
+            set(&mut a.damping, self.attitude.damping);
+        }
         if let Some(c) = self.base_com {
             settings.base_com = c;
         }
@@ -289,6 +318,10 @@ impl ControllerConfig {
         set(&mut settings.damping.lambda_max, self.inverse.lambda_max);
         let r = &mut settings.redundancy;
         set(&mut r.null_damping, self.null_damping);
+        toggle(&mut r.posture, self.posture.enabled, || Posture { gain: 16.0 });
+        if let Some(p) = r.posture.as_mut() {
+            set(&mut p.gain, self.posture.gain);
+        }
         toggle(&mut r.level, self.level.enabled, || LevelPlatform { gain: 60.0, max_tilt: 0.6 });
         if let Some(h1) = r.level.as_mut() {
             set(&mut h1.gain, self.level.gain);

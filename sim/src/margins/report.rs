@@ -156,6 +156,12 @@ pub fn markdown(reports: &[(String, Result<Report, String>)]) -> String {
     out += "Written by `skyarm margins` (docs/simulation.md, \"Margins\"). ";
     out += ASSUMPTIONS;
     out += "\n\n";
+    out + &tables(reports)
+}
+
+/// Each report's table (markdown) after the command that reproduces it.
+pub fn tables(reports: &[(String, Result<Report, String>)]) -> String {
+    let mut out = String::new();
     for (command, r) in reports {
         out += &format!("`{command}`");
         match r {
