@@ -158,7 +158,7 @@ enum Command {
     /// Stability margins at hover from the linearisation of the closed loop: the spectral
     /// radius of the one-control-period map and its slowest modes, then for each error kind
     /// alone the smallest magnitude at which hover loses stability, and the smallest at which
-    /// a start from rest fails within 2 s. Assumes hover at the study's start, noise,
+    /// a start from rest fails within 1.5 s. Assumes hover at the study's start, noise,
     /// quantisation and dropouts off, the law keeping its nominal model; saturation and
     /// manoeuvres are not in it (docs/simulation.md, "Margins").
     Margins {

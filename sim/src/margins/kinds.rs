@@ -178,7 +178,7 @@ pub struct Margin {
 }
 
 /// The flight from rest that `Margin::from_rest` asks to survive, s.
-pub const FROM_REST: f64 = 2.0;
+pub const FROM_REST: f64 = 1.5;
 
 /// Continuation segments over the whole range, and control periods per segment and at
 /// the end: the loop is carried from the nominal hover to the error's magnitude in steps
@@ -229,7 +229,7 @@ pub fn margin(hover: &Hover, kind: ErrorKind) -> Margin {
         (unstable, lin)
     });
     let coarse = match kind.steps(hover) {
-        Steps::Halvings(_) => Steps::Halvings(6),
+        Steps::Halvings(_) => Steps::Halvings(5),
         multiples => multiples,
     };
     let from_rest = match boundary(range, coarse, |m| (kind.apply(hover, m).fly(FROM_REST).1.is_some(), ())) {

@@ -14,7 +14,7 @@ where it is), noise, quantisation and dropouts off; a statement about the loop's
 manoeuvres are not in it (a rotor at its bound there is linearised clamped); each error alone on the nominal plant, the law keeping the nominal model; \
 `value`: the smallest magnitude at which the spectral radius of the one-control-period map reaches 1 (a mode \
 growing by e within 10 s); `from_rest`: \
-the smallest at which a hover started from rest with the error stops within 2 s.";
+the smallest at which a hover started from rest with the error stops within 1.5 s.";
 
 #[derive(Clone, Debug, Serialize)]
 pub struct Report {
