@@ -404,7 +404,6 @@ fn margins(model: &str, scenario: Option<&str>, variant: &str, rotor: usize, jso
     if rotor == 0 {
         return Err("--rotor counts from 1".into());
     }
-    let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads };
     let chosen: Vec<&skyarm_sim::experiments::ablate::Variant> = if variant == "all" {
         VARIANTS.iter().collect()
     } else {

@@ -90,7 +90,6 @@ const DIFFERENTIATED: &str = "montecarlo_full_uncertainty_differentiated";
 fn margins_section(out: &Path, threads: usize, differentiated: &[skyarm_sim::experiments::montecarlo::Trial]) -> Result<String, String> {
     use skyarm_sim::experiments::ablate::VARIANTS;
     use skyarm_sim::margins::report;
-    let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads };
     let scenario = Scenario::default();
     let variant = |name: &str| VARIANTS.iter().find(|v| v.name == name);
     let mut runs: Vec<(String, &str, Option<&skyarm_sim::experiments::ablate::Variant>)> =

@@ -264,13 +264,20 @@ fn realistic_errors(m: &mut Model, d: &mut Drawer, arm: f64, rng: &mut Rng) {
         r.axis = tilted.scale(1.0 / tilted.norm());
     }
     let c: [f64; 3] = core::array::from_fn(|k| d.offset(format!("com.{k}"), e.center_of_mass * arm, rng));
+    about_com(m, c);
+    d.draw.com_offset = c;
+    d.draw.joint_offsets = (0..m.joints.len()).map(|j| d.offset(format!("joint_zero.{}", j + 1), e.joint_offset, rng)).collect();
+}
+
+/// `m` written about its base's true centre of mass, `c` from the frame's origin in R: the
+/// rotors and the arm's mount moved by `-c` (the plant's coordinates are the centre of
+/// mass's; the sensors see the frame at `+c`).
+pub(crate) fn about_com(m: &mut Model, c: [f64; 3]) {
     let c = skyarm_spec::linalg::Vec3(c);
     for r in m.rotors.iter_mut() {
         r.position = r.position - c;
     }
     m.mount.pos = m.mount.pos - c;
-    d.draw.com_offset = c.0;
-    d.draw.joint_offsets = (0..m.joints.len()).map(|j| d.offset(format!("joint_zero.{}", j + 1), e.joint_offset, rng)).collect();
 }
 
 /// Two unit vectors normal to the unit vector `n` and to each other.

@@ -8,7 +8,7 @@
 use serde::Serialize;
 
 use super::report::with_hover;
-use super::{ErrorKind, critical_radius, margin};
+use super::{ErrorKind, critical_radius, margin, parallel, workers};
 use crate::Scenario;
 use crate::experiments::ablate::VARIANTS;
 
@@ -48,10 +48,10 @@ fn variant(name: &str) -> Option<&'static crate::experiments::ablate::Variant> {
     VARIANTS.iter().find(|v| v.name == name && name != "shipped")
 }
 
-/// The envelope of `model`, the grid's cells spread over `threads` workers.
+/// The envelope of `model`, the grid's cells spread over `threads` workers (0: one per core).
 pub fn envelope(model: &str, threads: usize) -> Result<Envelope, String> {
     let jobs: Vec<(f64, f64)> = TIME_CONSTANTS.iter().flat_map(|&t| DELAYS.iter().map(move |&d| (t, d))).collect();
-    let cells = parallel(&jobs, threads, |&(t, d)| Cell {
+    let cells = parallel(vec![(); workers(threads)], &jobs, |_, &(t, d)| Cell {
         rotor_time_constant: t,
         delay: d,
         spectral_radius: VARIANT_NAMES
@@ -59,7 +59,7 @@ pub fn envelope(model: &str, threads: usize) -> Result<Envelope, String> {
             .map(|name| with_hover(model, &scenario(t, d), variant(name), |h| h.linearize()).ok().map(|l| l.spectral_radius))
             .collect(),
     });
-    let delay_margins = parallel(&CURVE, threads, |&t| {
+    let delay_margins = parallel(vec![(); workers(threads)], &CURVE, |_, &t| {
         let margins = VARIANT_NAMES
             .iter()
             .map(|name| with_hover(model, &scenario(t, 0.0), variant(name), |h| Ok(margin(h, ErrorKind::Delay).value)).ok().flatten())
@@ -73,25 +73,6 @@ pub fn envelope(model: &str, threads: usize) -> Result<Envelope, String> {
         cells,
         delay_margins,
     })
-}
-
-/// `f` over `jobs` on `threads` scoped workers, in order.
-fn parallel<J: Sync, R: Send>(jobs: &[J], threads: usize, f: impl Fn(&J) -> R + Sync) -> Vec<R> {
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let out: std::sync::Mutex<Vec<Option<R>>> = std::sync::Mutex::new((0..jobs.len()).map(|_| None).collect());
-    std::thread::scope(|s| {
-        for _ in 0..threads.max(1) {
-            s.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(job) = jobs.get(i) else { break };
-                    let r = f(job);
-                    out.lock().expect("no worker panics holding the lock")[i] = Some(r);
-                }
-            });
-        }
-    });
-    out.into_inner().expect("the workers are done").into_iter().map(|r| r.expect("every job ran")).collect()
 }
 
 /// The report's tables: the grid (the spectral radius, bold where a mode grows by e within

@@ -4,8 +4,8 @@
 
 use skyarm_spec::linalg::{Mat3, Vec3};
 
-use super::Hover;
 use super::search::{Boundary, Steps, boundary};
+use super::{Hover, parallel, workers};
 
 /// One kind of plant error.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -113,10 +113,7 @@ impl ErrorKind {
                 // The plant written about its true centre of mass, sensed at the frame's origin.
                 let mut c = [0.0; 3];
                 c[axis] = f64::from(sign) * m;
-                for r in h.plant.rotors.iter_mut() {
-                    r.position = r.position - Vec3(c);
-                }
-                h.plant.mount.pos = h.plant.mount.pos - Vec3(c);
+                crate::perturb::about_com(&mut h.plant, c);
                 h.com = c;
             }
             ErrorKind::RotorPlacement(k) => {
@@ -259,28 +256,11 @@ fn reached(hover: &Hover, kind: ErrorKind, m: f64) -> f64 {
     }
 }
 
-/// Every kind's margin, two threads at a time (each linearisation is sequential).
+/// Every kind's margin on `threads` workers (0: one per core; each linearisation is sequential).
 pub fn margins(hover: &Hover, kinds: &[ErrorKind], threads: usize) -> Vec<Margin> {
-    let threads = threads.max(1).min(kinds.len().max(1));
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut out: Vec<Option<Margin>> = vec![None; kinds.len()];
-    let found = std::sync::Mutex::new(&mut out);
     // One copy of the loop per worker: the law is `Send`, not `Sync`.
-    let copies: Vec<Hover> = (0..threads).map(|_| hover.clone()).collect();
-    std::thread::scope(|s| {
-        for hover in copies {
-            let (next, found) = (&next, &found);
-            s.spawn(move || {
-                loop {
-                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(&kind) = kinds.get(i) else { break };
-                    let m = margin(&hover, kind);
-                    found.lock().expect("no worker panics holding the lock")[i] = Some(m);
-                }
-            });
-        }
-    });
-    out.into_iter().map(|m| m.expect("every kind computed")).collect()
+    let copies: Vec<Hover> = (0..workers(threads).min(kinds.len().max(1))).map(|_| hover.clone()).collect();
+    parallel(copies, kinds, |hover, &kind| margin(hover, kind))
 }
 
 /// The rotation by `angle` about the unit `axis` (Rodrigues: `I + sin K + (1 - cos) K^2`).

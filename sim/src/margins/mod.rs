@@ -421,6 +421,32 @@ impl Hover<'_> {
     }
 }
 
+/// `threads`, or one per core for 0.
+pub fn workers(threads: usize) -> usize {
+    if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads }
+}
+
+/// `f(worker, job)` over `jobs`, one scoped thread per worker state (a loop's copy where the
+/// law is `Send` but not `Sync`), the results in the jobs' order.
+fn parallel<W: Send, J: Sync, R: Send>(workers: Vec<W>, jobs: &[J], f: impl Fn(&W, &J) -> R + Sync) -> Vec<R> {
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let out: std::sync::Mutex<Vec<Option<R>>> = std::sync::Mutex::new((0..jobs.len()).map(|_| None).collect());
+    std::thread::scope(|s| {
+        for worker in workers {
+            let (next, out, f) = (&next, &out, &f);
+            s.spawn(move || {
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(job) = jobs.get(i) else { break };
+                    let r = f(&worker, job);
+                    out.lock().expect("no worker panics holding the lock")[i] = Some(r);
+                }
+            });
+        }
+    });
+    out.into_inner().expect("the workers are done").into_iter().map(|r| r.expect("every job ran")).collect()
+}
+
 /// The generalised coordinates' names: the base's position and Euler angles (docs/spec.md),
 /// then the joints'.
 pub fn coordinate_names(model: &Model) -> Vec<String> {
