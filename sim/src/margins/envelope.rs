@@ -56,7 +56,7 @@ pub fn envelope(model: &str, threads: usize) -> Result<Envelope, String> {
         delay: d,
         spectral_radius: VARIANT_NAMES
             .iter()
-            .map(|name| with_hover(model, &scenario(t, d), variant(name), |h| h.linearize()).ok().map(|l| l.spectral_radius))
+            .map(|name| with_hover(model, &scenario(t, d), variant(name), |h| h.spectral_radius()).ok())
             .collect(),
     });
     let delay_margins = parallel(vec![(); workers(threads)], &CURVE, |_, &t| {

@@ -106,6 +106,8 @@ impl ErrorKind {
     /// `template` with this error at `m` (at `m = 0` the template itself).
     pub fn apply<'a>(self, template: &Hover<'a>, m: f64) -> Hover<'a> {
         let mut h = template.clone();
+        // Another plant: the template's warm-up is not its own.
+        h.warm = Default::default();
         let nu = h.plant.rotors.len();
         let lag = h.scenario.rotor_time_constant;
         match self {
@@ -189,7 +191,7 @@ const FINAL_PERIODS: usize = 250;
 /// state `from.1` of the plant at magnitude `from.0`.
 fn linearize(hover: &Hover, kind: ErrorKind, from: (f64, &[f64]), m: f64, range: f64) -> Result<super::Linearization, String> {
     if !kind.continuous() || m == 0.0 {
-        return kind.apply(hover, m).linearize();
+        return kind.apply(hover, m).probe();
     }
     let (m0, start) = from;
     let segments = ((SEGMENTS * (m - m0).abs() / range).ceil() as usize).max(1);
@@ -238,7 +240,7 @@ pub fn margin(hover: &Hover, kind: ErrorKind) -> Margin {
         Boundary::UnstableAtNominal => Margin { limited_by: "unstable at nominal".into(), ..base },
         Boundary::BeyondRange => Margin { limited_by: format!("stable over the whole range (0 to {range:.4} {})", kind.unit()), ..base },
         Boundary::At(m, past) => {
-            let limited_by = match past {
+            let limited_by = match past.map(|lin| hover.with_modes(lin)) {
                 Ok(lin) => lin.modes.first().map_or("no states".into(), |mode| mode.describe()),
                 Err(e) => format!("the loop fails to linearise past it: {e}"),
             };
@@ -258,6 +260,8 @@ fn reached(hover: &Hover, kind: ErrorKind, m: f64) -> f64 {
 
 /// Every kind's margin on `threads` workers (0: one per core; each linearisation is sequential).
 pub fn margins(hover: &Hover, kinds: &[ErrorKind], threads: usize) -> Vec<Margin> {
+    // The warm-up once, before the copies share it (a failure is each margin's to report).
+    let _ = hover.warm_up();
     // One copy of the loop per worker: the law is `Send`, not `Sync`.
     let copies: Vec<Hover> = (0..workers(threads).min(kinds.len().max(1))).map(|_| hover.clone()).collect();
     parallel(copies, kinds, |hover, &kind| margin(hover, kind))

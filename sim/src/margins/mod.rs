@@ -41,6 +41,8 @@ pub struct Hover<'a> {
     /// Each rotor's time constant, s (the scenario's for all when `None`).
     pub rotor_time_constants: Option<Vec<f64>>,
     pub q0: Vec<f64>,
+    /// The warm-up's end (`warm_up`), once computed.
+    pub warm: std::sync::OnceLock<Result<Vec<f64>, String>>,
 }
 
 impl Clone for Hover<'_> {
@@ -53,6 +55,7 @@ impl Clone for Hover<'_> {
             com: self.com,
             rotor_time_constants: self.rotor_time_constants.clone(),
             q0: self.q0.clone(),
+            warm: self.warm.clone(),
         }
     }
 }
@@ -63,7 +66,8 @@ pub struct Linearization {
     pub spectral_radius: f64,
     /// Eigenvalues of `A`, `(re, im)`, largest modulus first.
     pub eigenvalues: Vec<(f64, f64)>,
-    /// The slowest modes (largest modulus first; one of each complex pair).
+    /// The slowest modes (largest modulus first; one of each complex pair); empty from a
+    /// probe of a bisection until [`Hover::with_modes`] adds them.
     pub modes: Vec<Mode>,
     pub states: usize,
     /// `|F(x*) - x*|_inf` at the end of Newton's iterations, and how many it took.
@@ -72,6 +76,9 @@ pub struct Linearization {
     /// The loop state linearised at (the start of a continuation to a nearby plant).
     #[serde(skip)]
     pub state: Vec<f64>,
+    /// `A`, row-major (for the modes' eigenvectors).
+    #[serde(skip)]
+    jacobian: Vec<f64>,
 }
 
 /// The growth that counts as a loss of stability: a mode that grows by `e` within
@@ -338,15 +345,34 @@ impl Hover<'_> {
 
     /// The linearisation at hover, after a warm-up from rest.
     pub fn linearize(&self) -> Result<Linearization, String> {
+        Ok(self.with_modes(self.probe()?))
+    }
+
+    /// The loop state after the warm-up from rest (the start of a continuation), computed
+    /// once per hover (and kept by its clones).
+    pub fn warm_up(&self) -> Result<Vec<f64>, String> {
+        self.warm.get_or_init(|| self.settle(None, WARM_UP_PERIODS)?.state()).clone()
+    }
+
+    /// The spectral radius alone (no modes).
+    pub fn spectral_radius(&self) -> Result<f64, String> {
+        Ok(self.probe()?.spectral_radius)
+    }
+
+    /// The linearisation after the warm-up, without modes.
+    fn probe(&self) -> Result<Linearization, String> {
         self.linearize_at(self.settle(None, WARM_UP_PERIODS)?)
     }
 
-    /// The loop state after the warm-up from rest (the start of a continuation).
-    pub fn warm_up(&self) -> Result<Vec<f64>, String> {
-        self.settle(None, WARM_UP_PERIODS)?.state()
+    /// `lin` with its slowest modes: their eigenvectors cost several times the eigenvalues,
+    /// so the probes of a bisection go without.
+    pub fn with_modes(&self, mut lin: Linearization) -> Linearization {
+        lin.modes = self.modes(&lin.jacobian, lin.states, &lin.eigenvalues);
+        lin
     }
 
-    /// The linearisation after `periods` from the loop state `start` of a nearby plant.
+    /// The linearisation (without modes) after `periods` from the loop state `start` of a
+    /// nearby plant.
     pub fn linearize_from(&self, start: &[f64], periods: usize) -> Result<Linearization, String> {
         self.linearize_at(self.settle(Some(start), periods)?)
     }
@@ -392,8 +418,16 @@ impl Hover<'_> {
         let mut values = eigenvalues(&a, n).ok_or("the QR iteration did not converge")?;
         values.sort_by(|p, q| q.0.hypot(q.1).total_cmp(&p.0.hypot(p.1)));
         let spectral_radius = values.first().map_or(0.0, |v| v.0.hypot(v.1));
-        let modes = self.modes(&a, n, &values);
-        Ok(Linearization { spectral_radius, eigenvalues: values, modes, states: n, residual, newton_steps, state: x })
+        Ok(Linearization {
+            spectral_radius,
+            eigenvalues: values,
+            modes: Vec::new(),
+            states: n,
+            residual,
+            newton_steps,
+            state: x,
+            jacobian: a,
+        })
     }
 
     /// The [`MODES`] slowest modes with the plant coordinates they move (the plant's `q` is

@@ -75,7 +75,16 @@ pub fn with_hover<R>(
     let p = model(model_name)?;
     let q0 = start_state(&p.model, 1.5, &bent_arm(&p.model));
     let (law, _) = configured(&p, &RunOptions::new(scenario.clone()));
-    let hover = Hover { nominal: &p.model, law, scenario, plant: p.model.clone(), com: [0.0; 3], rotor_time_constants: None, q0 };
+    let hover = Hover {
+        nominal: &p.model,
+        law,
+        scenario,
+        plant: p.model.clone(),
+        com: [0.0; 3],
+        rotor_time_constants: None,
+        q0,
+        warm: Default::default(),
+    };
     f(&hover)
 }
 
