@@ -20,11 +20,13 @@ use skyarm_model::{Kernels, Parameters, Quantities, Real, Robot};
 use crate::allocation::bounded_inputs;
 use crate::attitude_task::{AttitudeCoefficients, AttitudeTask, attitude_correction};
 use crate::base_com::base_com_wrench;
+use crate::cholesky;
 use crate::com_estimation::{ComCoefficients, ComEstimation, update_com};
 use crate::damped_inverse::{Damping, damped_inverse};
 use crate::equations::{generalized_forces, joint_acceleration, row_dot, task_acceleration};
 use crate::estimator::{Estimator, EstimatorCoefficients, EstimatorState};
 use crate::geometry::Mat3;
+use crate::momentum_observer::{MomentumCoefficients, MomentumObserver, MomentumState};
 use crate::observer::{Observer, ObserverCoefficients, ObserverState};
 use crate::redundancy::posture_gradient;
 use crate::redundancy::{Prepared, Redundancy};
@@ -79,6 +81,10 @@ pub struct Settings {
     /// `Some`: the base's roll and pitch held level as a second task under the end
     /// effector's (`attitude_task.rs`) instead of by H1's gradient alone.
     pub attitude: Option<AttitudeTask>,
+    /// `Some`: the generalized-momentum observer's residual is the disturbance the inner
+    /// loop takes out, in force space (`momentum_observer.rs`), instead of the observer's or
+    /// the estimator's acceleration (the estimator, if on, still gives the velocities).
+    pub momentum_observer: Option<MomentumObserver>,
     /// Control period (s), for the observer's integration and the rotor lead.
     pub period: f64,
     /// `|cos theta|` below which commands are flagged `near_singularity` (0.1: 84 deg).
@@ -100,6 +106,7 @@ impl Settings {
             base_com: [0.0; 3],
             com_estimation: None,
             attitude: None,
+            momentum_observer: None,
             period: 0.002,
             singularity_warning: 0.1,
             singularity_limit: 1e-3,
@@ -293,6 +300,7 @@ struct Coefficients<T, const NQ: usize> {
     null_damping: T,
     com_estimation: Option<ComCoefficients<T>>,
     attitude: Option<AttitudeCoefficients<T>>,
+    momentum: Option<MomentumCoefficients<T>>,
     /// H4's `k4`.
     posture: Option<T>,
 }
@@ -320,6 +328,7 @@ impl<T: Real, const NQ: usize> Coefficients<T, NQ> {
             null_damping: T::from_f64(s.estimator.map_or(s.redundancy.null_damping, |e| e.null_damping)),
             com_estimation: s.com_estimation.map(|e| ComCoefficients::new(&e, s.period, model.base_mass)),
             attitude: s.attitude.as_ref().map(AttitudeCoefficients::new),
+            momentum: s.momentum_observer.map(|m| MomentumCoefficients::new(&m, s.period)),
             posture: s.redundancy.posture.map(|p| T::from_f64(p.gain)),
         }
     }
@@ -333,6 +342,7 @@ pub struct Controller<M, T, const NQ: usize, const NU: usize> {
     observer: ObserverState<T, NQ>,
     estimator: EstimatorState<T, NQ>,
     rotor_lead: RotorLeadState<T, NU>,
+    momentum: MomentumState<T, NQ>,
     /// The damped inverse's inverse-iteration vector, carried between steps.
     inverse_guess: [T; 6],
     /// H4's `q^0`: the posture at the first step (`None` before it).
@@ -354,6 +364,7 @@ impl<M, T: Real, const NQ: usize, const NU: usize> Clone for Controller<M, T, NQ
             observer: self.observer,
             estimator: self.estimator,
             rotor_lead: self.rotor_lead,
+            momentum: self.momentum,
             inverse_guess: self.inverse_guess,
             rest: self.rest,
             com: self.com,
@@ -378,6 +389,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             observer: ObserverState::default(),
             estimator: EstimatorState::default(),
             rotor_lead: RotorLeadState::default(),
+            momentum: MomentumState::default(),
             inverse_guess: [T::ZERO; 6],
             rest: None,
             com: settings.base_com.map(T::from_f64),
@@ -401,6 +413,9 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         }
         if c.lead.is_some() {
             self.rotor_lead.visit_states(f);
+        }
+        if c.momentum.is_some() {
+            self.momentum.visit_states(f);
         }
         if self.coefficients.com_estimation.is_some() {
             self.com.iter_mut().for_each(f);
@@ -471,6 +486,10 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         }
         M::evaluate_into(q, qd, &mut self.kernels);
         let k = &self.kernels;
+        if let Some(m) = &c.momentum {
+            let n: [T; NQ] = core::array::from_fn(|i| k.coriolis[i] + c.viscous[i] * qd[i] + k.gravity[i]);
+            self.momentum.observe(m, &k.mass_matrix, &n, qd);
+        }
         let task = task_acceleration(k, qd, desired, c.gains);
         let inverse = damped_inverse(&k.jacobian, c.damping, &mut self.inverse_guess).ok_or(ControlFault::Jacobian)?;
         let mut gradient = [T::ZERO; NQ];
@@ -487,12 +506,16 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
 
         // Eq. (8): [u; tau_arm] = K^-1 (M u_q + c + d + g), K = blockdiag(G_w, I), with the
         // observer's estimate taken out of what is asked of the plant.
-        let compensated: [T; NQ] = match (&c.estimator, &c.observer) {
-            (Some(_), _) => core::array::from_fn(|i| uq[i] - self.estimator.disturbance()[i]),
-            (None, Some(_)) => core::array::from_fn(|i| uq[i] - self.observer.disturbance()[i]),
-            (None, None) => uq,
+        let compensated: [T; NQ] = match (&c.momentum, &c.estimator, &c.observer) {
+            (Some(_), _, _) => uq,
+            (None, Some(_), _) => core::array::from_fn(|i| uq[i] - self.estimator.disturbance()[i]),
+            (None, None, Some(_)) => core::array::from_fn(|i| uq[i] - self.observer.disturbance()[i]),
+            (None, None, None) => uq,
         };
         let mut tau = generalized_forces(k, qd, &compensated, &c.viscous);
+        if c.momentum.is_some() {
+            tau.iter_mut().zip(self.momentum.residual()).for_each(|(t, r)| *t -= *r);
+        }
         if c.offset_com {
             // The wrench is quadratic in the offset: from the model's centre of mass to the
             // plant's is W(c_model + c) - W(c_model), not W(c).
@@ -516,6 +539,9 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         let mut rotors = [T::ZERO; NU];
         let clamped =
             bounded_inputs(k.allocation.as_flattened(), &wrench, u_min, u_max, &mut rotors).map_err(|_| ControlFault::Allocation)?;
+        // The wrench the inputs give within their bounds (before the lead, which only undoes
+        // the rotors' lag): what saturation took away is not a disturbance to estimate.
+        let given: [T; 6] = core::array::from_fn(|r| (0..NU).fold(T::ZERO, |s, j| s + k.allocation[r][j] * rotors[j]));
         let mut lead_clamped = 0;
         if let Some(lead) = &c.lead {
             let speeds = rotors.map(|u| u.sqrt());
@@ -523,8 +549,21 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             rotors = commanded.map(|w| w * w);
             lead_clamped = count;
         }
-        self.observer.applied(&compensated);
-        self.estimator.applied(&compensated);
+        if let Some(m) = &c.momentum {
+            self.momentum.delivered(m, &given, &tau);
+        }
+        // What the model expects the plant to do: with the residual taken out in force space,
+        // `u_q - M^-1 r` (the estimator's velocities then stay unbiased whatever `r` is, and
+        // its own disturbance estimate does not fight the residual).
+        let expected = match c.momentum.and_then(|_| cholesky::factor(&k.mass_matrix)) {
+            Some(l) => {
+                let a = cholesky::solve(&l, *self.momentum.residual());
+                core::array::from_fn(|i| compensated[i] - a[i])
+            }
+            None => compensated,
+        };
+        self.observer.applied(&expected);
+        self.estimator.applied(&expected);
         *out = Output {
             rotors,
             tau,

@@ -24,7 +24,7 @@ use skyarm_controller::estimator::Estimator;
 use skyarm_controller::observer::Observer;
 use skyarm_controller::redundancy::{JointLimits, LevelPlatform, Posture};
 use skyarm_controller::rotor_lead::RotorLead;
-use skyarm_controller::{AttitudeTask, ComEstimation};
+use skyarm_controller::{AttitudeTask, ComEstimation, MomentumObserver};
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -42,6 +42,7 @@ pub struct ControllerConfig {
     pub com_estimation: ComEstimationConfig,
     pub attitude: AttitudeConfig,
     pub posture: PostureConfig,
+    pub momentum_observer: MomentumObserverConfig,
     /// m in R: where the controller takes the base's centre of mass to be at the start.
     pub base_com: Option<[f64; 3]>,
 }
@@ -53,6 +54,17 @@ pub struct PostureConfig {
     pub enabled: Option<bool>,
     /// 1/s^2
     pub gain: Option<f64>,
+}
+
+/// The generalized-momentum observer (`skyarm_controller::momentum_observer`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MomentumObserverConfig {
+    pub enabled: Option<bool>,
+    /// rad/s
+    pub bandwidth: Option<f64>,
+    /// s
+    pub actuator_lag: Option<f64>,
 }
 
 /// The base's attitude as a second task (`skyarm_controller::attitude_task`).
@@ -266,6 +278,8 @@ impl ControllerConfig {
         check("com_estimation.limit", self.com_estimation.limit, 0.0, 1.0, true, "m")?;
         check("attitude.frequency", self.attitude.frequency, 0.0, 100.0, true, "rad/s")?;
         check("attitude.damping", self.attitude.damping, 0.0, 1.0, false, "")?;
+        check("momentum_observer.bandwidth", self.momentum_observer.bandwidth, 0.0, 500.0, true, "rad/s")?;
+        check("momentum_observer.actuator_lag", self.momentum_observer.actuator_lag, 0.0, 0.5, false, "s")?;
         check("posture.gain", self.posture.gain, 0.0, 1e4, false, "1/s^2")?;
         for (axis, c) in self.base_com.iter().flatten().enumerate() {
             check(&format!("base_com[{axis}]"), Some(*c), -1.0, 1.0, false, "m")?;
@@ -310,6 +324,11 @@ impl ControllerConfig {
         if let Some(a) = settings.attitude.as_mut() {
             set(&mut a.frequency, self.attitude.frequency);
             set(&mut a.damping, self.attitude.damping);
+        }
+        toggle(&mut settings.momentum_observer, self.momentum_observer.enabled, MomentumObserver::default);
+        if let Some(m) = settings.momentum_observer.as_mut() {
+            set(&mut m.bandwidth, self.momentum_observer.bandwidth);
+            set(&mut m.actuator_lag, self.momentum_observer.actuator_lag);
         }
         if let Some(c) = self.base_com {
             settings.base_com = c;

@@ -16,7 +16,8 @@ use serde::Serialize;
 
 use super::montecarlo::{Study, run_study};
 use crate::controller_config::{
-    ComEstimationConfig, ControllerConfig, EstimatorConfig, JointLimitsConfig, ObserverConfig, RotorLeadConfig,
+    AttitudeConfig, ComEstimationConfig, ControllerConfig, EstimatorConfig, JointLimitsConfig, MomentumObserverConfig, ObserverConfig,
+    PostureConfig, RotorLeadConfig,
 };
 use crate::{ParameterErrors, Scenario};
 
@@ -28,7 +29,7 @@ pub struct Variant {
 }
 
 /// The variants, the shipped controller first. "Whatever is added later" goes here.
-pub const VARIANTS: [Variant; 15] = [
+pub const VARIANTS: [Variant; 18] = [
     Variant { name: "shipped", what: "the controller as shipped", apply: |_| {} },
     Variant {
         name: "no_observer",
@@ -94,6 +95,21 @@ pub const VARIANTS: [Variant; 15] = [
         name: "estimator_null_damping_16",
         what: "K_N = 16 with the estimator on too (its default is 40)",
         apply: |s| s.controller.estimator.null_damping = Some(16.0),
+    },
+    Variant {
+        name: "with_posture",
+        what: "with H4, the arm held towards its first posture (redundancy.rs `Posture`)",
+        apply: |s| s.controller.posture = PostureConfig { enabled: Some(true), ..Default::default() },
+    },
+    Variant {
+        name: "with_attitude_task",
+        what: "with the base's roll and pitch as a second task under the end effector's (attitude_task.rs)",
+        apply: |s| s.controller.attitude = AttitudeConfig { enabled: Some(true), ..Default::default() },
+    },
+    Variant {
+        name: "with_momentum_observer",
+        what: "with the generalized-momentum observer's residual as the disturbance taken out, in force space (momentum_observer.rs)",
+        apply: |s| s.controller.momentum_observer = MomentumObserverConfig { enabled: Some(true), ..Default::default() },
     },
     Variant { name: "paper", what: "the paper's controller as written", apply: |s| s.controller = ControllerConfig::paper() },
     Variant {

@@ -1,0 +1,178 @@
+//! The generalized-momentum observer (De Luca and Mattone 2003; Tomic, Ott and Haddadin,
+//! T-RO 2017) of the external and unmodelled generalized force, in the discrete form that
+//! needs `M` at the step only. With `p = M qd`, the plant does
+//! `p' = tau + C^T qd - g + tau_ext`, and the residual `r' = K_O (tau_ext - r)` follows the
+//! force the model misses as a first-order lag. Over one period `T`,
+//! `M (qd_k - qd_{k-1}) = T (tau_{k-1} - n + tau_ext)` to first order (`n = c + D qd + g`,
+//! the `Mdot qd` of `p'` cancelling `C qd + C^T qd`), so
+//!
+//! `r_k = r_{k-1} + beta (M_k (qd_k - qd_{k-1}) / T + n_k - tau_{k-1} - r_{k-1})`,
+//! `beta = 1 - exp(-K_O T)`,
+//!
+//! and the inner loop asks for `tau = M u_q + n - r`. `tau_{k-1}` is what the actuators
+//! delivered, not what was asked: the base's wrench the allocation could give within the
+//! rotor bounds (saturation is not a disturbance: the residual does not wind up on it),
+//! lagged as the rotors lag (the rotor lead's target time constant), the joints' torques as
+//! asked.
+//!
+//! Against the extended-state observers (`observer.rs` on the velocities, `estimator.rs`
+//! on the positions), which estimate the missing generalized *acceleration* with a second
+//! or third-order error dynamics, the residual converges in first order on a force: a
+//! centre of mass off the frame is a constant moment in force space but an acceleration
+//! that moves with the configuration and the commanded motion (`M_plant^-1 M_model`).
+//! At the same bandwidth a step disturbance is 92 % estimated after `2.5 / K_O` where the
+//! third-order observer is at 46 %: the platform tilts for less time before it is held.
+
+use skyarm_model::Real;
+
+/// The momentum observer's settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct MomentumObserver {
+    /// `K_O`, rad/s.
+    pub bandwidth: f64,
+    /// The time constant by which the base's delivered wrench follows the allocated one, s
+    /// (the rotor lead's target; 0: at once).
+    pub actuator_lag: f64,
+}
+
+impl Default for MomentumObserver {
+    fn default() -> Self {
+        MomentumObserver { bandwidth: 50.0, actuator_lag: 0.008 }
+    }
+}
+
+/// `beta` and the lag's weight per period, in the law's precision.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MomentumCoefficients<T> {
+    beta: T,
+    lag: T,
+    inverse_period: T,
+}
+
+impl<T: Real> MomentumCoefficients<T> {
+    pub fn new(settings: &MomentumObserver, period: f64) -> Self {
+        MomentumCoefficients {
+            beta: T::from_f64(1.0 - (-settings.bandwidth * period).exp()),
+            lag: T::from_f64(1.0 - (-period / settings.actuator_lag.max(1e-9)).exp()),
+            inverse_period: T::from_f64(1.0 / period),
+        }
+    }
+}
+
+/// The observer's memory between steps.
+#[derive(Clone, Copy, Debug)]
+pub struct MomentumState<T, const NQ: usize> {
+    residual: [T; NQ],
+    /// The generalized force delivered during the last period (base rows lagged).
+    delivered: [T; NQ],
+    /// The velocities of the last step (`None` before the first).
+    last_velocity: Option<[T; NQ]>,
+    /// Whether `delivered` holds a step's force (the first starts there, unlagged).
+    primed: bool,
+}
+
+impl<T: Real, const NQ: usize> Default for MomentumState<T, NQ> {
+    fn default() -> Self {
+        MomentumState { residual: [T::ZERO; NQ], delivered: [T::ZERO; NQ], last_velocity: None, primed: false }
+    }
+}
+
+impl<T: Real, const NQ: usize> MomentumState<T, NQ> {
+    /// `r`, the generalized force the model misses, N or N m.
+    pub fn residual(&self) -> &[T; NQ] {
+        &self.residual
+    }
+
+    /// Calls `f` on every number carried between steps (nothing before the first step).
+    pub fn visit_states(&mut self, f: &mut dyn FnMut(&mut T)) {
+        if let Some(v) = self.last_velocity.as_mut() {
+            self.residual.iter_mut().chain(self.delivered.iter_mut()).chain(v.iter_mut()).for_each(f);
+        }
+    }
+
+    /// The residual's update at the step's `M`, `n` and velocities.
+    pub fn observe(&mut self, c: &MomentumCoefficients<T>, mass_matrix: &[[T; NQ]; NQ], n: &[T; NQ], qd: &[T; NQ]) {
+        if let Some(last) = self.last_velocity {
+            let dv: [T; NQ] = core::array::from_fn(|i| (qd[i] - last[i]) * c.inverse_period);
+            for i in 0..NQ {
+                let mut momentum_rate = T::ZERO;
+                for j in 0..NQ {
+                    momentum_rate += mass_matrix[i][j] * dv[j];
+                }
+                let missing = momentum_rate + n[i] - self.delivered[i];
+                self.residual[i] += c.beta * (missing - self.residual[i]);
+            }
+        }
+        self.last_velocity = Some(*qd);
+    }
+
+    /// Records the generalized force delivered from this step on: `base` the wrench the
+    /// allocation gave (the first six rows, lagged; the first step's unlagged: a hover
+    /// starts at its wrench), `tau`'s rows for the joints.
+    pub fn delivered(&mut self, c: &MomentumCoefficients<T>, base: &[T; 6], tau: &[T; NQ]) {
+        let lag = if self.primed { c.lag } else { T::ONE };
+        self.primed = true;
+        for i in 0..NQ {
+            if i < 6 {
+                self.delivered[i] += lag * (base[i] - self.delivered[i]);
+            } else {
+                self.delivered[i] = tau[i];
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A plant `M qdd = tau - n + tau_ext` with a constant SPD `M`, constant `n`, delivered
+    /// force `tau` exactly as recorded (no lag), integrated exactly over each period: the
+    /// residual must follow `tau_ext` as `1 - (1 - beta)^k`, to round-off of the products.
+    #[test]
+    fn the_residual_follows_a_constant_external_force_in_first_order() {
+        const NQ: usize = 3;
+        let m = [[2.0, 0.3, 0.1], [0.3, 1.0, 0.2], [0.1, 0.2, 0.5]];
+        let n = [1.0, -2.0, 0.5];
+        let tau = [3.0, 0.0, -1.0];
+        let ext = [0.4, -0.7, 0.2];
+        let settings = MomentumObserver { bandwidth: 30.0, actuator_lag: 0.0 };
+        let period = 0.002;
+        let c = MomentumCoefficients::<f64>::new(&settings, period);
+        // qdd = M^-1 (tau - n + ext), by solving once with the adjugate of M.
+        let rhs: [f64; 3] = core::array::from_fn(|i| tau[i] - n[i] + ext[i]);
+        let qdd = solve3(&m, &rhs);
+        let mut state = MomentumState::<f64, NQ>::default();
+        let mut qd = [0.1, 0.0, -0.2];
+        state.observe(&c, &m, &n, &qd);
+        let base = [tau[0], tau[1], tau[2], 0.0, 0.0, 0.0];
+        state.delivered(&c, &base, &tau);
+        let beta = 1.0 - (-30.0f64 * period).exp();
+        for k in 1..=200 {
+            qd = core::array::from_fn(|i| qd[i] + period * qdd[i]);
+            state.observe(&c, &m, &n, &qd);
+            state.delivered(&c, &base, &tau);
+            let expected = 1.0 - (1.0 - beta).powi(k);
+            for i in 0..NQ {
+                let want = ext[i] * expected;
+                assert!((state.residual()[i] - want).abs() < 1e-11, "step {k}, {i}: {} against {want}", state.residual()[i]);
+            }
+        }
+    }
+
+    fn solve3(m: &[[f64; 3]; 3], b: &[f64; 3]) -> [f64; 3] {
+        let det = |a: &[[f64; 3]; 3]| {
+            a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+                + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
+        };
+        let d = det(m);
+        core::array::from_fn(|col| {
+            let mut a = *m;
+            for r in 0..3 {
+                a[r][col] = b[r];
+            }
+            det(&a) / d
+        })
+    }
+}
