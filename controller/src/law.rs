@@ -20,7 +20,6 @@ use skyarm_model::{Kernels, Parameters, Quantities, Real, Robot};
 use crate::allocation::bounded_inputs;
 use crate::attitude_task::{AttitudeCoefficients, AttitudeTask, attitude_correction};
 use crate::base_com::base_com_wrench;
-use crate::cholesky;
 use crate::com_estimation::{ComCoefficients, ComEstimation, update_com};
 use crate::damped_inverse::{Damping, damped_inverse};
 use crate::equations::{generalized_forces, joint_acceleration, row_dot, task_acceleration};
@@ -487,8 +486,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         M::evaluate_into(q, qd, &mut self.kernels);
         let k = &self.kernels;
         if let Some(m) = &c.momentum {
-            let n: [T; NQ] = core::array::from_fn(|i| k.coriolis[i] + c.viscous[i] * qd[i] + k.gravity[i]);
-            self.momentum.observe(m, &k.mass_matrix, &n, qd);
+            self.momentum.observe_kernels(m, k, &c.viscous, qd);
         }
         let task = task_acceleration(k, qd, desired, c.gains);
         let inverse = damped_inverse(&k.jacobian, c.damping, &mut self.inverse_guess).ok_or(ControlFault::Jacobian)?;
@@ -539,9 +537,10 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         let mut rotors = [T::ZERO; NU];
         let clamped =
             bounded_inputs(k.allocation.as_flattened(), &wrench, u_min, u_max, &mut rotors).map_err(|_| ControlFault::Allocation)?;
-        // The wrench the inputs give within their bounds (before the lead, which only undoes
-        // the rotors' lag): what saturation took away is not a disturbance to estimate.
-        let given: [T; 6] = core::array::from_fn(|r| (0..NU).fold(T::ZERO, |s, j| s + k.allocation[r][j] * rotors[j]));
+        let expected = match &c.momentum {
+            Some(m) => self.momentum.allocated(m, k, &rotors, &tau, &compensated),
+            None => compensated,
+        };
         let mut lead_clamped = 0;
         if let Some(lead) = &c.lead {
             let speeds = rotors.map(|u| u.sqrt());
@@ -549,19 +548,6 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             rotors = commanded.map(|w| w * w);
             lead_clamped = count;
         }
-        if let Some(m) = &c.momentum {
-            self.momentum.delivered(m, &given, &tau);
-        }
-        // What the model expects the plant to do: with the residual taken out in force space,
-        // `u_q - M^-1 r` (the estimator's velocities then stay unbiased whatever `r` is, and
-        // its own disturbance estimate does not fight the residual).
-        let expected = match c.momentum.and_then(|_| cholesky::factor(&k.mass_matrix)) {
-            Some(l) => {
-                let a = cholesky::solve(&l, *self.momentum.residual());
-                core::array::from_fn(|i| compensated[i] - a[i])
-            }
-            None => compensated,
-        };
         self.observer.applied(&expected);
         self.estimator.applied(&expected);
         *out = Output {

@@ -23,7 +23,9 @@
 //! At the same bandwidth a step disturbance is 92 % estimated after `2.5 / K_O` where the
 //! third-order observer is at 46 %: the platform tilts for less time before it is held.
 
-use skyarm_model::Real;
+use skyarm_model::{Quantities, Real};
+
+use crate::cholesky;
 
 /// The momentum observer's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -105,6 +107,43 @@ impl<T: Real, const NQ: usize> MomentumState<T, NQ> {
             }
         }
         self.last_velocity = Some(*qd);
+    }
+
+    /// [`observe`](Self::observe) at the step's kernels: `n = c + D qd + g`, `viscous` the
+    /// diagonal of `D`.
+    pub fn observe_kernels<const NU: usize>(
+        &mut self,
+        c: &MomentumCoefficients<T>,
+        k: &Quantities<T, NQ, NU>,
+        viscous: &[T; NQ],
+        qd: &[T; NQ],
+    ) {
+        let n: [T; NQ] = core::array::from_fn(|i| k.coriolis[i] + viscous[i] * qd[i] + k.gravity[i]);
+        self.observe(c, &k.mass_matrix, &n, qd);
+    }
+
+    /// After the allocation: records as delivered the wrench the `inputs` give within their
+    /// bounds (before the rotor lead, which only undoes the rotors' lag: what saturation took
+    /// away is not a disturbance to estimate) and the joints' `tau`; returns what the model
+    /// then expects the plant to do, `compensated - M^-1 r` (told that, an estimator's
+    /// velocities stay unbiased whatever `r` is, and its own disturbance does not fight `r`).
+    pub fn allocated<const NU: usize>(
+        &mut self,
+        c: &MomentumCoefficients<T>,
+        k: &Quantities<T, NQ, NU>,
+        inputs: &[T; NU],
+        tau: &[T; NQ],
+        compensated: &[T; NQ],
+    ) -> [T; NQ] {
+        let given: [T; 6] = core::array::from_fn(|r| (0..NU).fold(T::ZERO, |s, j| s + k.allocation[r][j] * inputs[j]));
+        self.delivered(c, &given, tau);
+        match cholesky::factor(&k.mass_matrix) {
+            Some(l) => {
+                let a = cholesky::solve(&l, self.residual);
+                core::array::from_fn(|i| compensated[i] - a[i])
+            }
+            None => *compensated,
+        }
     }
 
     /// Records the generalized force delivered from this step on: `base` the wrench the

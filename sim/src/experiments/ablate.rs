@@ -29,7 +29,7 @@ pub struct Variant {
 }
 
 /// The variants, the shipped controller first. "Whatever is added later" goes here.
-pub const VARIANTS: [Variant; 18] = [
+pub const VARIANTS: [Variant; 19] = [
     Variant { name: "shipped", what: "the controller as shipped", apply: |_| {} },
     Variant {
         name: "no_observer",
@@ -77,8 +77,11 @@ pub const VARIANTS: [Variant; 18] = [
     },
     Variant {
         name: "no_estimator",
-        what: "velocities used as measured: the navigation filter's and the encoders' differences with the IMU suite, differentiated positions otherwise (the previous default)",
-        apply: |s| s.controller.estimator = ControllerConfig::previous().estimator,
+        what: "velocities used as measured: the navigation filter's and the encoders' differences with the IMU suite, differentiated positions otherwise (the previous default; no momentum observer)",
+        apply: |s| {
+            s.controller.estimator = ControllerConfig::previous().estimator;
+            s.controller.momentum_observer = MomentumObserverConfig { enabled: Some(false), ..Default::default() };
+        },
     },
     Variant {
         name: "knows_com",
@@ -110,6 +113,15 @@ pub const VARIANTS: [Variant; 18] = [
         name: "with_momentum_observer",
         what: "with the generalized-momentum observer's residual as the disturbance taken out, in force space (momentum_observer.rs)",
         apply: |s| s.controller.momentum_observer = MomentumObserverConfig { enabled: Some(true), ..Default::default() },
+    },
+    Variant {
+        name: "no_momentum_observer",
+        what: "with the IMU suite, the estimator at 25 rad/s and its own disturbance estimate instead of the momentum observer (the previous default)",
+        apply: |s| {
+            s.controller.momentum_observer = MomentumObserverConfig { enabled: Some(false), ..Default::default() };
+            s.controller.estimator.base_bandwidth = Some(25.0);
+            s.controller.estimator.joint_bandwidth = Some(25.0);
+        },
     },
     Variant { name: "paper", what: "the paper's controller as written", apply: |s| s.controller = ControllerConfig::paper() },
     Variant {

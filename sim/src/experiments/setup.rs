@@ -3,7 +3,7 @@
 use skyarm_model::registry::ModelInfo;
 use skyarm_spec::Model;
 
-use skyarm_controller::{Estimator, Obstacle, Obstacles, Settings};
+use skyarm_controller::{Estimator, MomentumObserver, Obstacle, Obstacles, Settings};
 
 use crate::flight::{Flight, Precision};
 use crate::registry::CompiledModel;
@@ -125,8 +125,19 @@ pub fn configured(plantable: &Plantable, options: &RunOptions) -> (Box<dyn Fligh
     // of 200 trials, against 20 with the filter's velocities and the velocity observer:
     // docs/simulation.md, "The IMU suite").
     if options.scenario.velocity_filter_cutoff > 0.0 && settings.estimator.is_none() {
-        let base_latency = if options.scenario.imu.is_some() { 0.0 } else { options.scenario.motion_capture_latency };
-        settings.estimator = Some(Estimator { base_latency, ..Estimator::default() });
+        settings.estimator = Some(match options.scenario.imu {
+            None => Estimator { base_latency: options.scenario.motion_capture_latency, ..Estimator::default() },
+            Some(_) => {
+                // The filter's positions are smooth at the IMU's rate: the estimator can follow
+                // at 50 rad/s (base and joints alike: unequal bandwidths lose every trial), and
+                // the disturbance is taken out by the momentum observer at 80 rad/s. On tuning
+                // seed 1 at k = 1 and 2 this loses 0 and 14 of 100 trials against 5 and 49 with
+                // the estimator at 25 rad/s and no momentum observer (docs/simulation.md,
+                // "What limits experiment III").
+                settings.momentum_observer = Some(MomentumObserver { bandwidth: 80.0, ..MomentumObserver::default() });
+                Estimator { base_latency: 0.0, base_bandwidth: 50.0, joint_bandwidth: 50.0, ..Estimator::default() }
+            }
+        });
     }
     // The scenario's own settings last: what a user wrote wins over an experiment's choice.
     options.scenario.controller.apply(&mut settings, plantable.model.rotor_reach());
