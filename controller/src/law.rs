@@ -327,7 +327,9 @@ impl<T: Real, const NQ: usize> Coefficients<T, NQ> {
             null_damping: T::from_f64(s.estimator.map_or(s.redundancy.null_damping, |e| e.null_damping)),
             com_estimation: s.com_estimation.map(|e| ComCoefficients::new(&e, s.period, model.base_mass)),
             attitude: s.attitude.as_ref().map(AttitudeCoefficients::new),
-            momentum: s.momentum_observer.map(|m| MomentumCoefficients::new(&m, s.period)),
+            momentum: s
+                .momentum_observer
+                .map(|m| MomentumCoefficients::new(&m, s.period, s.rotor_lead.map_or(m.actuator_lag, |l| l.target))),
             posture: s.redundancy.posture.map(|p| T::from_f64(p.gain)),
         }
     }

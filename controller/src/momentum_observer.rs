@@ -33,8 +33,8 @@ use crate::cholesky;
 pub struct MomentumObserver {
     /// `K_O`, rad/s.
     pub bandwidth: f64,
-    /// The time constant by which the base's delivered wrench follows the allocated one, s
-    /// (the rotor lead's target; 0: at once).
+    /// The time constant by which the base's delivered wrench follows the allocated one, s,
+    /// without the rotor lead (with it, the lead's target is that time constant; 0: at once).
     pub actuator_lag: f64,
 }
 
@@ -53,10 +53,12 @@ pub struct MomentumCoefficients<T> {
 }
 
 impl<T: Real> MomentumCoefficients<T> {
-    pub fn new(settings: &MomentumObserver, period: f64) -> Self {
+    /// `lag`: the delivered wrench's time constant (the rotor lead's target, or
+    /// `settings.actuator_lag` without the lead).
+    pub fn new(settings: &MomentumObserver, period: f64, lag: f64) -> Self {
         MomentumCoefficients {
             beta: T::from_f64(1.0 - (-settings.bandwidth * period).exp()),
-            lag: T::from_f64(1.0 - (-period / settings.actuator_lag.max(1e-9)).exp()),
+            lag: T::from_f64(1.0 - (-period / lag.max(1e-9)).exp()),
             inverse_period: T::from_f64(1.0 / period),
         }
     }
@@ -178,7 +180,7 @@ mod tests {
         let ext = [0.4, -0.7, 0.2];
         let settings = MomentumObserver { bandwidth: 30.0, actuator_lag: 0.0 };
         let period = 0.002;
-        let c = MomentumCoefficients::<f64>::new(&settings, period);
+        let c = MomentumCoefficients::<f64>::new(&settings, period, settings.actuator_lag);
         // qdd = M^-1 (tau - n + ext), by solving once with the adjugate of M.
         let rhs: [f64; 3] = core::array::from_fn(|i| tau[i] - n[i] + ext[i]);
         let qdd = solve3(&m, &rhs);

@@ -116,9 +116,10 @@ pub const VARIANTS: [Variant; 19] = [
     },
     Variant {
         name: "no_momentum_observer",
-        what: "with the IMU suite, the estimator at 25 rad/s and its own disturbance estimate instead of the momentum observer (the previous default)",
+        what: "with the IMU suite, the estimator at 25 rad/s and its own disturbance estimate instead of the momentum observer, the rotor lead's 8 ms (the previous default)",
         apply: |s| {
             s.controller.momentum_observer = MomentumObserverConfig { enabled: Some(false), ..Default::default() };
+            s.controller.rotor_lead.target = Some(0.008);
             s.controller.estimator.base_bandwidth = Some(25.0);
             s.controller.estimator.joint_bandwidth = Some(25.0);
         },

@@ -129,12 +129,15 @@ pub fn configured(plantable: &Plantable, options: &RunOptions) -> (Box<dyn Fligh
             None => Estimator { base_latency: options.scenario.motion_capture_latency, ..Estimator::default() },
             Some(_) => {
                 // The filter's positions are smooth at the IMU's rate: the estimator can follow
-                // at 50 rad/s (base and joints alike: unequal bandwidths lose every trial), and
-                // the disturbance is taken out by the momentum observer at 80 rad/s. On tuning
-                // seed 1 at k = 1 and 2 this loses 0 and 14 of 100 trials against 5 and 49 with
-                // the estimator at 25 rad/s and no momentum observer (docs/simulation.md,
-                // "What limits experiment III").
+                // at 50 rad/s (base and joints alike: unequal bandwidths lose every trial), the
+                // disturbance is taken out by the momentum observer at 80 rad/s, and the rotor
+                // lead leaves 3 ms of lag instead of 8. On tuning seed 1 at k = 1, 2 and 3 this
+                // loses 0, 2 and 23 of 100 trials against 5, 49 and more with the estimator at
+                // 25 rad/s alone (docs/simulation.md, "What limits experiment III").
                 settings.momentum_observer = Some(MomentumObserver { bandwidth: 80.0, ..MomentumObserver::default() });
+                if let Some(lead) = settings.rotor_lead.as_mut() {
+                    lead.target = 0.003;
+                }
                 Estimator { base_latency: 0.0, base_bandwidth: 50.0, joint_bandwidth: 50.0, ..Estimator::default() }
             }
         });
