@@ -57,7 +57,31 @@ pub fn summary(model: &Model) -> String {
         }
         None => push(&mut out, "  hover inputs: G_w is singular at level hover".into()),
     }
+    let theta = tilt_envelope(model);
+    push(
+        &mut out,
+        format!("  tilt envelope: {theta:.4} rad ({:.1} deg), the largest tilt at which the rotors hold the weight", theta.to_degrees()),
+    );
     out
 }
 
 pub use skyarm_sim::hover::hover_inputs;
+
+/// `skyarm_controller::tilt_envelope` of a spec loaded at run time (each rotor's own thrust
+/// and drag factors are 1 in a spec).
+pub fn tilt_envelope(model: &Model) -> f64 {
+    let positions: Vec<[f64; 3]> = model.rotors.iter().map(|r| r.position.0).collect();
+    let axes: Vec<[f64; 3]> = model.rotors.iter().map(|r| r.axis.0).collect();
+    let spins: Vec<f64> = model.rotors.iter().map(|r| r.spin).collect();
+    let g = model.gravity.0;
+    skyarm_controller::tilt_envelope::envelope(&skyarm_controller::tilt_envelope::Rotors {
+        positions: &positions,
+        axes: &axes,
+        spins: &spins,
+        k_f: model.k_f,
+        k_d: model.k_d,
+        u_min: model.u_min,
+        u_max: model.u_max,
+        weight: model.total_mass() * (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt(),
+    })
+}

@@ -17,11 +17,12 @@ use core::marker::PhantomData;
 
 use skyarm_model::{Kernels, Parameters, Quantities, Real, Robot};
 
-use crate::allocation::bounded_inputs;
 use crate::attitude_task::{AttitudeCoefficients, AttitudeTask, attitude_correction};
 use crate::base_com::base_com_wrench;
 use crate::com_estimation::{ComCoefficients, ComEstimation, update_com};
 use crate::damped_inverse::{Damping, damped_inverse};
+use crate::desaturation::{Desaturation, allocate};
+pub use crate::desired::Desired;
 use crate::equations::{generalized_forces, joint_acceleration, row_dot, task_acceleration};
 use crate::estimator::{Estimator, EstimatorCoefficients, EstimatorState};
 use crate::geometry::Mat3;
@@ -84,6 +85,9 @@ pub struct Settings {
     /// loop takes out, in force space (`momentum_observer.rs`), instead of the observer's or
     /// the estimator's acceleration (the estimator, if on, still gives the velocities).
     pub momentum_observer: Option<MomentumObserver>,
+    /// `Some`: a wrench the rotors cannot give is scaled by priority (`desaturation.rs`)
+    /// instead of clamped rotor by rotor.
+    pub desaturation: Option<Desaturation>,
     /// Control period (s), for the observer's integration and the rotor lead.
     pub period: f64,
     /// `|cos theta|` below which commands are flagged `near_singularity` (0.1: 84 deg).
@@ -106,76 +110,10 @@ impl Settings {
             com_estimation: None,
             attitude: None,
             momentum_observer: None,
+            desaturation: None,
             period: 0.002,
             singularity_warning: 0.1,
             singularity_limit: 1e-3,
-        }
-    }
-}
-
-/// A desired end-effector state, everything in W.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Desired<T = f64> {
-    pub position: [T; 3],
-    pub velocity: [T; 3],
-    pub acceleration: [T; 3],
-    pub rotation: [[T; 3]; 3],
-    pub angular_velocity: [T; 3],
-    pub angular_acceleration: [T; 3],
-}
-
-impl<T: Real> Desired<T> {
-    /// Holding `position` and `rotation` at rest.
-    pub fn at_rest(position: [T; 3], rotation: [[T; 3]; 3]) -> Desired<T> {
-        Desired {
-            position,
-            velocity: [T::ZERO; 3],
-            acceleration: [T::ZERO; 3],
-            rotation,
-            angular_velocity: [T::ZERO; 3],
-            angular_acceleration: [T::ZERO; 3],
-        }
-    }
-
-    /// The 24 values in the order of the C interface and the firmware's recorded inputs:
-    /// position, velocity, acceleration, rotation (rows), angular velocity, angular
-    /// acceleration.
-    pub fn to_array(&self) -> [T; 24] {
-        let mut v = [T::ZERO; 24];
-        let r = &self.rotation;
-        let parts: [&[T]; 8] =
-            [&self.position, &self.velocity, &self.acceleration, &r[0], &r[1], &r[2], &self.angular_velocity, &self.angular_acceleration];
-        let mut at = 0;
-        for part in parts {
-            v[at..at + part.len()].copy_from_slice(part);
-            at += part.len();
-        }
-        v
-    }
-
-    /// The inverse of [`Desired::to_array`].
-    pub fn from_array(v: &[T; 24]) -> Desired<T> {
-        let v3 = |at: usize| [v[at], v[at + 1], v[at + 2]];
-        Desired {
-            position: v3(0),
-            velocity: v3(3),
-            acceleration: v3(6),
-            rotation: [v3(9), v3(12), v3(15)],
-            angular_velocity: v3(18),
-            angular_acceleration: v3(21),
-        }
-    }
-
-    /// The same in another precision.
-    pub fn cast<U: Real>(&self) -> Desired<U> {
-        let v = |x: [T; 3]| x.map(|y| U::from_f64(y.to_f64()));
-        Desired {
-            position: v(self.position),
-            velocity: v(self.velocity),
-            acceleration: v(self.acceleration),
-            rotation: self.rotation.map(v),
-            angular_velocity: v(self.angular_velocity),
-            angular_acceleration: v(self.angular_acceleration),
         }
     }
 }
@@ -302,6 +240,7 @@ struct Coefficients<T, const NQ: usize> {
     momentum: Option<MomentumCoefficients<T>>,
     /// H4's `k4`.
     posture: Option<T>,
+    desaturation: Option<Desaturation>,
 }
 
 impl<T: Real, const NQ: usize> Coefficients<T, NQ> {
@@ -331,6 +270,7 @@ impl<T: Real, const NQ: usize> Coefficients<T, NQ> {
                 .momentum_observer
                 .map(|m| MomentumCoefficients::new(&m, s.period, s.rotor_lead.map_or(m.actuator_lag, |l| l.target))),
             posture: s.redundancy.posture.map(|p| T::from_f64(p.gain)),
+            desaturation: s.desaturation,
         }
     }
 }
@@ -537,8 +477,8 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         let (u_min, u_max) = c.inputs;
         let wrench = [tau[0], tau[1], tau[2], tau[3], tau[4], tau[5]];
         let mut rotors = [T::ZERO; NU];
-        let clamped =
-            bounded_inputs(k.allocation.as_flattened(), &wrench, u_min, u_max, &mut rotors).map_err(|_| ControlFault::Allocation)?;
+        let clamped = allocate(k.allocation.as_flattened(), &wrench, c.desaturation.as_ref(), u_min, u_max, &mut rotors)
+            .map_err(|_| ControlFault::Allocation)?;
         let expected = match &c.momentum {
             Some(m) => self.momentum.allocated(m, k, &rotors, &tau, &compensated),
             None => compensated,
@@ -580,19 +520,5 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         let mut out = Output::default();
         self.step(&(*q).into(), &(*qd).into(), desired, &mut out)?;
         Ok(out)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn desired_values_round_trip_in_their_documented_order() {
-        let v: [f64; 24] = core::array::from_fn(|k| k as f64);
-        let d = Desired::from_array(&v);
-        assert_eq!(d.rotation[1], [12.0, 13.0, 14.0], "rotation rows from index 9");
-        assert_eq!(d.angular_acceleration, [21.0, 22.0, 23.0]);
-        assert_eq!(d.to_array(), v);
     }
 }

@@ -90,6 +90,16 @@ pub struct LevelPlatform {
     pub max_tilt: f64,
 }
 
+impl LevelPlatform {
+    /// H1 whose stiffness at level is `K_N^2 / 4`, so that the attitude's self-motion is
+    /// critically damped by `K_N` (`null_damping`): near level eq. (18)'s gradient is
+    /// `(k1 / 4) 2 gamma tan(gamma x) sec^2(gamma x) ~ (k1 gamma^2 / 2) x`, `gamma = pi / (2 k_phi_theta)`.
+    pub fn critically_damped(null_damping: f64, max_tilt: f64) -> LevelPlatform {
+        let gamma = core::f64::consts::PI / (2.0 * max_tilt);
+        LevelPlatform { gain: null_damping * null_damping / (2.0 * gamma * gamma), max_tilt }
+    }
+}
+
 /// H2 settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ObstacleAvoidance {

@@ -15,6 +15,8 @@
 //!   joint_limits: {gain: 1, normalized: false}
 //!   inverse: {threshold: 0.1, lambda_max: 0.1}
 //!   com_estimation: {enabled: true, time_constant: 0.5, limit: 0.15}
+//!   momentum_observer: {enabled: true, bandwidth: 80, actuator_lag: 0.008}
+//!   desaturation: {enabled: true, priority: [1, 1, 0, 0, 0, 2]}   # x y z roll pitch yaw, 0 first
 //!   base_com: [0.0, 0.0, 0.0]   # m in R, where the estimate starts
 //! ```
 
@@ -24,7 +26,7 @@ use skyarm_controller::estimator::Estimator;
 use skyarm_controller::observer::Observer;
 use skyarm_controller::redundancy::{JointLimits, LevelPlatform, Posture};
 use skyarm_controller::rotor_lead::RotorLead;
-use skyarm_controller::{AttitudeTask, ComEstimation, MomentumObserver};
+use skyarm_controller::{AttitudeTask, ComEstimation, Desaturation, MomentumObserver};
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -43,6 +45,7 @@ pub struct ControllerConfig {
     pub attitude: AttitudeConfig,
     pub posture: PostureConfig,
     pub momentum_observer: MomentumObserverConfig,
+    pub desaturation: DesaturationConfig,
     /// m in R: where the controller takes the base's centre of mass to be at the start.
     pub base_com: Option<[f64; 3]>,
 }
@@ -65,6 +68,15 @@ pub struct MomentumObserverConfig {
     pub bandwidth: Option<f64>,
     /// s
     pub actuator_lag: Option<f64>,
+}
+
+/// Desaturation by priority (`skyarm_controller::desaturation`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DesaturationConfig {
+    pub enabled: Option<bool>,
+    /// The level of each generalized force of the base (x, y, z, roll, pitch, yaw), 0 first.
+    pub priority: Option<[u8; 6]>,
 }
 
 /// The base's attitude as a second task (`skyarm_controller::attitude_task`).
@@ -329,6 +341,10 @@ impl ControllerConfig {
         if let Some(m) = settings.momentum_observer.as_mut() {
             set(&mut m.bandwidth, self.momentum_observer.bandwidth);
             set(&mut m.actuator_lag, self.momentum_observer.actuator_lag);
+        }
+        toggle(&mut settings.desaturation, self.desaturation.enabled, Desaturation::default);
+        if let (Some(d), Some(p)) = (settings.desaturation.as_mut(), self.desaturation.priority) {
+            d.priority = p;
         }
         if let Some(c) = self.base_com {
             settings.base_com = c;

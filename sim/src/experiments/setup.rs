@@ -3,7 +3,7 @@
 use skyarm_model::registry::ModelInfo;
 use skyarm_spec::Model;
 
-use skyarm_controller::{Estimator, MomentumObserver, Obstacle, Obstacles, Settings};
+use skyarm_controller::{Desaturation, Estimator, LevelPlatform, MomentumObserver, Obstacle, Obstacles, Settings};
 
 use crate::flight::{Flight, Precision};
 use crate::registry::CompiledModel;
@@ -135,10 +135,20 @@ pub fn configured(plantable: &Plantable, options: &RunOptions) -> (Box<dyn Fligh
                 // loses 0, 2 and 23 of 100 trials against 5, 49 and more with the estimator at
                 // 25 rad/s alone (docs/simulation.md, "What limits experiment III").
                 settings.momentum_observer = Some(MomentumObserver { bandwidth: 80.0, ..MomentumObserver::default() });
+                // A wrench the rotors cannot give keeps the thrust and the attitude and gives
+                // up lateral force, and H1 holds the attitude's self-motion critically damped
+                // by the estimator's K_N (past the tilt envelope, `skyarm check`, the platform
+                // cannot hover): on tuning seed 1 at k = 3 and 5 this loses 3 and 38 of 100
+                // trials against 23 and 78 (docs/simulation.md, "What limits experiment III").
+                settings.desaturation = Some(Desaturation::default());
+                let estimator = Estimator { base_latency: 0.0, base_bandwidth: 50.0, joint_bandwidth: 50.0, ..Estimator::default() };
+                if let Some(h1) = settings.redundancy.level.as_mut() {
+                    *h1 = LevelPlatform::critically_damped(estimator.null_damping, h1.max_tilt);
+                }
                 if let Some(lead) = settings.rotor_lead.as_mut() {
                     lead.target = 0.003;
                 }
-                Estimator { base_latency: 0.0, base_bandwidth: 50.0, joint_bandwidth: 50.0, ..Estimator::default() }
+                estimator
             }
         });
     }
