@@ -167,8 +167,12 @@ pub fn allocate<T: Real>(
     }
 }
 
+/// Inputs at a bound to round-off (the limiting rotor of `s*` lands on its bound by a
+/// division: within a few ulps, either side).
 fn at_bounds<T: Real>(u: &[T], low: T, high: T) -> usize {
-    u.iter().filter(|&&x| x <= low || x >= high).count()
+    let ulps = T::from_f64(64.0) * T::EPSILON;
+    let near = |x: T, b: T| (x - b).abs() <= ulps * b.abs().max(T::ONE);
+    u.iter().filter(|&&x| near(x, low) || near(x, high)).count()
 }
 
 #[cfg(test)]
@@ -205,7 +209,7 @@ mod tests {
         let mut rng = Gaussian(5);
         let priority = Desaturation::default();
         let (mut scaled_levels, mut maximal) = (0, 0);
-        for trial in 0..3000 {
+        for trial in 0..6000 {
             let nu = 6 + trial % 4;
             let g: Vec<f64> = (0..6 * nu).map(|_| rng.next()).collect();
             let wrench: [f64; 6] = core::array::from_fn(|_| 1.5 * rng.next());
@@ -239,7 +243,7 @@ mod tests {
                 maximal += 1;
             }
         }
-        assert!(scaled_levels > 300 && maximal > 50, "the test must meet desaturated wrenches: {scaled_levels}, {maximal}");
+        assert!(scaled_levels > 600 && maximal > 80, "the test must meet desaturated wrenches: {scaled_levels}, {maximal}");
     }
 
     /// A wrench the rotors can give is given whole, as `bounded_inputs` gives it.

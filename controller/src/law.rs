@@ -128,6 +128,9 @@ pub struct Report<T> {
     /// How many rotor-speed commands the rotor lead clamped to a bound this step (its lead on
     /// a fast change asks for more than the rotor has: a saturation too).
     pub lead_clamped: usize,
+    /// The base's generalized forces asked of the rotors less what the allocation gave
+    /// within their bounds (zero unless saturated; desaturation puts it in the lateral force).
+    pub unallocated: [T; 6],
     /// `|p_d - p_e|`, m, from the nominal kinematics.
     pub position_error: T,
     /// Angle of `R_e^T R_d`, rad.
@@ -159,6 +162,7 @@ impl<T: Real, const NQ: usize, const NU: usize> Default for Output<T, NQ, NU> {
         let report = Report {
             clamped: 0,
             lead_clamped: 0,
+            unallocated: [T::ZERO; 6],
             position_error: T::ZERO,
             orientation_error: T::ZERO,
             sigma_min: T::ZERO,
@@ -479,6 +483,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         let mut rotors = [T::ZERO; NU];
         let clamped = allocate(k.allocation.as_flattened(), &wrench, c.desaturation.as_ref(), u_min, u_max, &mut rotors)
             .map_err(|_| ControlFault::Allocation)?;
+        let unallocated = core::array::from_fn(|r| wrench[r] - row_dot(&k.allocation[r], &rotors));
         let expected = match &c.momentum {
             Some(m) => self.momentum.allocated(m, k, &rotors, &tau, &compensated),
             None => compensated,
@@ -498,6 +503,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             report: Report {
                 clamped,
                 lead_clamped,
+                unallocated,
                 position_error: task.position_error_squared.sqrt(),
                 orientation_error: task.orientation_error,
                 sigma_min: inverse.sigma_min,

@@ -24,6 +24,9 @@ pub struct Command {
     pub clamped: usize,
     /// Rotor-speed commands the rotor lead clamped to a bound.
     pub lead_clamped: usize,
+    /// The base's generalized forces the allocation could not give (`Report::unallocated`;
+    /// NaN where the law allocates no wrench).
+    pub unallocated: [f64; 6],
     pub position_error: f64,
     /// Angle of `R_e^T R_d`, rad.
     pub orientation_error: f64,
@@ -96,6 +99,7 @@ where
             joints: widen(out.joints()),
             clamped: r.clamped,
             lead_clamped: r.lead_clamped,
+            unallocated: r.unallocated.map(T::to_f64),
             position_error: r.position_error.to_f64(),
             orientation_error: r.orientation_error.to_f64(),
             sigma_min: r.sigma_min.to_f64(),

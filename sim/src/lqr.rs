@@ -364,6 +364,8 @@ impl Flight for LqrHover {
             joints: w[nu..].to_vec(),
             clamped,
             lead_clamped: 0,
+            // The LQR commands inputs directly: it asks no wrench of an allocation.
+            unallocated: [f64::NAN; 6],
             position_error,
             orientation_error,
             sigma_min: f64::NAN,

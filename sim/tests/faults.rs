@@ -168,3 +168,30 @@ fn a_base_far_lighter_than_the_model_flies_with_the_rotor_lead() {
     assert!(lag.rotor_clamps > 100, "without the lead: {lag:?}");
     assert!(lag.max_position_error > 10.0 * lead.max_position_error, "without the lead: {lag:?}");
 }
+
+/// A command far beyond the rotors (the end effector asked 0.3 m sideways at once): the plain
+/// clamp of six rotors leaves every axis of the wrench short, desaturation only the lateral
+/// force, and the report says by how much (`Report::unallocated`). Thrust, roll, pitch and yaw
+/// within 1e-9 of the largest shortfall: two 6 x 6 solves' round-off.
+#[test]
+fn desaturation_gives_up_the_lateral_force_and_reports_it() {
+    skyarm_sim::install_compiled_models!(skyarm_generated);
+    let p = model("tilthex_arm4").unwrap();
+    let q0 = start_state(&p.model, 1.5, &[0.0, 0.3, 0.0, 0.0]);
+    let qd = vec![0.0; q0.len()];
+    let mut c = p.controller(Precision::F64);
+    let (mut pos, rot) = c.end_effector(&q0);
+    pos[0] += 0.3;
+    let desired = Desired::at_rest(pos, rot);
+    let clamped = c.step(&q0, &qd, &desired).unwrap();
+    let largest = |w: &[f64]| w.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(clamped.clamped > 0 && largest(&clamped.unallocated[2..]) > 1e-3 * largest(&clamped.unallocated));
+    let mut settings = *c.settings();
+    settings.desaturation = Some(skyarm_controller::Desaturation::default());
+    let mut c = p.controller(Precision::F64);
+    c.set_settings(settings);
+    let scaled = c.step(&q0, &qd, &desired).unwrap();
+    let short = largest(&scaled.unallocated);
+    assert!(scaled.clamped > 0 && short > 1.0, "{:?}", scaled.unallocated);
+    assert!(largest(&scaled.unallocated[2..]) < 1e-9 * short, "{:?}", scaled.unallocated);
+}

@@ -16,8 +16,8 @@ use serde::Serialize;
 
 use super::montecarlo::{Study, run_study};
 use crate::controller_config::{
-    AttitudeConfig, ComEstimationConfig, ControllerConfig, EstimatorConfig, JointLimitsConfig, MomentumObserverConfig, ObserverConfig,
-    PostureConfig, RotorLeadConfig,
+    AttitudeConfig, ComEstimationConfig, ControllerConfig, DesaturationConfig, EstimatorConfig, JointLimitsConfig, MomentumObserverConfig,
+    ObserverConfig, PostureConfig, RotorLeadConfig,
 };
 use crate::{ParameterErrors, Scenario};
 
@@ -29,7 +29,7 @@ pub struct Variant {
 }
 
 /// The variants, the shipped controller first. "Whatever is added later" goes here.
-pub const VARIANTS: [Variant; 19] = [
+pub const VARIANTS: [Variant; 22] = [
     Variant { name: "shipped", what: "the controller as shipped", apply: |_| {} },
     Variant {
         name: "no_observer",
@@ -123,6 +123,21 @@ pub const VARIANTS: [Variant; 19] = [
             s.controller.estimator.base_bandwidth = Some(25.0);
             s.controller.estimator.joint_bandwidth = Some(25.0);
         },
+    },
+    Variant {
+        name: "no_desaturation",
+        what: "with the IMU suite, a wrench the rotors cannot give clamped rotor by rotor instead of scaled by priority (desaturation.rs)",
+        apply: |s| s.controller.desaturation = DesaturationConfig { enabled: Some(false), ..Default::default() },
+    },
+    Variant {
+        name: "with_desaturation",
+        what: "a wrench the rotors cannot give scaled by priority, the thrust and the attitude kept (desaturation.rs; on with the IMU suite)",
+        apply: |s| s.controller.desaturation = DesaturationConfig { enabled: Some(true), ..Default::default() },
+    },
+    Variant {
+        name: "level_gain_60",
+        what: "with the IMU suite, H1 at the paper's gain 60 instead of critically damped by the estimator's K_N (117 at K_N = 40)",
+        apply: |s| s.controller.level.gain = Some(60.0),
     },
     Variant { name: "paper", what: "the paper's controller as written", apply: |s| s.controller = ControllerConfig::paper() },
     Variant {
