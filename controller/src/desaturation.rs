@@ -59,7 +59,9 @@ pub struct Desaturated<T> {
 const BISECTION_STEPS: usize = 16;
 
 /// Inputs for `wrench` within `[low, high]` written into `u`, the wrench desaturated by
-/// `priority` when the rotors cannot give it whole.
+/// `priority` when the rotors cannot give it whole. Not inlined: its buffers would otherwise
+/// grow the frame of every control step, saturated or not.
+#[inline(never)]
 pub fn prioritized_inputs<T: Real>(
     g: &[T],
     wrench: &[T; 6],
