@@ -107,19 +107,21 @@ pub fn bounded_inputs<T: Real>(g: &[T], wrench: &[T; 6], low: T, high: T, u: &mu
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     extern crate std;
     use super::*;
     use std::vec;
     use std::vec::Vec;
 
-    struct Gaussian(u64);
+    /// A reproducible normal sampler (an LCG and Box-Muller) for the allocation's tests and
+    /// the desaturation's.
+    pub(crate) struct Gaussian(pub(crate) u64);
     impl Gaussian {
         fn uniform(&mut self) -> f64 {
             self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
         }
-        fn next(&mut self) -> f64 {
+        pub(crate) fn next(&mut self) -> f64 {
             let (a, b) = (self.uniform(), self.uniform());
             (-2.0 * a.ln()).sqrt() * (core::f64::consts::TAU * b).cos()
         }

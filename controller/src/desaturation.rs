@@ -181,20 +181,9 @@ fn at_bounds<T: Real>(u: &[T], low: T, high: T) -> usize {
 mod tests {
     extern crate std;
     use super::*;
+    use crate::allocation::tests::Gaussian;
     use std::vec;
     use std::vec::Vec;
-
-    struct Gaussian(u64);
-    impl Gaussian {
-        fn uniform(&mut self) -> f64 {
-            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((self.0 >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-        }
-        fn next(&mut self) -> f64 {
-            let (a, b) = (self.uniform(), self.uniform());
-            (-2.0 * a.ln()).sqrt() * (core::f64::consts::TAU * b).cos()
-        }
-    }
 
     fn wrench_of(g: &[f64], u: &[f64]) -> [f64; 6] {
         let nu = u.len();

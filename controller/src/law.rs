@@ -483,9 +483,10 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         let mut rotors = [T::ZERO; NU];
         let clamped = allocate(k.allocation.as_flattened(), &wrench, c.desaturation.as_ref(), u_min, u_max, &mut rotors)
             .map_err(|_| ControlFault::Allocation)?;
-        let unallocated = core::array::from_fn(|r| wrench[r] - row_dot(&k.allocation[r], &rotors));
+        let given: [T; 6] = core::array::from_fn(|r| row_dot(&k.allocation[r], &rotors));
+        let unallocated = core::array::from_fn(|r| wrench[r] - given[r]);
         let expected = match &c.momentum {
-            Some(m) => self.momentum.allocated(m, k, &rotors, &tau, &compensated),
+            Some(m) => self.momentum.allocated(m, k, &given, &tau, &compensated),
             None => compensated,
         };
         let mut lead_clamped = 0;

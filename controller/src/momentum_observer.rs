@@ -124,8 +124,8 @@ impl<T: Real, const NQ: usize> MomentumState<T, NQ> {
         self.observe(c, &k.mass_matrix, &n, qd);
     }
 
-    /// After the allocation: records as delivered the wrench the `inputs` give within their
-    /// bounds (before the rotor lead, which only undoes the rotors' lag: what saturation took
+    /// After the allocation: records as delivered the wrench `given` that its inputs give
+    /// within their bounds (`G u`, before the rotor lead, which only undoes the rotors' lag: what saturation took
     /// away is not a disturbance to estimate) and the joints' `tau`; returns what the model
     /// then expects the plant to do, `compensated - M^-1 r` (told that, an estimator's
     /// velocities stay unbiased whatever `r` is, and its own disturbance does not fight `r`).
@@ -133,12 +133,11 @@ impl<T: Real, const NQ: usize> MomentumState<T, NQ> {
         &mut self,
         c: &MomentumCoefficients<T>,
         k: &Quantities<T, NQ, NU>,
-        inputs: &[T; NU],
+        given: &[T; 6],
         tau: &[T; NQ],
         compensated: &[T; NQ],
     ) -> [T; NQ] {
-        let given: [T; 6] = core::array::from_fn(|r| (0..NU).fold(T::ZERO, |s, j| s + k.allocation[r][j] * inputs[j]));
-        self.delivered(c, &given, tau);
+        self.delivered(c, given, tau);
         match cholesky::factor(&k.mass_matrix) {
             Some(l) => {
                 let a = cholesky::solve(&l, self.residual);

@@ -7,8 +7,9 @@
 //! `R(d, theta)` the rotation by `theta` about the horizontal direction `d`, `m` the total
 //! mass. A tilted base must push sideways in its own frame (`m g sin theta`) to hover; the
 //! rotors' tilt gives little lateral force, so past `theta*` the platform cannot hold its
-//! position at that attitude whatever the controller asks. H1's barrier (eq. 18) is put at
-//! this tilt when it is inside the paper's default (`Redundancy::for_model`).
+//! position at that attitude whatever the controller asks. H1's barrier (eq. 18) is not put
+//! at this tilt (a pole there is too stiff for the delayed loop: docs/simulation.md); it says
+//! how far inside it the attitude must be held (`skyarm check` prints it).
 //!
 //! The arm's own weight moment about R is not included (it depends on the posture); the
 //! directions are 72 (5 deg apart), and the bisection resolves `theta*` to 1e-4 rad.
