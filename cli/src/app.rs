@@ -102,13 +102,27 @@ enum Command {
         #[arg(long, default_value = "results")]
         out: String,
         /// Fly trial INDEX of each condition again, every control step recorded
-        /// (OUT/montecarlo/replay_k{k}_trial{INDEX}.csv), instead of the study.
+        /// (OUT/montecarlo/replay_k{k}_trial{INDEX}/: timeseries.csv, run.json and the
+        /// replay.html of `skyarm replay`), instead of the study.
         #[arg(long, value_name = "INDEX", conflicts_with = "shard")]
         replay: Option<usize>,
         /// Fly only shard I of N of the study's trials into OUT/montecarlo (config.json,
         /// trials.json, trials.csv); `skyarm merge` joins the shards.
         #[arg(long, value_name = "I/N")]
         shard: Option<String>,
+    },
+    /// A run in 3D in the browser: one self-contained HTML page from a run's directory
+    /// (timeseries.csv and run.json: an experiment's, or a Monte Carlo replay's), and with
+    /// --urdf-out the model as URDF with a joint-state CSV.
+    Replay {
+        /// The run's directory.
+        dir: String,
+        /// The page (default DIR/replay.html).
+        #[arg(short, long)]
+        output: Option<String>,
+        /// Also write DIR2/<model>.urdf and DIR2/joint_states.csv.
+        #[arg(long, value_name = "DIR2")]
+        urdf_out: Option<String>,
     },
     /// Print the C header of skyarm-capi for the compiled models.
     Header {
@@ -234,6 +248,13 @@ fn run(args: Args) -> Result<(), String> {
             let study = cli::run::study(model, trials, k, seed, threads, scenario)?;
             montecarlo(&study, &out, replay, shard)
         }
+        Command::Replay { dir, output, urdf_out } => {
+            let (output, urdf_out) = (output.as_deref().map(std::path::Path::new), urdf_out.as_deref().map(std::path::Path::new));
+            for written in cli::replay::replay(std::path::Path::new(&dir), output, urdf_out)? {
+                println!("{}", written.display());
+            }
+            Ok(())
+        }
         Command::Header { output } => {
             let models: Vec<&skyarm_model::registry::ModelInfo> = skyarm_sim::registry::all().iter().map(|m| m.info()).collect();
             write_or_print(output, &cli::header::render(&models))
@@ -340,6 +361,7 @@ fn experiment(number: u8, model: &str, scenario: Option<&str>, out: &str) -> Res
         "without {}: max tilt {:.4} rad, min clearance {:?} m, stop {:?}",
         outcome.objective, outcome.without.max_platform_tilt_rad, outcome.without.min_clearance_m, outcome.without.stop
     );
+    println!("replay: {}", cli::replay::replay(&dir, None, None)?[0].display());
     println!("results in {}", dir.display());
     Ok(())
 }

@@ -11,6 +11,7 @@ pub mod codegen;
 pub mod eval;
 pub mod header;
 pub mod import;
+pub mod replay;
 pub mod run;
 pub mod scenario;
 pub mod states;

@@ -50,7 +50,28 @@ pub fn render_study(s: &Summary) -> String {
     out
 }
 
-/// `skyarm montecarlo --replay INDEX`: one trial per condition, recorded, and what it did.
+/// The study's first unstable trial (of its first seed, at the smallest k, the lowest index)
+/// flown again into `out/dir/replay_k{k}_trial{index}/` with its page; the page's path
+/// relative to `out`.
+fn first_unstable_replay(
+    study: &Study,
+    trials: &[skyarm_sim::experiments::montecarlo::Trial],
+    out: &Path,
+    dir: &str,
+) -> Result<Option<String>, String> {
+    let first = trials
+        .iter()
+        .filter(|t| !t.stable && t.study_seed == study.seeds[0])
+        .min_by(|a, b| a.k.total_cmp(&b.k).then(a.index.cmp(&b.index)));
+    let Some(trial) = first else { return Ok(None) };
+    let one = Study { conditions: vec![trial.k], seeds: vec![trial.study_seed], ..study.clone() };
+    let (run_dir, _, _) = skyarm_sim::experiments::montecarlo::replay(&one, trial.index, &out.join(dir))?.remove(0);
+    let page = crate::replay::replay(&run_dir, None, None)?.remove(0);
+    Ok(Some(page.strip_prefix(out).unwrap_or(&page).display().to_string()))
+}
+
+/// `skyarm montecarlo --replay INDEX`: one trial per condition, recorded with its replay
+/// page, and what it did.
 pub fn replay(study: &Study, index: usize, dir: &Path) -> Result<(), String> {
     if index >= study.trials {
         return Err(format!("--replay {index}: the study has trials 0 to {}", study.trials - 1));
@@ -58,6 +79,7 @@ pub fn replay(study: &Study, index: usize, dir: &Path) -> Result<(), String> {
     for (k, (path, s, draw)) in study.conditions.iter().zip(skyarm_sim::experiments::montecarlo::replay(study, index, dir)?) {
         let outcome = s.stop.as_ref().map_or("stable".to_string(), |(t, why)| format!("{} at t = {t:.3} s", why.label()));
         let lightest = skyarm_sim::perturb::lightest_inertia(&draw.factors);
+        crate::replay::replay(&path, None, None)?;
         println!(
             "k = {k}, trial {index}: {outcome}; position error RMS {:.4} m, max {:.4} m; max tilt {:.3} rad; lightest inertia {}; {}",
             s.rms_position_error,
@@ -147,8 +169,10 @@ pub fn run_all(out: &Path, trials: usize, threads: usize, full: bool) -> Result<
     let first = seeds::evaluation(1);
     let scenario = Scenario { seed: first[0], ..Scenario::default() };
     let one = paper::experiment1(&out.join("experiment1"), &scenario, "tilthex_arm2")?;
+    crate::replay::replay(&out.join("experiment1"), None, None)?;
     eprintln!("experiment I done ({:.1} s)", start.elapsed().as_secs_f64());
     let two = paper::experiment2(&out.join("experiment2"), &scenario, "tilthex_arm2")?;
+    crate::replay::replay(&out.join("experiment2"), None, None)?;
     eprintln!("experiment II done ({:.1} s)", start.elapsed().as_secs_f64());
     let spread = paper::across_seeds(&seeds::evaluation(5), &scenario, "tilthex_arm2")?;
     eprintln!("experiments I and II over five seeds done ({:.1} s)", start.elapsed().as_secs_f64());
@@ -227,11 +251,12 @@ pub fn run_all(out: &Path, trials: usize, threads: usize, full: bool) -> Result<
     let mut differentiated = Vec::new();
     for (title, dir, study) in plan {
         let (summary, trials) = skyarm_sim::experiments::montecarlo::run_study_with_trials(&study, &out.join(&dir), progress())?;
+        eprint!("{title}: {}", render_study(&summary));
+        let replay = first_unstable_replay(&study, &trials, out, &dir)?;
         if dir == DIFFERENTIATED {
             differentiated = trials;
         }
-        eprint!("{title}: {}", render_study(&summary));
-        studies.push(report::Part { title, dir, command: command.into(), summary });
+        studies.push(report::Part { title, dir, command: command.into(), summary, replay });
     }
     let ablations =
         if full { Some(ablate::run("tilthex_arm4", trials, &first, threads, &out.join("ablations"), progress())?) } else { None };

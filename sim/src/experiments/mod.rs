@@ -5,6 +5,7 @@ pub mod ablate;
 pub mod montecarlo;
 pub mod paper;
 pub mod plot;
+pub mod record;
 pub mod report;
 pub mod seeds;
 pub mod setup;

@@ -16,6 +16,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::plot;
+use super::record::RunRecord;
 use super::setup::{Plantable, RunOptions, bent_arm, model, run, start_state};
 use super::stats::{Quartiles, quartiles};
 use crate::trajectory::Trajectory;
@@ -146,9 +147,10 @@ fn course(plantable: &Plantable, scenario: &Scenario) -> (Vec<f64>, Trajectory) 
     (q0, trajectory)
 }
 
-/// Flies trial `index` of every condition (of the first seed) again with every control step recorded, and
-/// writes its time series to `dir/replay_k{k}_trial{index}.csv` (the experiments' columns).
-/// Returns, per condition, the file and the run's summary.
+/// Flies trial `index` of every condition (of the first seed) again with every control step
+/// recorded, and writes its time series and `run.json` into `dir/replay_k{k}_trial{index}/`
+/// (the experiments' columns; `skyarm replay` reads the directory). Returns, per condition,
+/// the directory and the run's summary.
 pub fn replay(study: &Study, index: usize, dir: &Path) -> Result<Vec<(std::path::PathBuf, crate::Summary, Draw)>, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let plantable = model(&study.model)?;
@@ -156,9 +158,11 @@ pub fn replay(study: &Study, index: usize, dir: &Path) -> Result<Vec<(std::path:
     let mut out = Vec::new();
     for &k in &study.conditions {
         let (_, options) = trial_options(study, study.seeds[0], k, index);
+        let scenario = options.scenario.clone();
         let r = run(&plantable, &q0, trajectory.clone(), RunOptions { record_every: 1, ..options });
-        let path = dir.join(format!("replay_k{k}_trial{index}.csv"));
-        super::paper::write_csv(&path, &r, plantable.model.nq())?;
+        let path = dir.join(format!("replay_k{k}_trial{index}"));
+        let label = format!("Monte Carlo trial {index} at k = {k} (study seed {})", study.seeds[0]);
+        RunRecord::of(label, &r, &scenario, &plantable.model, &[]).write_with(&path, &r, plantable.model.nq())?;
         out.push((path, r.summary, r.draw));
     }
     Ok(out)

@@ -11,13 +11,13 @@
 //! end-effector); the start is `setup::bent_arm` and the obstacle is placed on the model's
 //! own nominal path.
 
-use std::fmt::Write as _;
 use std::path::Path;
 
 use serde::Serialize;
 use skyarm_spec::reference::Reference;
 
 use super::plot::{self, Panel, Pose2d, Series};
+use super::record::{RunRecord, euler, write_csv};
 use super::setup::{Plantable, RunOptions, model, run, start_state};
 use crate::trajectory::Trajectory;
 use crate::{Precision, Run, Scenario};
@@ -142,10 +142,6 @@ pub struct Outcome {
     pub obstacle: Option<(Obstacle, f64)>,
 }
 
-fn euler(r: &[[f64; 3]; 3]) -> [f64; 3] {
-    [r[2][1].atan2(r[2][2]), (-r[2][0]).clamp(-1.0, 1.0).asin(), r[1][0].atan2(r[0][0])]
-}
-
 /// Removes 2 pi jumps so that a full turn plots as a ramp.
 fn unwrap(values: &mut [f64]) {
     for i in 1..values.len() {
@@ -159,53 +155,6 @@ fn unwrap(values: &mut [f64]) {
 
 fn series(label: &str, run: &Run, f: impl Fn(&crate::Sample) -> f64) -> Series {
     Series { label: label.into(), points: run.samples.iter().map(|s| (s.t, f(s))).collect() }
-}
-
-/// A run's recorded samples as CSV: end-effector and desired positions, errors, clearance,
-/// `q` and rotor speeds per row.
-/// The estimate's columns, `est_` before each: the base's coordinates, then their rates.
-const ESTIMATE_COLUMNS: [&str; 12] = ["x", "y", "z", "roll", "pitch", "yaw", "vx", "vy", "vz", "roll_rate", "pitch_rate", "yaw_rate"];
-
-pub(crate) fn write_csv(path: &Path, run: &Run, nq: usize) -> Result<(), String> {
-    let mut out = String::from("t,pe_x,pe_y,pe_z,pd_x,pd_y,pd_z,position_error,orientation_error,clearance");
-    for k in 0..nq {
-        let _ = write!(out, ",q{k}");
-    }
-    let nu = run.samples.first().map_or(0, |s| s.rotor_speeds.len());
-    for k in 0..nu {
-        let _ = write!(out, ",rotor{}_rad_s", k + 1);
-    }
-    // With the IMU suite: the base's true rates and what the law read.
-    let estimated = run.samples.first().is_some_and(|s| s.estimate.is_some());
-    if estimated {
-        for k in 0..6 {
-            let _ = write!(out, ",qd{k}");
-        }
-        for name in ESTIMATE_COLUMNS {
-            let _ = write!(out, ",est_{name}");
-        }
-    }
-    out.push('\n');
-    for s in &run.samples {
-        let _ = write!(out, "{:.4}", s.t);
-        for v in s
-            .end_effector
-            .iter()
-            .chain(&s.desired)
-            .chain([s.position_error, s.orientation_error, s.clearance].iter())
-            .chain(&s.q)
-            .chain(&s.rotor_speeds)
-        {
-            let _ = write!(out, ",{v:.6e}");
-        }
-        if let Some(e) = s.estimate.as_ref().filter(|_| estimated) {
-            for v in e.true_qd.iter().chain(&e.q).chain(&e.qd) {
-                let _ = write!(out, ",{v:.6e}");
-            }
-        }
-        out.push('\n');
-    }
-    std::fs::write(path, out).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// The robot at `q` in the x-z plane of W.
@@ -380,7 +329,7 @@ pub fn experiment1(dir: &Path, scenario: &Scenario, name: &str) -> Result<Outcom
         series: vec![tilt(&with, "with H1"), tilt(&without, "without H1")],
     }];
     plot::panels(&dir.join("tilt_with_and_without_h1.png"), "Experiment I: what H1 buys", &compare, 1)?;
-    let mut outcome = finish(dir, &p, scenario, [&with, &without], ("I", "H1", "H1 (level platform)"), false)?;
+    let mut outcome = finish(dir, &p, scenario, [&with, &without], ("I", "H1", "H1 (level platform)"), &[])?;
     let metrics = Metrics::of(&single, scenario, &p, false);
     save(dir, "metrics_f32.json", &metrics)?;
     outcome.single_precision = Some(metrics);
@@ -502,7 +451,7 @@ pub fn experiment2(dir: &Path, scenario: &Scenario, name: &str) -> Result<Outcom
         series: vec![clearance(&with, "with H2"), clearance(&without, "without H2")],
     }];
     plot::panels(&dir.join("clearance_with_and_without_h2.png"), "Experiment II: what H2 buys", &compare, 1)?;
-    let mut outcome = finish(dir, &p, scenario, [&with, &without], ("II", "H2", "H2 (obstacle avoidance)"), true)?;
+    let mut outcome = finish(dir, &p, scenario, [&with, &without], ("II", "H2", "H2 (obstacle avoidance)"), &[obstacle])?;
     save(
         dir,
         "obstacle.json",
@@ -513,23 +462,25 @@ pub fn experiment2(dir: &Path, scenario: &Scenario, name: &str) -> Result<Outcom
 }
 
 /// Time series and `metrics.json` of an experiment's two runs (with and without the
-/// objective named by `names = (experiment, objective, description)`).
+/// objective named by `names = (experiment, objective, description)`), the first run's
+/// `run.json` beside its time series.
 fn finish(
     dir: &Path,
     p: &Plantable,
     scenario: &Scenario,
     [with, without]: [&Run; 2],
     names: (&'static str, &'static str, &str),
-    obstacles: bool,
+    obstacles: &[Obstacle],
 ) -> Result<Outcome, String> {
     let (name, objective, description) = names;
-    write_csv(&dir.join("timeseries.csv"), with, p.model.nq())?;
+    let label = format!("experiment {name} (with {objective})");
+    RunRecord::of(label, with, scenario, &p.model, obstacles).write_with(dir, with, p.model.nq())?;
     plot_estimation_errors(&dir.join("estimation_errors.png"), with, name)?;
     write_csv(&dir.join(format!("timeseries_without_{}.csv", objective.to_lowercase())), without, p.model.nq())?;
     let outcome = Outcome {
         name,
-        with: Metrics::of(with, scenario, p, obstacles),
-        without: Metrics::of(without, scenario, p, obstacles),
+        with: Metrics::of(with, scenario, p, !obstacles.is_empty()),
+        without: Metrics::of(without, scenario, p, !obstacles.is_empty()),
         objective,
         single_precision: None,
         obstacle: None,

@@ -17,6 +17,8 @@ pub struct Part {
     pub dir: String,
     pub command: String,
     pub summary: Summary,
+    /// The replay page of the study's first unstable trial (relative to the report), if any.
+    pub replay: Option<String>,
 }
 
 /// Everything the report shows.
@@ -98,7 +100,7 @@ pub fn write(path: &std::path::Path, c: &Contents) -> Result<(), String> {
     }
     let _ = writeln!(
         r,
-        "![Fig. 4](experiment1/fig4.png)\n\n![Fig. 3](experiment1/fig3.png)\n\n![tilt](experiment1/tilt_with_and_without_h1.png)\n"
+        "![Fig. 4](experiment1/fig4.png)\n\n![Fig. 3](experiment1/fig3.png)\n\n![tilt](experiment1/tilt_with_and_without_h1.png)\n\nIn 3D: [experiment1/replay.html](experiment1/replay.html) (`skyarm replay`; one file, opens offline).\n"
     );
     let _ = writeln!(r, "## Experiment II: translation past an obstacle (tilthex_arm2)\n");
     if let Some((o, distance)) = &two.obstacle {
@@ -153,7 +155,7 @@ pub fn write(path: &std::path::Path, c: &Contents) -> Result<(), String> {
     );
     let _ = writeln!(
         r,
-        "\n![Fig. 6](experiment2/fig6.png)\n\n![Fig. 5](experiment2/fig5.png)\n\n![clearance](experiment2/clearance_with_and_without_h2.png)\n"
+        "\n![Fig. 6](experiment2/fig6.png)\n\n![Fig. 5](experiment2/fig5.png)\n\n![clearance](experiment2/clearance_with_and_without_h2.png)\n\nIn 3D: [experiment2/replay.html](experiment2/replay.html).\n"
     );
     if !c.seeds.is_empty() {
         seeds_table(&mut r, c.seeds);
@@ -161,7 +163,7 @@ pub fn write(path: &std::path::Path, c: &Contents) -> Result<(), String> {
     if let Some(table) = targets(c) {
         r += &table;
     }
-    for Part { title, dir, command, summary: s } in c.studies {
+    for Part { title, dir, command, summary: s, replay } in c.studies {
         let _ = writeln!(r, "## Experiment III: Monte Carlo ({title})\n");
         let seeds = s.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", ");
         let _ = writeln!(
@@ -203,6 +205,9 @@ pub fn write(path: &std::path::Path, c: &Contents) -> Result<(), String> {
         }
         let _ = writeln!(r, "\n{}", compare_with_fig7(s));
         let _ = writeln!(r, "\n![Fig. 7]({dir}/fig7.png)\n");
+        if let Some(page) = replay {
+            let _ = writeln!(r, "Its first unstable trial in 3D: [{page}]({page}).\n");
+        }
     }
     if let Some(a) = c.ablations {
         let seeds = a.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", ");
