@@ -101,7 +101,9 @@
 
   // ---- WebGL -----------------------------------------------------------------------------
   const canvas = document.getElementById("scene");
+  const contextStart = performance.now();
   const gl = canvas.getContext("webgl", { antialias: true, preserveDrawingBuffer: true });
+  const contextMs = performance.now() - contextStart;
   let program, meshes, lines;
 
   function compile(type, source) {
@@ -469,6 +471,7 @@
     const rect = canvas.getBoundingClientRect();
     const info = {
       load_ms: loadMs,
+      context_ms: contextMs,
       webgl: !!gl,
       frames,
       stride: meta.stride,

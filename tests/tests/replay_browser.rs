@@ -266,16 +266,18 @@ fn clamped_rotor(model: &str) {
     panic!("no trial of {} at k = 5 clamps a rotor at a kept frame", model);
 }
 
-/// Experiment I's page: its size, and its load time (script start to first frame drawn, as
-/// the page measures it), printed as JSON for the README.
+/// Experiment I's page: its size, and its load time (navigation start to the first frame
+/// drawn, `performance.now()` as the page takes it) with the part of it spent creating the
+/// WebGL context, printed as JSON for the README.
 fn experiment_one(model: &str) {
     let dir = fresh_dir("experiment1");
     skyarm_sim::experiments::paper::experiment1(&dir, &skyarm_sim::Scenario::default(), model).unwrap();
     let page = skyarm_cli::replay::replay(&dir, None, None).unwrap().remove(0);
     let bytes = std::fs::metadata(&page).unwrap().len();
     assert!(bytes < 5_000_000, "experiment I's page is {bytes} bytes (at most 5 MB)");
-    let load_ms = probe(&page, 0.0)["load_ms"].as_f64().unwrap();
-    println!("{{\"replay_experiment1_bytes\": {bytes}, \"replay_experiment1_load_ms\": {load_ms:.0}}}");
+    let p = probe(&page, 0.0);
+    let (load_ms, context_ms) = (p["load_ms"].as_f64().unwrap(), p["context_ms"].as_f64().unwrap());
+    println!("{{\"replay_experiment1_bytes\": {bytes}, \"replay_experiment1_load_ms\": {load_ms:.0}, \"webgl_context_ms\": {context_ms:.0}}}");
     assert!(load_ms < 10_000.0, "experiment I's page took {load_ms:.0} ms to its first frame (at most 10 s)");
 }
 
