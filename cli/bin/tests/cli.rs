@@ -139,8 +139,49 @@ fn shipped_scenarios_ablations_and_experiments_on_any_model_run() {
         let (code, stdout, err) = skyarm(&["experiment", number, "--model", "tilthex_arm4", "--out", out]);
         assert_eq!(code, 0, "experiment {number}: {err}");
         assert!(stdout.contains("max_position_error_m"), "{stdout}");
+        assert!(std::path::Path::new(&format!("{out}/experiment{number}/replay.html")).is_file(), "experiment {number} writes its replay");
     }
+    replays_and_refusals(&format!("{out}/experiment2"));
     let _ = std::fs::remove_dir_all(out);
+}
+
+/// `skyarm replay` on an experiment's directory (a page, a URDF and joint states), and its
+/// refusals: no directory, no run.json, a malformed run.json (by line and column), a time
+/// series with a bad cell (by line and column name), a model the binary does not have.
+fn replays_and_refusals(run: &str) {
+    let page = format!("{run}/page.html");
+    let urdf = format!("{run}/urdf");
+    let (code, stdout, err) = skyarm(&["replay", run, "-o", &page, "--urdf-out", &urdf]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(stdout.lines().count(), 3, "{stdout}");
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(html.starts_with("<!doctype html>") && html.contains("id=\"skyarm-data\""));
+    assert!(std::fs::read_to_string(format!("{urdf}/tilthex_arm4.urdf")).unwrap().contains("<link name=\"rotor6\"/>"));
+    refuses(&["replay", "/nonexistent/run"], "/nonexistent/run: not a directory");
+    let copy = |name: &str, edit: &dyn Fn(String) -> String| {
+        let dir = scratch("replays", b"").with_extension("d").join(name);
+        std::fs::create_dir_all(&dir).unwrap();
+        for file in ["run.json", "timeseries.csv"] {
+            std::fs::write(dir.join(file), std::fs::read_to_string(format!("{run}/{file}")).unwrap()).unwrap();
+        }
+        let json = dir.join("run.json");
+        std::fs::write(&json, edit(std::fs::read_to_string(&json).unwrap())).unwrap();
+        dir.to_str().unwrap().to_string()
+    };
+    let none = copy("no_run_json", &|s| s);
+    std::fs::remove_file(format!("{none}/run.json")).unwrap();
+    refuses(&["replay", &none], "run.json");
+    refuses(&["replay", &copy("bad_run_json", &|s| s.replacen("\"seed\"", "\"seed\" 1,", 1))], "run.json:");
+    refuses(&["replay", &copy("other_model", &|s| s.replace("\"tilthex_arm4\"", "\"no_such_model\""))], "no_such_model");
+    let bad_cell = copy("bad_cell", &|s| s);
+    let csv = format!("{bad_cell}/timeseries.csv");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut cells: Vec<&str> = lines[3].split(',').collect();
+    cells[1] = "oops";
+    lines[3] = cells.join(",");
+    std::fs::write(&csv, lines.join("\n")).unwrap();
+    refuses(&["replay", &bad_cell], "timeseries.csv:4: column `pe_x`: `oops` is not a number");
 }
 
 /// `eval --spec` (the reference) and `eval --model` (the kernels) agree, for a DH model and

@@ -91,7 +91,12 @@ impl RunRecord {
     pub fn read(dir: &Path) -> Result<RunRecord, String> {
         let path = dir.join(RUN_JSON);
         let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        serde_json::from_str(&text).map_err(|e| format!("{}:{}:{}: {e}", path.display(), e.line(), e.column()))
+        serde_json::from_str(&text).map_err(|e| {
+            // serde_json ends its message with the position, which leads ours.
+            let message = e.to_string();
+            let cause = message.rsplit_once(" at line ").map_or(message.as_str(), |(cause, _)| cause);
+            format!("{}:{}:{}: {cause}", path.display(), e.line(), e.column())
+        })
     }
 }
 
