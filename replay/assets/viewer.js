@@ -305,12 +305,14 @@
     const span = data.t[frames - 1] - data.t[0] || 1;
     return margin.left + ((t - data.t[0]) / span) * (c.width - margin.left - margin.right);
   }
-  function drawTrace(c, series, bounds) {
-    resize(c);
-    const g = c.getContext("2d");
+  // Each trace is drawn once per size into an offscreen canvas; a frame copies it and adds
+  // the cursor (thousands of segments per trace, every frame of playback otherwise).
+  const traceCache = new Map();
+  function plotTrace(c, series, bounds) {
+    const plot = document.createElement("canvas");
+    [plot.width, plot.height] = [c.width, c.height];
+    const g = plot.getContext("2d");
     const ratio = window.devicePixelRatio || 1;
-    g.setTransform(1, 0, 0, 1, 0, 0);
-    g.clearRect(0, 0, c.width, c.height);
     const all = series.flatMap((s) => s.values).concat(bounds);
     let [lo, hi] = [Math.min(...all), Math.max(...all)];
     if (!(hi > lo)) [lo, hi] = [lo - 1, hi + 1];
@@ -335,6 +337,18 @@
       s.values.forEach((v, f) => (f ? g.lineTo(traceX(c, data.t[f]), y(v)) : g.moveTo(traceX(c, data.t[f]), y(v))));
       g.stroke();
     });
+    return plot;
+  }
+  function drawTrace(c, series, bounds) {
+    resize(c);
+    let plot = traceCache.get(c);
+    if (!plot || plot.width !== c.width || plot.height !== c.height) {
+      plot = plotTrace(c, series, bounds);
+      traceCache.set(c, plot);
+    }
+    const g = c.getContext("2d");
+    g.clearRect(0, 0, c.width, c.height);
+    g.drawImage(plot, 0, 0);
     g.strokeStyle = "#c00";
     g.beginPath();
     g.moveTo(traceX(c, data.t[state.frame]), margin.top);

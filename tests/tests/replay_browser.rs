@@ -277,7 +277,9 @@ fn experiment_one(model: &str) {
     assert!(bytes < 5_000_000, "experiment I's page is {bytes} bytes (at most 5 MB)");
     let p = probe(&page, 0.0);
     let (load_ms, context_ms) = (p["load_ms"].as_f64().unwrap(), p["context_ms"].as_f64().unwrap());
-    println!("{{\"replay_experiment1_bytes\": {bytes}, \"replay_experiment1_load_ms\": {load_ms:.0}, \"webgl_context_ms\": {context_ms:.0}}}");
+    println!(
+        "{{\"replay_experiment1_bytes\": {bytes}, \"replay_experiment1_load_ms\": {load_ms:.0}, \"webgl_context_ms\": {context_ms:.0}}}"
+    );
     assert!(load_ms < 10_000.0, "experiment I's page took {load_ms:.0} ms to its first frame (at most 10 s)");
 }
 
