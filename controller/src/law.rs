@@ -432,7 +432,11 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         M::evaluate_into(q, qd, &mut self.kernels);
         let k = &self.kernels;
         if let Some(m) = &c.momentum {
-            self.momentum.observe_kernels(m, k, &c.viscous, qd);
+            let known = match self.momentum.acceleration(m, qd) {
+                Some(qdd) if c.offset_com => self.offset_wrench(q, qd, &qdd),
+                _ => [T::ZERO; 6],
+            };
+            self.momentum.observe_kernels(m, k, &c.viscous, qd, &known);
         }
         let task = task_acceleration(k, qd, desired, c.gains);
         let inverse = damped_inverse(&k.jacobian, c.damping, &mut self.inverse_guess).ok_or(ControlFault::Jacobian)?;
@@ -461,19 +465,20 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             tau.iter_mut().zip(self.momentum.residual()).for_each(|(t, r)| *t -= *r);
         }
         if c.offset_com {
-            // The wrench is quadratic in the offset: from the model's centre of mass to the
-            // plant's is W(c_model + c) - W(c_model), not W(c).
-            let total = core::array::from_fn(|k| c.model_com[k] + self.com[k]);
-            let offset = base_com_wrench(c.base_mass, total, c.gravity, q, qd, &compensated);
+            let offset = self.offset_wrench(q, qd, &compensated);
             tau.iter_mut().zip(offset).for_each(|(t, d)| *t += d);
-            if c.model_com != [T::ZERO; 3] {
-                let known = base_com_wrench(c.base_mass, c.model_com, c.gravity, q, qd, &compensated);
-                tau.iter_mut().zip(known).for_each(|(t, d)| *t -= d);
-            }
         }
         if let Some(estimation) = &c.com_estimation {
-            let w = if c.estimator.is_some() { self.estimator.disturbance() } else { self.observer.disturbance() };
-            let euler_forces = [3, 4, 5].map(|r| row_dot(&k.mass_matrix[r], w));
+            // The base's moment the law's model still misses, in Euler-rate force space: the
+            // momentum residual (already net of the offset estimated so far), or `M w` of an
+            // acceleration observer's `w`.
+            let euler_forces = match &c.momentum {
+                Some(_) => [3, 4, 5].map(|r| self.momentum.residual()[r]),
+                None => {
+                    let w = if c.estimator.is_some() { self.estimator.disturbance() } else { self.observer.disturbance() };
+                    [3, 4, 5].map(|r| row_dot(&k.mass_matrix[r], w))
+                }
+            };
             let specific_force = [0, 1, 2].map(|i| uq[i] - c.gravity[i]);
             update_com(estimation, &mut self.com, [q[3], q[4], q[5]], euler_forces, specific_force);
         }
@@ -515,6 +520,20 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             },
         };
         Ok(())
+    }
+
+    /// What the base's mass at `c_model + c` adds over the model's at `c_model`, at the
+    /// acceleration `qdd`: `W(c_model + c) - W(c_model)` (the wrench is quadratic in the
+    /// offset, so not `W(c)`; `base_com.rs`).
+    fn offset_wrench(&self, q: &[T; NQ], qd: &[T; NQ], qdd: &[T; NQ]) -> [T; 6] {
+        let c = &self.coefficients;
+        let total = core::array::from_fn(|k| c.model_com[k] + self.com[k]);
+        let mut w = base_com_wrench(c.base_mass, total, c.gravity, q, qd, qdd);
+        if c.model_com != [T::ZERO; 3] {
+            let known = base_com_wrench(c.base_mass, c.model_com, c.gravity, q, qd, qdd);
+            w.iter_mut().zip(known).for_each(|(t, d)| *t -= d);
+        }
+        w
     }
 
     /// [`Controller::step`] on nalgebra vectors, returning the command.

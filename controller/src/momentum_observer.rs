@@ -95,6 +95,12 @@ impl<T: Real, const NQ: usize> MomentumState<T, NQ> {
         }
     }
 
+    /// `(qd - qd_prev) / T`, the acceleration the residual's update sees (None at the first
+    /// step): a force the law adds to `n` as a function of the acceleration is evaluated there.
+    pub fn acceleration(&self, c: &MomentumCoefficients<T>, qd: &[T; NQ]) -> Option<[T; NQ]> {
+        self.last_velocity.map(|last| core::array::from_fn(|i| (qd[i] - last[i]) * c.inverse_period))
+    }
+
     /// The residual's update at the step's `M`, `n` and velocities.
     pub fn observe(&mut self, c: &MomentumCoefficients<T>, mass_matrix: &[[T; NQ]; NQ], n: &[T; NQ], qd: &[T; NQ]) {
         if let Some(last) = self.last_velocity {
@@ -113,14 +119,19 @@ impl<T: Real, const NQ: usize> MomentumState<T, NQ> {
 
     /// [`observe`](Self::observe) at the step's kernels: `n = c + D qd + g`, `viscous` the
     /// diagonal of `D`.
+    /// `known` is a force the law models beyond the kernels (`base_com.rs`'s offset wrench at
+    /// the observed acceleration), added to `n`: the residual is then what the law's whole
+    /// model misses, and the law does not take the offset out twice.
     pub fn observe_kernels<const NU: usize>(
         &mut self,
         c: &MomentumCoefficients<T>,
         k: &Quantities<T, NQ, NU>,
         viscous: &[T; NQ],
         qd: &[T; NQ],
+        known: &[T; 6],
     ) {
-        let n: [T; NQ] = core::array::from_fn(|i| k.coriolis[i] + viscous[i] * qd[i] + k.gravity[i]);
+        let n: [T; NQ] =
+            core::array::from_fn(|i| k.coriolis[i] + viscous[i] * qd[i] + k.gravity[i] + if i < 6 { known[i] } else { T::ZERO });
         self.observe(c, &k.mass_matrix, &n, qd);
     }
 
