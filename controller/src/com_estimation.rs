@@ -34,7 +34,7 @@ pub struct ComEstimation {
 
 impl Default for ComEstimation {
     fn default() -> Self {
-        ComEstimation { time_constant: 0.5, limit: 0.15 }
+        ComEstimation { time_constant: 1.0, limit: 0.15 }
     }
 }
 

@@ -29,7 +29,7 @@ pub struct Variant {
 }
 
 /// The variants, the shipped controller first. "Whatever is added later" goes here.
-pub const VARIANTS: [Variant; 22] = [
+pub const VARIANTS: [Variant; 23] = [
     Variant { name: "shipped", what: "the controller as shipped", apply: |_| {} },
     Variant {
         name: "no_observer",
@@ -123,6 +123,11 @@ pub const VARIANTS: [Variant; 22] = [
             s.controller.estimator.base_bandwidth = Some(25.0);
             s.controller.estimator.joint_bandwidth = Some(25.0);
         },
+    },
+    Variant {
+        name: "no_com_estimation",
+        what: "with the IMU suite, the base's centre of mass not estimated in flight (com_estimation.rs; the momentum observer still takes its moment out)",
+        apply: |s| s.controller.com_estimation = ComEstimationConfig { enabled: Some(false), ..Default::default() },
     },
     Variant {
         name: "no_desaturation",

@@ -3,7 +3,7 @@
 use skyarm_model::registry::ModelInfo;
 use skyarm_spec::Model;
 
-use skyarm_controller::{Desaturation, Estimator, LevelPlatform, MomentumObserver, Obstacle, Obstacles, Settings};
+use skyarm_controller::{ComEstimation, Desaturation, Estimator, LevelPlatform, MomentumObserver, Obstacle, Obstacles, Settings};
 
 use crate::flight::{Flight, Precision};
 use crate::registry::CompiledModel;
@@ -141,6 +141,14 @@ pub fn configured(plantable: &Plantable, options: &RunOptions) -> (Box<dyn Fligh
                 // cannot hover): on tuning seed 1 at k = 3 and 5 this loses 3 and 38 of 100
                 // trials against 23 and 78 (docs/simulation.md, "What limits experiment III").
                 settings.desaturation = Some(Desaturation::default());
+                // The base's centre of mass estimated in flight from the momentum residual's
+                // moment: the offset's moment the observer takes out anyway, but its inertia
+                // and translation-rotation coupling (2.1 and 0.47 times the model's at k = 5)
+                // only a model with the offset has. On tuning seeds 1 and 2 at k = 3 and 5
+                // this loses 3 and 25, 3 and 23 of 100 against 6 and 42, 3 and 30
+                // (time constants 0.1 / 0.2 / 0.5 / 2 s on seed 1: 13 and 53, 7 and 38,
+                // 5 and 26, 2 and 31; docs/simulation.md, "What limits experiment III").
+                settings.com_estimation = Some(ComEstimation::default());
                 let estimator = Estimator { base_latency: 0.0, base_bandwidth: 50.0, joint_bandwidth: 50.0, ..Estimator::default() };
                 if let Some(h1) = settings.redundancy.level.as_mut() {
                     *h1 = LevelPlatform::critically_damped(estimator.null_damping, h1.max_tilt);
