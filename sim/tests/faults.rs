@@ -135,8 +135,11 @@ fn a_replayed_trial_is_the_trial_of_the_study() {
     assert_eq!(format!("{:.6e}", summary.max_position_error), row("max_position_error_m"));
     assert_eq!(summary.rotor_clamps.to_string(), row("rotor_clamps"));
     assert_eq!(summary.stop.as_ref().map_or("stable", |(_, why)| why.label()), row("reason"));
-    let lines = std::fs::read_to_string(path).unwrap().lines().count();
+    let lines = std::fs::read_to_string(path.join("timeseries.csv")).unwrap().lines().count();
     assert_eq!(lines, 1 + 8501, "a header and every control step of the 17 s eight at 500 Hz");
+    let record = skyarm_sim::experiments::record::RunRecord::read(path).unwrap();
+    assert_eq!((record.model.as_str(), record.k), ("tilthex_arm4", 10.0));
+    assert_eq!(record.stop.as_ref().map_or("stable", |s| s.reason.as_str()), row("reason"));
     let _ = std::fs::remove_dir_all(dir);
 }
 

@@ -33,7 +33,8 @@ fn hover_error(told: bool, seed: u64) -> (f64, [f64; 3]) {
     };
     let mut controller = ControllerConfig::default();
     controller.momentum_observer.enabled = Some(true);
-    let scenario = Scenario { seed, parameter_errors: true, uncertainty_k: 1.0, errors, controller_knows_com: told, controller, ..Scenario::ideal() };
+    let scenario =
+        Scenario { seed, parameter_errors: true, uncertainty_k: 1.0, errors, controller_knows_com: told, controller, ..Scenario::ideal() };
     let hold = Trajectory::Translate { position, rotation, offset: [0.0; 3], start: 0.0, duration: 4.0 };
     let r = run(&p, &q0, hold, RunOptions { record_every: 1, ..RunOptions::new(scenario) });
     assert!(r.summary.stop.is_none(), "stopped: {:?}", r.summary.stop);
