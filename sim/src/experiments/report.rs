@@ -38,7 +38,7 @@ pub struct Contents<'a> {
 
 /// The report of experiments I, II and III.
 pub fn write(path: &std::path::Path, c: &Contents) -> Result<(), String> {
-    let (one, two, seconds) = (c.one, c.two, c.seconds);
+    let (one, seconds) = (c.one, c.seconds);
     let mut r = String::new();
     let _ = writeln!(r, "# skyarm: the paper's experiments\n");
     let _ = writeln!(
@@ -46,41 +46,68 @@ pub fn write(path: &std::path::Path, c: &Contents) -> Result<(), String> {
         "Ryll et al., IFAC SYROCO 2018, Sec. 5, reproduced by `{}` in {seconds:.0} s (simulation and figures). Every Sec. 4.1 effect is on at k = {} (scenario seed {}, an evaluation seed: docs/simulation.md names the seeds tuning used): parameter errors, {} ms delay, quantised commands, actuation and sensor noise, first-order rotor dynamics. All errors are measured on the plant (the perturbed model), not on the controller's belief.\n",
         c.command, one.with.uncertainty_k, one.with.seed, 4
     );
+    experiment_one(&mut r, c.one);
+    experiment_two(&mut r, c.two);
+    if !c.seeds.is_empty() {
+        seeds_table(&mut r, c.seeds);
+    }
+    if let Some(table) = targets(c) {
+        r += &table;
+    }
+    for part in c.studies {
+        study(&mut r, part);
+    }
+    if let Some(a) = c.ablations {
+        ablations(&mut r, a);
+    }
+    r += c.margins;
+    std::fs::write(path, r).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// One row of an experiment's table: the quantity, the paper's figure, with and without the
+/// objective.
+fn row(r: &mut String, name: &str, paper: &str, a: String, b: String) {
+    let _ = writeln!(r, "| {name} | {paper} | {a} | {b} |");
+}
+
+/// `(stopped: why)` after a run's figure, when it stopped.
+fn stop(o: &super::paper::Metrics) -> String {
+    o.stop.clone().map_or(String::new(), |s| format!(" (stopped: {s})"))
+}
+
+/// Experiment I's section: the table against the paper, the single-precision run, figures.
+fn experiment_one(r: &mut String, one: &Outcome) {
     let _ = writeln!(r, "## Experiment I: full turn of the end-effector in place (tilthex_arm2)\n");
     let _ = writeln!(r, "| | paper | skyarm with H1 | skyarm without H1 |\n|---|---|---|---|");
-    let row = |r: &mut String, name: &str, paper: &str, a: String, b: String| {
-        let _ = writeln!(r, "| {name} | {paper} | {a} | {b} |");
-    };
-    let stop = |o: &super::paper::Metrics| o.stop.clone().map_or(String::new(), |s| format!(" (stopped: {s})"));
     row(
-        &mut r,
+        r,
         "max position error",
         "< 0.02 m",
         format!("{:.4} m", one.with.max_position_error_m),
         format!("{:.4} m{}", one.without.max_position_error_m, stop(&one.without)),
     );
     row(
-        &mut r,
+        r,
         "max orientation error",
         "small (Fig. 4c)",
         format!("{:.2} deg", deg(one.with.max_orientation_error_rad)),
         format!("{:.2} deg", deg(one.without.max_orientation_error_rad)),
     );
     row(
-        &mut r,
+        r,
         "max platform tilt",
         "small (Fig. 4d)",
         format!("{:.2} deg", deg(one.with.max_platform_tilt_rad)),
         format!("{:.2} deg", deg(one.without.max_platform_tilt_rad)),
     );
     row(
-        &mut r,
+        r,
         "rotor speeds",
         "bounded (Fig. 4f)",
         format!("{:.0} .. {:.0} rad/s", one.with.min_rotor_speed_rad_s, one.with.max_rotor_speed_rad_s),
         format!("{:.0} .. {:.0} rad/s", one.without.min_rotor_speed_rad_s, one.without.max_rotor_speed_rad_s),
     );
-    row(&mut r, "rotor clamps", "-", one.with.rotor_clamps.to_string(), one.without.rotor_clamps.to_string());
+    row(r, "rotor clamps", "-", one.with.rotor_clamps.to_string(), one.without.rotor_clamps.to_string());
     let _ = writeln!(
         r,
         "\nRotor bounds of the spec: {:.0} .. {:.0} rad/s.\n",
@@ -102,6 +129,10 @@ pub fn write(path: &std::path::Path, c: &Contents) -> Result<(), String> {
         r,
         "![Fig. 4](experiment1/fig4.png)\n\n![Fig. 3](experiment1/fig3.png)\n\n![tilt](experiment1/tilt_with_and_without_h1.png)\n\nIn 3D: [experiment1/replay.html](experiment1/replay.html) (`skyarm replay`; one file, opens offline).\n"
     );
+}
+
+/// Experiment II's section: the obstacle, the table against the paper, figures.
+fn experiment_two(r: &mut String, two: &Outcome) {
     let _ = writeln!(r, "## Experiment II: translation past an obstacle (tilthex_arm2)\n");
     if let Some((o, distance)) = &two.obstacle {
         let _ = writeln!(
@@ -115,7 +146,7 @@ pub fn write(path: &std::path::Path, c: &Contents) -> Result<(), String> {
     }
     let _ = writeln!(r, "| | paper | skyarm with H2 | skyarm without H2 |\n|---|---|---|---|");
     row(
-        &mut r,
+        r,
         "min clearance",
         "> 0 (Fig. 5)",
         format!("{:.4} m", two.with.min_clearance_m.unwrap_or(f64::NAN)),
@@ -126,28 +157,28 @@ pub fn write(path: &std::path::Path, c: &Contents) -> Result<(), String> {
         ),
     );
     row(
-        &mut r,
+        r,
         "max pitch",
         "6 deg",
         format!("{:.2} deg", deg(two.with.max_platform_pitch_rad)),
         format!("{:.2} deg", deg(two.without.max_platform_pitch_rad)),
     );
     row(
-        &mut r,
+        r,
         "max position error",
         "very small (Fig. 6b)",
         format!("{:.4} m", two.with.max_position_error_m),
         format!("{:.4} m", two.without.max_position_error_m),
     );
     row(
-        &mut r,
+        r,
         "max orientation error",
         "very small (Fig. 6c)",
         format!("{:.2} deg", deg(two.with.max_orientation_error_rad)),
         format!("{:.2} deg", deg(two.without.max_orientation_error_rad)),
     );
     row(
-        &mut r,
+        r,
         "rotor speeds",
         "positive, near hover (Fig. 6e)",
         format!("{:.0} .. {:.0} rad/s", two.with.min_rotor_speed_rad_s, two.with.max_rotor_speed_rad_s),
@@ -157,69 +188,67 @@ pub fn write(path: &std::path::Path, c: &Contents) -> Result<(), String> {
         r,
         "\n![Fig. 6](experiment2/fig6.png)\n\n![Fig. 5](experiment2/fig5.png)\n\n![clearance](experiment2/clearance_with_and_without_h2.png)\n\nIn 3D: [experiment2/replay.html](experiment2/replay.html).\n"
     );
-    if !c.seeds.is_empty() {
-        seeds_table(&mut r, c.seeds);
-    }
-    if let Some(table) = targets(c) {
-        r += &table;
-    }
-    for Part { title, dir, command, summary: s, replay } in c.studies {
-        let _ = writeln!(r, "## Experiment III: Monte Carlo ({title})\n");
-        let seeds = s.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", ");
-        let _ = writeln!(
-            r,
-            "Written by `{command}`. {} trials per condition and seed on {}, {}; seeds {seeds}; {:.0} s. Paper (Fig. 7): no unstable trial up to k = 10, some at k = 15; the error grows with k.\n",
-            s.trials_per_condition, s.model, s.trajectory, s.seconds
-        );
-        let sampler = if s.physical_inertia {
-            "Inertia factors that no body of the drawn mass could have (below a ball of osmium, the densest element; see docs/simulation.md) are drawn again; the last column counts the trials where that happened."
+}
+
+/// One Monte Carlo study's section: its table per k, the comparison with Fig. 7, its figure
+/// and the replay of its first unstable trial.
+fn study(r: &mut String, part: &Part) {
+    let Part { title, dir, command, summary: s, replay } = part;
+    let _ = writeln!(r, "## Experiment III: Monte Carlo ({title})\n");
+    let seeds = s.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", ");
+    let _ = writeln!(
+        r,
+        "Written by `{command}`. {} trials per condition and seed on {}, {}; seeds {seeds}; {:.0} s. Paper (Fig. 7): no unstable trial up to k = 10, some at k = 15; the error grows with k.\n",
+        s.trials_per_condition, s.model, s.trajectory, s.seconds
+    );
+    let sampler = if s.physical_inertia {
+        "Inertia factors that no body of the drawn mass could have (below a ball of osmium, the densest element; see docs/simulation.md) are drawn again; the last column counts the trials where that happened."
+    } else {
+        "Inertia factors are kept as drawn, also those no body could have (near zero, or negative at k = 15, which ends a trial as inertia_not_positive_definite); the last column counts the trials that drew one."
+    };
+    let _ = writeln!(r, "{sampler}\n");
+    let _ = writeln!(
+        r,
+        "| k | unstable | per seed | why | RMS error median [m] | quartiles | max of max error [m] | unrealizable inertia drawn | plant cannot hover (of them unstable) |\n|---|---|---|---|---|---|---|---|---|"
+    );
+    for c in &s.conditions {
+        let why: Vec<String> = c.reasons.iter().map(|(n, k)| format!("{n}: {k}")).collect();
+        let q = &c.rms_position_error_m;
+        let errors = if c.trials > c.unstable {
+            format!("{:.4} | {:.4} .. {:.4} | {:.4}", q.median, q.q1, q.q3, c.max_position_error_m.max)
         } else {
-            "Inertia factors are kept as drawn, also those no body could have (near zero, or negative at k = 15, which ends a trial as inertia_not_positive_definite); the last column counts the trials that drew one."
+            "- | - | - (no stable trial)".into()
         };
-        let _ = writeln!(r, "{sampler}\n");
         let _ = writeln!(
             r,
-            "| k | unstable | per seed | why | RMS error median [m] | quartiles | max of max error [m] | unrealizable inertia drawn | plant cannot hover (of them unstable) |\n|---|---|---|---|---|---|---|---|---|"
+            "| {} | {} / {} | {} .. {} | {} | {errors} | {} | {} ({}) |",
+            c.k,
+            c.unstable,
+            c.trials,
+            c.unstable_min,
+            c.unstable_max,
+            why.join(", "),
+            c.trials_with_unrealizable_inertia,
+            c.cannot_hover,
+            c.cannot_hover_unstable
         );
-        for c in &s.conditions {
-            let why: Vec<String> = c.reasons.iter().map(|(n, k)| format!("{n}: {k}")).collect();
-            let q = &c.rms_position_error_m;
-            let errors = if c.trials > c.unstable {
-                format!("{:.4} | {:.4} .. {:.4} | {:.4}", q.median, q.q1, q.q3, c.max_position_error_m.max)
-            } else {
-                "- | - | - (no stable trial)".into()
-            };
-            let _ = writeln!(
-                r,
-                "| {} | {} / {} | {} .. {} | {} | {errors} | {} | {} ({}) |",
-                c.k,
-                c.unstable,
-                c.trials,
-                c.unstable_min,
-                c.unstable_max,
-                why.join(", "),
-                c.trials_with_unrealizable_inertia,
-                c.cannot_hover,
-                c.cannot_hover_unstable
-            );
-        }
-        let _ = writeln!(r, "\n{}", compare_with_fig7(s));
-        let _ = writeln!(r, "\n![Fig. 7]({dir}/fig7.png)\n");
-        if let Some(page) = replay {
-            let _ = writeln!(r, "Its first unstable trial in 3D: [{page}]({page}).\n");
-        }
     }
-    if let Some(a) = c.ablations {
-        let seeds = a.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", ");
-        let _ = writeln!(
-            r,
-            "## Ablations\n\nWritten by `skyarm ablate` (also part of `skyarm run --full`), on {} with seeds {seeds}: each addition to the paper removed in turn, the paper's controller as written (scenarios/paper_controller.yaml), and the paper's with the self-motion damping alone. `results/ablations/summary.json` has the numbers.\n",
-            a.model
-        );
-        let _ = writeln!(r, "{}", super::ablate::table(a));
+    let _ = writeln!(r, "\n{}", compare_with_fig7(s));
+    let _ = writeln!(r, "\n![Fig. 7]({dir}/fig7.png)\n");
+    if let Some(page) = replay {
+        let _ = writeln!(r, "Its first unstable trial in 3D: [{page}]({page}).\n");
     }
-    r += c.margins;
-    std::fs::write(path, r).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// The ablations' section (`skyarm run --full`).
+fn ablations(r: &mut String, a: &Ablations) {
+    let seeds = a.seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(", ");
+    let _ = writeln!(
+        r,
+        "## Ablations\n\nWritten by `skyarm ablate` (also part of `skyarm run --full`), on {} with seeds {seeds}: each addition to the paper removed in turn, the paper's controller as written (scenarios/paper_controller.yaml), and the paper's with the self-motion damping alone. `results/ablations/summary.json` has the numbers.\n",
+        a.model
+    );
+    let _ = writeln!(r, "{}", super::ablate::table(a));
 }
 
 /// Unstable trials of study `dir` at the uncertainty factors `ks`, and of how many.
