@@ -173,6 +173,26 @@
   const box = boundingBox();
   const home = { target: box.centre, distance: box.radius / Math.sin(Math.PI / 8), azimuth: -Math.PI / 2, elevation: Math.PI / 6 };
   const camera = Object.assign({}, home);
+  // Following, the camera's target is the base at the shown frame plus what panning added, at
+  // the robot's own scale (a long flight's box makes it small otherwise).
+  const follow = { on: false, offset: [0, 0, 0] };
+  const robotRadius = (() => {
+    let r = reach;
+    for (let f = 0; f < frames; f++) {
+      const p = poseAt(data.base, f).p;
+      chainAt(f).forEach((c) => (r = Math.max(r, norm(sub(c, p)))));
+    }
+    return 1.2 * r;
+  })();
+  function target() {
+    return follow.on ? add(poseAt(data.base, state.frame).p, follow.offset) : camera.target;
+  }
+  function setFollow(on) {
+    follow.on = on;
+    follow.offset = [0, 0, 0];
+    camera.distance = on ? robotRadius / Math.sin(Math.PI / 8) : home.distance;
+    document.getElementById("follow").checked = on;
+  }
   function boundingBox() {
     const lo = [Infinity, Infinity, Infinity];
     const hi = [-Infinity, -Infinity, -Infinity];
@@ -186,12 +206,12 @@
   }
   function eye() {
     const c = Math.cos(camera.elevation);
-    return add(camera.target, scale([c * Math.cos(camera.azimuth), c * Math.sin(camera.azimuth), Math.sin(camera.elevation)], camera.distance));
+    return add(target(), scale([c * Math.cos(camera.azimuth), c * Math.sin(camera.azimuth), Math.sin(camera.elevation)], camera.distance));
   }
   function viewProjection() {
     const aspect = canvas.width / Math.max(canvas.height, 1);
     const near = camera.distance / 100;
-    return multiply(perspective(Math.PI / 4, aspect, near, camera.distance * 20), lookAt(eye(), camera.target, [0, 0, 1]));
+    return multiply(perspective(Math.PI / 4, aspect, near, camera.distance * 20), lookAt(eye(), target(), [0, 0, 1]));
   }
   function gridLines() {
     const step = Math.pow(10, Math.floor(Math.log10(Math.max(box.radius, 0.1)))) / 2;
@@ -406,7 +426,15 @@
   });
   play.addEventListener("click", () => setPlaying(!state.playing));
   document.getElementById("speed").addEventListener("change", (e) => (state.speed = Number(e.target.value)));
-  document.getElementById("reset").addEventListener("click", () => (Object.assign(camera, home), render()));
+  document.getElementById("reset").addEventListener("click", () => {
+    Object.assign(camera, home);
+    setFollow(follow.on);
+    render();
+  });
+  document.getElementById("follow").addEventListener("change", (e) => {
+    setFollow(e.target.checked);
+    render();
+  });
   traceCanvases.forEach((c) =>
     c.addEventListener("mousedown", (e) => {
       const x = (e.offsetX * c.width) / c.clientWidth;
@@ -425,11 +453,13 @@
     const [dx, dy] = [e.clientX - drag.x, e.clientY - drag.y];
     [drag.x, drag.y] = [e.clientX, e.clientY];
     if (drag.pan) {
-      const forward = unit(sub(camera.target, eye()));
+      const forward = unit(sub(target(), eye()));
       const right = unit(cross(forward, [0, 0, 1]));
       const up = cross(right, forward);
       const k = camera.distance / canvas.clientHeight;
-      camera.target = add(camera.target, add(scale(right, -dx * k), scale(up, dy * k)));
+      const shift = add(scale(right, -dx * k), scale(up, dy * k));
+      if (follow.on) follow.offset = add(follow.offset, shift);
+      else camera.target = add(camera.target, shift);
     } else {
       camera.azimuth -= dx * 0.01;
       camera.elevation = Math.max(-1.5, Math.min(1.5, camera.elevation + dy * 0.01));
@@ -501,10 +531,12 @@
   }
   try {
     // `#t=T` opens the page paused at T; `size=WxH` lays it out at W x H CSS pixels whatever
-    // the window (a figure of a chosen size; the browser test's probe and screenshot agree).
+    // the window (a figure of a chosen size; the browser test's probe and screenshot agree);
+    // `follow=1` starts with the camera following the base.
     const hash = new URLSearchParams(location.hash.slice(1));
     const size = /^(\d+)x(\d+)$/.exec(hash.get("size") || "");
     if (size) Object.assign(document.body.style, { width: `${size[1]}px`, height: `${size[2]}px`, flex: "none" });
+    if (hash.get("follow") === "1") setFollow(true);
     if (hash.has("t")) window.skyarm.setTime(Number(hash.get("t")));
     else show(0);
   } catch (e) {

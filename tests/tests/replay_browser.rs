@@ -5,7 +5,8 @@
 //! the base's position, read from the run's own CSV, through it and finds the base's colour
 //! there, at three times set through the page's hook (`#t=`, `window.skyarm.setTime`); it
 //! finds the clamped colour at a rotor the CSV marks clamped and nowhere in a frame where none
-//! is; and it fails on any console message but the renderer's deprecation notice.
+//! is; with the camera following the base, the base is at the view's centre; and it fails on
+//! any console message but the renderer's deprecation notice.
 //!
 //! The colours are shaded: a surface's pixel is its colour times a light factor in
 //! [0.55, 1] (viewer.js's shader), within 12 levels for antialiasing and rounding.
@@ -46,9 +47,13 @@ fn browse(page: &Path, hash: &str, mode: &str) -> (String, Vec<String>) {
     (String::from_utf8_lossy(&out.stdout).into_owned(), console)
 }
 
-/// The page's probe after it set time `t`.
+/// The page's probe after it set time `t` (`#t=T` then `extra`).
 fn probe(page: &Path, t: f64) -> Value {
-    let (dom, console) = browse(page, &format!("t={t}"), "--dump-dom");
+    probe_with(page, t, "")
+}
+
+fn probe_with(page: &Path, t: f64, extra: &str) -> Value {
+    let (dom, console) = browse(page, &format!("t={t}{extra}"), "--dump-dom");
     let unexpected: Vec<&String> =
         console.iter().filter(|l| !(l.contains("deprecated") && (l.contains("WebGL") || l.contains("SwiftShader")))).collect();
     assert!(unexpected.is_empty(), "{}: console messages {unexpected:#?}", page.display());
@@ -64,8 +69,12 @@ fn probe(page: &Path, t: f64) -> Value {
 
 /// An RGB screenshot of the page at time `t`: (width, height, pixels).
 fn screenshot(page: &Path, t: f64) -> (usize, usize, Vec<u8>) {
-    let file = page.with_file_name(format!("shot_{t}.png"));
-    browse(page, &format!("t={t}"), &format!("--screenshot={}", file.display()));
+    screenshot_with(page, t, "")
+}
+
+fn screenshot_with(page: &Path, t: f64, extra: &str) -> (usize, usize, Vec<u8>) {
+    let file = page.with_file_name(format!("shot_{t}{}.png", extra.replace(['&', '='], "_")));
+    browse(page, &format!("t={t}{extra}"), &format!("--screenshot={}", file.display()));
     let decoder = png::Decoder::new(std::fs::File::open(&file).unwrap());
     let mut reader = decoder.read_info().unwrap();
     let mut buf = vec![0; reader.output_buffer_size()];
@@ -223,7 +232,26 @@ fn experiment_two(model: &str) {
         assert!(shaded(pixel, colour(&probe, "base")), "t = {t}: the base at ({x:.1}, {y:.1}) px is {pixel:?}, not the base's colour");
         assert!(csv.clamped(row).is_empty(), "experiment II clamps no rotor");
         assert_eq!(clamped_pixels(&shot, &probe, None), 0, "t = {t}: the clamped colour with no rotor clamped");
+        if fraction == 0.5 {
+            following(&page, t, base);
+        }
     }
+}
+
+/// With the camera following the base (`&follow=1`), the base projects to the view's centre
+/// and has its colour there.
+fn following(page: &Path, t: f64, base: [f64; 3]) {
+    let probe = probe_with(page, t, "&follow=1");
+    let (x, y) = project(&probe, base);
+    let (left, top, cw, ch) = view(&probe);
+    assert!(
+        (x - (left as f64 + cw as f64 / 2.0)).abs() < 1.0 && (y - (top as f64 + ch as f64 / 2.0)).abs() < 1.0,
+        "following: the base at ({x:.1}, {y:.1})"
+    );
+    let (w, _, px) = screenshot_with(page, t, "&follow=1");
+    let i = 3 * (y.round() as usize * w + x.round() as usize);
+    let pixel = [px[i], px[i + 1], px[i + 2]];
+    assert!(shaded(pixel, colour(&probe, "base")), "following, t = {t}: {pixel:?} at the base");
 }
 
 /// The first trial of the every-error study at k = 5 with a rotor clamped at a frame the page
