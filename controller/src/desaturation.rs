@@ -169,12 +169,18 @@ pub fn allocate<T: Real>(
     }
 }
 
-/// Inputs at a bound to round-off (the limiting rotor of `s*` lands on its bound by a
-/// division: within a few ulps, either side).
-fn at_bounds<T: Real>(u: &[T], low: T, high: T) -> usize {
+/// Whether input `x` is on `low` or `high` to round-off (the limiting rotor of `s*` lands on
+/// its bound by a division: within 64 ulps, either side). An infinite bound (a spec without
+/// `u_max`) is never met.
+pub fn at_bound<T: Real>(x: T, low: T, high: T) -> bool {
     let ulps = T::from_f64(64.0) * T::EPSILON;
-    let near = |x: T, b: T| (x - b).abs() <= ulps * b.abs().max(T::ONE);
-    u.iter().filter(|&&x| near(x, low) || near(x, high)).count()
+    let near = |b: T| b.is_finite() && (x - b).abs() <= ulps * b.abs().max(T::ONE);
+    near(low) || near(high)
+}
+
+/// How many inputs are at a bound ([`at_bound`]).
+fn at_bounds<T: Real>(u: &[T], low: T, high: T) -> usize {
+    u.iter().filter(|&&x| at_bound(x, low, high)).count()
 }
 
 #[cfg(test)]
@@ -188,6 +194,15 @@ mod tests {
     fn wrench_of(g: &[f64], u: &[f64]) -> [f64; 6] {
         let nu = u.len();
         core::array::from_fn(|r| (0..nu).map(|k| g[r * nu + k] * u[k]).sum())
+    }
+
+    /// A bound is met to 64 ulps either side; an absent upper bound (+inf) never.
+    #[test]
+    fn at_bound_is_round_off_and_never_infinity() {
+        assert!(at_bound(1.0 + 32.0 * f64::EPSILON, 0.0, 1.0) && at_bound(-1e-300, 0.0, 1.0));
+        assert!(!at_bound(1.0 - 128.0 * f64::EPSILON, 0.0, 1.0));
+        assert!(!at_bound(5.0, 0.0, f64::INFINITY) && !at_bound(f64::MAX, 0.0, f64::INFINITY));
+        assert_eq!(at_bounds(&[0.0, 0.5, 3.0], 0.0, f64::INFINITY), 1);
     }
 
     /// Random full-rank allocations (six to nine rotors) and wrenches that overrun the bounds:

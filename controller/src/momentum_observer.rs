@@ -103,8 +103,7 @@ impl<T: Real, const NQ: usize> MomentumState<T, NQ> {
 
     /// The residual's update at the step's `M`, `n` and velocities.
     pub fn observe(&mut self, c: &MomentumCoefficients<T>, mass_matrix: &[[T; NQ]; NQ], n: &[T; NQ], qd: &[T; NQ]) {
-        if let Some(last) = self.last_velocity {
-            let dv: [T; NQ] = core::array::from_fn(|i| (qd[i] - last[i]) * c.inverse_period);
+        if let Some(dv) = self.acceleration(c, qd) {
             for i in 0..NQ {
                 let mut momentum_rate = T::ZERO;
                 for j in 0..NQ {

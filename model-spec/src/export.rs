@@ -25,7 +25,8 @@ fn words(v: &[f64]) -> String {
     v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(" ")
 }
 
-fn origin(p: &Pose<f64>) -> String {
+/// `<origin xyz=.. rpy=../>` of a placement.
+pub fn origin(p: &Pose<f64>) -> String {
     format!("<origin xyz=\"{}\" rpy=\"{}\"/>", words(&p.pos.0), words(&rpy_of(&p.rot)))
 }
 

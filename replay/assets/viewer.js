@@ -155,6 +155,8 @@
     pts.forEach((p) => v.push(p[0], p[1], p[2], 0, 0, 1));
     return buffer(v);
   }
+  // The shader's attribute and uniform locations, looked up once.
+  let at;
   function setUpGl() {
     program = gl.createProgram();
     gl.attachShader(program, compile(gl.VERTEX_SHADER, "attribute vec3 a_pos; attribute vec3 a_normal; uniform mat4 u_mvp; uniform mat3 u_normal; varying vec3 v_n; void main() { gl_Position = u_mvp * vec4(a_pos, 1.0); v_n = u_normal * a_normal; }"));
@@ -162,6 +164,8 @@
     gl.linkProgram(program);
     if (!gl.getProgramParameter(program, gl.LINK_STATUS)) throw new Error(gl.getProgramInfoLog(program));
     gl.useProgram(program);
+    const uniform = (n) => gl.getUniformLocation(program, n);
+    at = { pos: gl.getAttribLocation(program, "a_pos"), normal: gl.getAttribLocation(program, "a_normal"), mvp: uniform("u_mvp"), normalMatrix: uniform("u_normal"), colour: uniform("u_colour"), lit: uniform("u_lit") };
     meshes = { cylinder: cylinderMesh(24, false), cone: cylinderMesh(24, true), sphere: sphereMesh(12, 20) };
     const desiredPath = Array.from({ length: frames }, (_, f) => poseAt(data.desired, f).p);
     const trail = Array.from({ length: frames }, (_, f) => effectorAt(f));
@@ -230,16 +234,15 @@
   // ---- drawing ------------------------------------------------------------------------------
   let vp = null;
   function draw(mesh, place, colour, lit, mode, count) {
-    const loc = (n) => gl.getAttribLocation(program, n);
     gl.bindBuffer(gl.ARRAY_BUFFER, mesh.buffer);
-    gl.enableVertexAttribArray(loc("a_pos"));
-    gl.vertexAttribPointer(loc("a_pos"), 3, gl.FLOAT, false, 24, 0);
-    gl.enableVertexAttribArray(loc("a_normal"));
-    gl.vertexAttribPointer(loc("a_normal"), 3, gl.FLOAT, false, 24, 12);
-    gl.uniformMatrix4fv(gl.getUniformLocation(program, "u_mvp"), false, multiply(vp, place.m));
-    gl.uniformMatrix3fv(gl.getUniformLocation(program, "u_normal"), false, place.n);
-    gl.uniform3fv(gl.getUniformLocation(program, "u_colour"), rgb(colour));
-    gl.uniform1f(gl.getUniformLocation(program, "u_lit"), lit);
+    gl.enableVertexAttribArray(at.pos);
+    gl.vertexAttribPointer(at.pos, 3, gl.FLOAT, false, 24, 0);
+    gl.enableVertexAttribArray(at.normal);
+    gl.vertexAttribPointer(at.normal, 3, gl.FLOAT, false, 24, 12);
+    gl.uniformMatrix4fv(at.mvp, false, multiply(vp, place.m));
+    gl.uniformMatrix3fv(at.normalMatrix, false, place.n);
+    gl.uniform3fv(at.colour, rgb(colour));
+    gl.uniform1f(at.lit, lit);
     gl.drawArrays(mode === undefined ? gl.TRIANGLES : mode, 0, count === undefined ? mesh.count : count);
   }
   const identity = placement([[1, 0, 0], [0, 1, 0], [0, 0, 1]], [1, 1, 1], [0, 0, 0]);

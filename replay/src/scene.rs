@@ -27,7 +27,7 @@ pub fn json(model: &Model, rec: &Recording) -> Result<String, String> {
     let t = &rec.table;
     let nq = model.nq();
     let nu = model.nu();
-    let q_cols = t.columns((0..nq).map(|k| format!("q{k}")))?;
+    let q_cols = t.coordinates(nq)?;
     let cmd_cols = t.columns((1..=nu).map(|k| format!("rotor{k}_cmd_rad_s")))?;
     let clamped_cols = t.columns((1..=nu).map(|k| format!("rotor{k}_clamped")))?;
     let speed_cols = t.columns((1..=nu).map(|k| format!("rotor{k}_rad_s")))?;

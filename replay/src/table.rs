@@ -51,7 +51,12 @@ impl Table {
             .ok_or_else(|| format!("{}:1: no column `{name}` (written by skyarm since the replay's columns were added)", self.file))
     }
 
-    /// The indices of `prefix{k}suffix` for k in `range`.
+    /// The indices of `q0 .. q{nq-1}`, the generalized coordinates.
+    pub fn coordinates(&self, nq: usize) -> Result<Vec<usize>, String> {
+        self.columns((0..nq).map(|k| format!("q{k}")))
+    }
+
+    /// The indices of the columns `names`.
     pub fn columns(&self, names: impl Iterator<Item = String>) -> Result<Vec<usize>, String> {
         names.map(|n| self.column(&n)).collect()
     }

@@ -30,13 +30,10 @@ fn urdf_with_rotors(model: &Model) -> String {
     let mut rotors = String::new();
     for (k, r) in model.rotors.iter().enumerate() {
         let frame = Pose { rot: skyarm_spec::model::axis_frame(r.axis), pos: r.position };
-        let words = |v: &[f64]| v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(" ");
-        let rpy = skyarm_spec::export::rpy_of(&frame.rot);
         let _ = write!(
             rotors,
-            "  <link name=\"rotor{n}\"/>\n  <joint name=\"rotor{n}_mount\" type=\"fixed\">\n    <parent link=\"base_link\"/>\n    <child link=\"rotor{n}\"/>\n    <origin xyz=\"{}\" rpy=\"{}\"/>\n  </joint>\n",
-            words(&frame.pos.0),
-            words(&rpy),
+            "  <link name=\"rotor{n}\"/>\n  <joint name=\"rotor{n}_mount\" type=\"fixed\">\n    <parent link=\"base_link\"/>\n    <child link=\"rotor{n}\"/>\n    {}\n  </joint>\n",
+            skyarm_spec::export::origin(&frame),
             n = k + 1
         );
     }
@@ -69,7 +66,7 @@ fn quaternion(r: &Mat3<f64>) -> [f64; 4] {
 /// its URDF name, one row per recorded sample.
 fn joint_states(model: &Model, rec: &Recording) -> Result<String, String> {
     let t = &rec.table;
-    let q_cols = t.columns((0..model.nq()).map(|k| format!("q{k}")))?;
+    let q_cols = t.coordinates(model.nq())?;
     let time = t.column("t")?;
     let mut out = String::from("t,base_x,base_y,base_z,base_qw,base_qx,base_qy,base_qz");
     for j in &model.joints {

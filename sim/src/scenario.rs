@@ -138,6 +138,11 @@ impl Scenario {
         }
     }
 
+    /// The parameter errors' scale `k`, 0 where the scenario has none.
+    pub fn error_scale(&self) -> f64 {
+        if self.parameter_errors { self.uncertainty_k } else { 0.0 }
+    }
+
     /// Every effect off: the plant is the nominal model, perfectly sensed and actuated.
     pub fn ideal() -> Scenario {
         Scenario {

@@ -34,7 +34,7 @@ pub struct Sample {
     pub orientation_error: f64,
     pub rotor_speeds: Vec<f64>,
     /// The law's rotor-speed commands (`sqrt(u)`, rad/s) and whether each input is at a
-    /// bound (within 64 ulps, the allocation's own test): a replay colours those rotors.
+    /// bound (`skyarm_controller::desaturation::at_bound`): a replay colours those rotors.
     pub rotor_commands: Vec<f64>,
     pub rotor_clamped: Vec<bool>,
     pub clearance: f64,
@@ -107,14 +107,6 @@ pub struct Run {
     /// With the IMU suite and samples recorded: every reading the flight stack took, the
     /// alignment's first, in order (a control step follows each `Encoders`), to replay it.
     pub readings: Vec<Reading>,
-}
-
-/// Whether input `u` lies on `low` or `high` to round-off (64 ulps relative, as the
-/// desaturation's count of clamped inputs; an infinite bound, where the spec gives none, is
-/// never met).
-fn at_bound(u: f64, low: f64, high: f64) -> bool {
-    let near = |b: f64| b.is_finite() && (u - b).abs() <= 64.0 * f64::EPSILON * b.abs().max(1.0);
-    near(low) || near(high)
 }
 
 /// Position and orientation error of the plant's real end-effector against `desired`.
@@ -264,7 +256,11 @@ impl Simulation<'_> {
                 cmd.rotors.iter().map(|u| u.sqrt()).collect()
             },
             rotor_commands: cmd.rotors.iter().map(|u| u.sqrt()).collect(),
-            rotor_clamped: cmd.rotors.iter().map(|&u| at_bound(u, self.model.u_min, self.model.u_max)).collect(),
+            rotor_clamped: cmd
+                .rotors
+                .iter()
+                .map(|&u| skyarm_controller::desaturation::at_bound(u, self.model.u_min, self.model.u_max))
+                .collect(),
             clearance: cmd.clearance,
             estimate: None,
         }

@@ -107,30 +107,26 @@ fn project(probe: &Value, p: [f64; 3]) -> (f64, f64) {
     ((c["left"].as_f64().unwrap() + (x + 1.0) / 2.0 * w) * ratio, (c["top"].as_f64().unwrap() + (1.0 - y) / 2.0 * h) * ratio)
 }
 
-/// The CSV's rows and a column lookup.
-struct Csv {
-    header: Vec<String>,
-    rows: Vec<Vec<f64>>,
-}
+/// The run's CSV as the replay reads it, by column name.
+struct Csv(skyarm_replay::Table);
 
 impl Csv {
     fn read(path: &Path) -> Csv {
-        let text = std::fs::read_to_string(path).unwrap();
-        let mut lines = text.lines();
-        let header = lines.next().unwrap().split(',').map(str::to_string).collect();
-        let rows = lines.map(|l| l.split(',').map(|c| c.parse().unwrap()).collect()).collect();
-        Csv { header, rows }
+        Csv(skyarm_replay::Table::read(path).unwrap())
+    }
+    fn rows(&self) -> usize {
+        self.0.rows.len()
     }
     fn get(&self, row: usize, name: &str) -> f64 {
-        self.rows[row][self.header.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"))]
+        self.0.rows[row][self.0.column(name).unwrap()]
     }
     /// The row recorded at `t` (the CSV's times have four decimals).
     fn row_at(&self, t: f64) -> usize {
-        (0..self.rows.len()).find(|&r| (self.get(r, "t") - t).abs() < 5e-5).unwrap_or_else(|| panic!("no row at t = {t}"))
+        (0..self.rows()).find(|&r| (self.get(r, "t") - t).abs() < 5e-5).unwrap_or_else(|| panic!("no row at t = {t}"))
     }
     fn clamped(&self, row: usize) -> Vec<usize> {
         (1..)
-            .take_while(|k| self.header.contains(&format!("rotor{k}_clamped")))
+            .take_while(|k| self.0.column(&format!("rotor{k}_clamped")).is_ok())
             .filter(|k| self.get(row, &format!("rotor{k}_clamped")) != 0.0)
             .collect()
     }
@@ -195,7 +191,7 @@ fn experiment_two(model: &str) {
     let run: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
     let obstacles = run["obstacles"].as_array().unwrap().clone();
     assert!(!obstacles.is_empty(), "experiment II has its ball");
-    let end = csv.get(csv.rows.len() - 1, "t");
+    let end = csv.get(csv.rows() - 1, "t");
     for fraction in [0.1, 0.5, 0.9] {
         let mut t = (fraction * end * 100.0).round() / 100.0;
         let (probe, row) = loop {
@@ -265,8 +261,8 @@ fn clamped_rotor(model: &str) {
     for index in 0..study.trials {
         let (run_dir, _, _) = skyarm_sim::experiments::montecarlo::replay(&study, index, &dir).unwrap().remove(0);
         let csv = Csv::read(&run_dir.join("timeseries.csv"));
-        let stride = skyarm_replay::stride(csv.rows.len());
-        let Some(row) = (0..csv.rows.len()).step_by(stride).find(|&r| !csv.clamped(r).is_empty()) else { continue };
+        let stride = skyarm_replay::stride(csv.rows());
+        let Some(row) = (0..csv.rows()).step_by(stride).find(|&r| !csv.clamped(r).is_empty()) else { continue };
         let page = skyarm_cli::replay::replay(&run_dir, None, None).unwrap().remove(0);
         let t = csv.get(row, "t");
         let probe = probe(&page, t);

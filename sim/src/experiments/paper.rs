@@ -119,7 +119,7 @@ impl Metrics {
             rotor_speed_bounds_rad_s: [plantable.model.u_min.sqrt(), plantable.model.u_max.sqrt()],
             rotor_clamps: s.rotor_clamps,
             min_clearance_m: with_obstacles.then_some(s.min_clearance),
-            uncertainty_k: if scenario.parameter_errors { scenario.uncertainty_k } else { 0.0 },
+            uncertainty_k: scenario.error_scale(),
             seed: scenario.seed,
             duration_s: s.duration,
             stop: s.stop.as_ref().map(|(t, why)| format!("{} at t = {t:.3} s", why.label())),

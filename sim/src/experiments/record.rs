@@ -63,7 +63,7 @@ impl RunRecord {
             model: model.name.clone(),
             spec_hash: format!("{:016x}", model.hash),
             seed: scenario.seed,
-            k: if scenario.parameter_errors { scenario.uncertainty_k } else { 0.0 },
+            k: scenario.error_scale(),
             duration_s: s.duration,
             stop: s.stop.as_ref().map(|(t, why)| StopRecord {
                 reason: why.label().into(),
@@ -102,7 +102,7 @@ impl RunRecord {
 
 /// `[roll, pitch, yaw]` of `R = Rz(yaw) Ry(pitch) Rx(roll)` (docs/spec.md's Euler angles).
 pub(crate) fn euler(r: &[[f64; 3]; 3]) -> [f64; 3] {
-    [r[2][1].atan2(r[2][2]), (-r[2][0]).clamp(-1.0, 1.0).asin(), r[1][0].atan2(r[0][0])]
+    skyarm_spec::export::rpy_of(&skyarm_spec::linalg::Mat3(*r))
 }
 
 /// The estimate's columns, `est_` before each: the base's coordinates, then their rates.
