@@ -124,6 +124,17 @@ enum Command {
         #[arg(long, value_name = "DIR2")]
         urdf_out: Option<String>,
     },
+    /// Step a compiled model's controller through the measurements of STEPS.json, each
+    /// step's command as JSON (cli/src/control.rs gives the file's form).
+    Control {
+        #[arg(long)]
+        model: String,
+        #[arg(long)]
+        steps: String,
+        /// The f32 law on the f32 kernels.
+        #[arg(long)]
+        f32: bool,
+    },
     /// Print the C header of skyarm-capi for the compiled models.
     Header {
         /// Output file (standard output when absent).
@@ -253,6 +264,17 @@ fn run(args: Args) -> Result<(), String> {
             for written in cli::replay::replay(std::path::Path::new(&dir), output, urdf_out)? {
                 println!("{}", written.display());
             }
+            Ok(())
+        }
+        Command::Control { model, steps, f32 } => {
+            let outputs: Vec<serde_json::Value> = cli::control::run(&model, &steps, f32)?
+                .into_iter()
+                .map(|r| match r {
+                    Ok(out) => serde_json::to_value(out).map_err(|e| e.to_string()),
+                    Err(fault) => Ok(serde_json::json!({ "fault": fault })),
+                })
+                .collect::<Result<_, _>>()?;
+            println!("{}", pretty(&outputs)?);
             Ok(())
         }
         Command::Header { output } => {

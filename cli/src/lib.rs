@@ -8,6 +8,7 @@ pub mod batched;
 pub mod bench;
 pub mod check;
 pub mod codegen;
+pub mod control;
 pub mod eval;
 pub mod header;
 pub mod import;

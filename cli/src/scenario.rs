@@ -6,10 +6,14 @@ use skyarm_sim::Scenario;
 /// The defaults, or those of the file at `path`.
 pub fn load(path: Option<&str>) -> Result<Scenario, String> {
     let Some(path) = path else { return Ok(Scenario::default()) };
-    let text = super::read_text(path)?;
+    parse(&super::read_text(path)?, path)
+}
+
+/// A scenario from YAML (or JSON) text; `origin` names it in the errors.
+pub fn parse(text: &str, origin: &str) -> Result<Scenario, String> {
     let scenario: Scenario =
-        serde_saphyr::from_str(&text).map_err(|e| format!("{path}: {}", e.to_string().lines().next().unwrap_or("invalid scenario")))?;
-    validate(&scenario).map_err(|e| format!("{path}: {e}"))?;
+        serde_saphyr::from_str(text).map_err(|e| format!("{origin}: {}", e.to_string().lines().next().unwrap_or("invalid scenario")))?;
+    validate(&scenario).map_err(|e| format!("{origin}: {e}"))?;
     Ok(scenario)
 }
 

@@ -173,13 +173,30 @@ pub fn eight(position: [f64; 3], rotation: [[f64; 3]; 3]) -> Trajectory {
     Trajectory::Eight { position, rotation, a: 0.6, b: 0.4, loops: 1.0, start: 1.0, duration: 16.0 }
 }
 
+/// How a study tells of its trials as they end.
+#[derive(Clone, Copy)]
+pub enum Progress<'a> {
+    Silent,
+    /// A bar on the terminal (stderr).
+    Bar,
+    /// `(done, total)` after each trial, from the worker that flew it (Python's display).
+    Each(&'a (dyn Fn(usize, usize) + Sync)),
+}
+
+impl From<bool> for Progress<'_> {
+    /// A bar where `bar` is set, nothing otherwise.
+    fn from(bar: bool) -> Self {
+        if bar { Progress::Bar } else { Progress::Silent }
+    }
+}
+
 /// Runs the study and writes `summary.json`, `trials.csv` and `fig7.png` into `dir`.
-pub fn run_study(study: &Study, dir: &Path, progress: bool) -> Result<Summary, String> {
+pub fn run_study<'a>(study: &Study, dir: &Path, progress: impl Into<Progress<'a>>) -> Result<Summary, String> {
     run_study_with_trials(study, dir, progress).map(|(summary, _)| summary)
 }
 
 /// [`run_study`], the trials kept.
-pub fn run_study_with_trials(study: &Study, dir: &Path, progress: bool) -> Result<(Summary, Vec<Trial>), String> {
+pub fn run_study_with_trials<'a>(study: &Study, dir: &Path, progress: impl Into<Progress<'a>>) -> Result<(Summary, Vec<Trial>), String> {
     let start = std::time::Instant::now();
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let trials = fly_trials(study, |_| true, progress)?;
@@ -191,7 +208,8 @@ pub fn run_study_with_trials(study: &Study, dir: &Path, progress: bool) -> Resul
 
 /// The trials of the study (in the order of its seeds, then conditions, then index) whose
 /// position in that order `owns` (every one, or one shard's: `Shard::owns`).
-pub(crate) fn fly_trials(study: &Study, owns: impl Fn(usize) -> bool, progress: bool) -> Result<Vec<Trial>, String> {
+pub(crate) fn fly_trials<'a>(study: &Study, owns: impl Fn(usize) -> bool, progress: impl Into<Progress<'a>>) -> Result<Vec<Trial>, String> {
+    let progress = progress.into();
     let plantable = model(&study.model)?;
     let (q0, trajectory) = course(&plantable, &study.scenario);
     let (conditions, trials) = (study.conditions.len(), study.trials);
@@ -204,7 +222,8 @@ pub(crate) fn fly_trials(study: &Study, owns: impl Fn(usize) -> bool, progress: 
         .map(|(_, job)| job)
         .collect();
     let done = AtomicUsize::new(0);
-    let bar = progress.then(|| {
+    let total = jobs.len();
+    let bar = matches!(progress, Progress::Bar).then(|| {
         let bar = indicatif::ProgressBar::new(jobs.len() as u64);
         bar.set_style(
             indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} trials, {per_sec}, {eta} left")
@@ -219,9 +238,12 @@ pub(crate) fn fly_trials(study: &Study, owns: impl Fn(usize) -> bool, progress: 
                 let k = study.conditions[c];
                 let (seed, options) = trial_options(study, study_seed, k, i);
                 let r = run(&plantable, &q0, trajectory.clone(), options);
-                done.fetch_add(1, Ordering::Relaxed);
+                let finished = done.fetch_add(1, Ordering::Relaxed) + 1;
                 if let Some(bar) = &bar {
                     bar.inc(1);
+                }
+                if let Progress::Each(tell) = progress {
+                    tell(finished, total);
                 }
                 let s = &r.summary;
                 Trial {

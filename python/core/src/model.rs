@@ -1,0 +1,302 @@
+//! `skyarm.Model`: a compiled model's kernels (or, for a spec loaded at run time, the numeric
+//! reference) on numpy arrays. The kernel methods expand from the kernel table
+//! (`skyarm_model::for_each_kernel!`): a kernel added there is a method here with no edit.
+//! One state or a batch per call; a batch runs with the GIL released, through the batched
+//! kernels where the table has them (at the CPU's best instruction set) and per state in Rust
+//! for the others.
+
+use numpy::{Element, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use skyarm_model::kernel_table::{Dim, KERNELS, Kernel, Output};
+use skyarm_model::registry::{BatchKernel, BatchKernels, FlatKernel, Layout, ModelInfo, SliceKernels};
+use skyarm_model::{Quantity, Simd};
+use skyarm_sim::registry::CompiledModel;
+
+use crate::arrays::{self, Precision};
+use crate::reference::ReferenceModel;
+
+/// Where a model's numbers come from.
+pub enum Backend {
+    /// Generated kernels compiled into this extension (or one `skyarm.compile` built).
+    Compiled(&'static dyn CompiledModel),
+    /// The numeric reference of a spec loaded at run time (f64 only).
+    Reference(ReferenceModel),
+}
+
+/// A model: its sizes, spec and kernels.
+#[pyclass(frozen, module = "skyarm._native")]
+pub struct Model {
+    pub backend: Backend,
+    /// The validated spec (for the names and parameters; the reference's own copy for a
+    /// loaded spec).
+    pub spec: skyarm_spec::Model,
+}
+
+impl Model {
+    pub fn of_compiled(entry: &'static dyn CompiledModel) -> Model {
+        Model { backend: Backend::Compiled(entry), spec: skyarm_sim::compiled_model(entry.info()) }
+    }
+
+    pub fn info(&self) -> Option<&'static ModelInfo> {
+        match &self.backend {
+            Backend::Compiled(entry) => Some(entry.info()),
+            Backend::Reference(_) => None,
+        }
+    }
+
+    pub fn nq(&self) -> usize {
+        self.spec.nq()
+    }
+
+    pub fn nu(&self) -> usize {
+        self.spec.nu()
+    }
+
+    /// Inputs of `kernel` of a model with `nq` coordinates and `nu` rotors: each name and
+    /// length.
+    fn input_lengths(&self, kernel: &Kernel) -> Vec<(&'static str, usize)> {
+        kernel.inputs.iter().map(|&(name, dim)| (name, dim.of(self.nq(), self.nu()))).collect()
+    }
+}
+
+/// One kernel of the table in both precisions, single-state and (where it has one) batched.
+pub struct Entry {
+    pub kernel: &'static Kernel,
+    pub f64: fn(&SliceKernels<f64>) -> FlatKernel<f64>,
+    pub f32: fn(&SliceKernels<f32>) -> FlatKernel<f32>,
+    pub batched_f64: Option<fn(&BatchKernels<f64>) -> BatchKernel<f64>>,
+    pub batched_f32: Option<fn(&BatchKernels<f32>) -> BatchKernel<f32>>,
+}
+
+impl Entry {
+    fn of(name: &str) -> &'static Kernel {
+        KERNELS.iter().find(|k| k.name == name).expect("every method is a row of the kernel table")
+    }
+}
+
+macro_rules! batched_field {
+    (yes, $name:ident) => {
+        Some(|b| b.$name)
+    };
+    (no, $name:ident) => {
+        None
+    };
+}
+
+macro_rules! kernel_methods {
+    (() $([$name:ident $into:ident $of:ident ($($arg:ident: $len:tt),*) ($($output:tt)*) [$($quantity:ident),*] $batched:ident $doc:literal $c_doc:literal])*) => {
+        #[pymethods]
+        impl Model {
+            $(
+                #[doc = $doc]
+                #[doc = ""]
+                #[doc = "One state (1-d inputs) or a batch (2-d, one state per row); `dtype=numpy.float32` for the f32 kernels."]
+                #[pyo3(signature = ($($arg),*, *, dtype = None))]
+                fn $name<'py>(&self, py: Python<'py>, $($arg: &Bound<'py, PyAny>,)* dtype: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
+                    let entry = Entry {
+                        kernel: Entry::of(stringify!($name)),
+                        f64: |k| k.$name,
+                        f32: |k| k.$name,
+                        batched_f64: batched_field!($batched, $name),
+                        batched_f32: batched_field!($batched, $name),
+                    };
+                    self.call(py, &entry, &[$($arg),*], dtype)
+                }
+            )*
+        }
+    };
+}
+
+skyarm_model::for_each_kernel!(kernel_methods);
+
+impl Model {
+    /// `entry` at the inputs: checks, converts, runs, shapes the output.
+    fn call<'py>(&self, py: Python<'py>, entry: &Entry, inputs: &[&Bound<'py, PyAny>], dtype: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
+        match arrays::precision(py, dtype, inputs)? {
+            Precision::F64 => self.call_in::<f64>(py, entry, inputs),
+            Precision::F32 => {
+                if matches!(self.backend, Backend::Reference(_)) {
+                    return Err(PyValueError::new_err(
+                        "dtype=float32: a model loaded from a spec is evaluated by the numeric reference, in float64 only (skyarm.compile gives the f32 kernels)",
+                    ));
+                }
+                self.call_in::<f32>(py, entry, inputs)
+            }
+        }
+    }
+
+    fn call_in<'py, T: Scalar>(&self, py: Python<'py>, entry: &Entry, inputs: &[&Bound<'py, PyAny>]) -> PyResult<Bound<'py, PyAny>> {
+        let lengths = self.input_lengths(entry.kernel);
+        let arrays: Vec<_> =
+            lengths.iter().zip(inputs).map(|(&(name, _), x)| arrays::contiguous::<T>(py, name, x)).collect::<PyResult<_>>()?;
+        let shapes: Vec<Vec<usize>> = arrays.iter().map(|a| a.shape().to_vec()).collect();
+        let described: Vec<(&str, usize, &[usize])> = lengths.iter().zip(&shapes).map(|(&(name, n), s)| (name, n, s.as_slice())).collect();
+        let batch = arrays::batch_size(&described)?;
+        let views: Vec<_> = arrays.iter().map(|a| a.readonly()).collect();
+        let slices: Vec<&[T]> = views.iter().map(|v| v.as_slice()).collect::<Result<_, _>>().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let (nq, nu) = (self.nq(), self.nu());
+        let entries = entry.kernel.output.entries(nq, nu);
+        let states = batch.unwrap_or(1);
+        let states_in = StateInputs::new(entry.kernel, &slices, nq, states);
+        let mut out = vec![T::default(); states * entries];
+        match &self.backend {
+            Backend::Compiled(model) => {
+                let info = model.info();
+                py.detach(|| T::run(info, entry, &states_in, &mut out))?;
+            }
+            Backend::Reference(reference) => {
+                let wide = StateInputs { q: states_in.q.iter().map(|&x| x.into()).collect(), qd: states_in.qd.iter().map(|&x| x.into()).collect(), nq, states };
+                let mut out64 = vec![0.0; out.len()];
+                reference.run(entry.kernel, &wide, &mut out64)?;
+                for (o, x) in out.iter_mut().zip(out64) {
+                    *o = T::narrow(x);
+                }
+            }
+        }
+        shape_output(py, entry.kernel, out, batch, nq, nu)
+    }
+}
+
+/// A kernel's inputs per state as `(q, qd)` of `nq` each: an `eta` input placed in `q[3..6]`
+/// (the slice adapters read it there), an absent `qd` zero.
+pub struct StateInputs<T> {
+    pub q: Vec<T>,
+    pub qd: Vec<T>,
+    pub nq: usize,
+    pub states: usize,
+}
+
+impl<T: Copy + Default> StateInputs<T> {
+    fn new(kernel: &Kernel, slices: &[&[T]], nq: usize, states: usize) -> StateInputs<T> {
+        let mut q = vec![T::default(); states * nq];
+        let mut qd = vec![T::default(); states * nq];
+        for (&(name, dim), values) in kernel.inputs.iter().zip(slices) {
+            let n = dim.of(nq, 0);
+            let (target, at) = match (name, dim) {
+                ("qd", _) => (&mut qd, 0),
+                ("eta", Dim::Fixed(3)) => (&mut q, 3),
+                _ => (&mut q, 0),
+            };
+            for s in 0..states {
+                target[s * nq + at..s * nq + at + n].copy_from_slice(&values[s * n..(s + 1) * n]);
+            }
+        }
+        StateInputs { q, qd, nq, states }
+    }
+
+    pub fn q(&self, s: usize) -> &[T] {
+        &self.q[s * self.nq..(s + 1) * self.nq]
+    }
+
+    pub fn qd(&self, s: usize) -> &[T] {
+        &self.qd[s * self.nq..(s + 1) * self.nq]
+    }
+}
+
+/// The flat outputs as arrays: a matrix `(rows, cols)`, a vector, the pose as `(p_e, R_e)`,
+/// `evaluate` as a dict by quantity name; a batch axis first.
+fn shape_output<'py, T: Element + Copy>(py: Python<'py>, kernel: &Kernel, out: Vec<T>, batch: Option<usize>, nq: usize, nu: usize) -> PyResult<Bound<'py, PyAny>> {
+    let parts = |quantities: &[Quantity]| -> PyResult<Vec<(Quantity, Bound<'py, PyAny>)>> {
+        let states = batch.unwrap_or(1);
+        let total = kernel.output.entries(nq, nu);
+        let mut start = 0;
+        quantities
+            .iter()
+            .map(|&quantity| {
+                let n = quantity.entries(nq, nu);
+                let values: Vec<T> = (0..states).flat_map(|s| out[s * total + start..s * total + start + n].iter().copied()).collect();
+                start += n;
+                let (rows, cols) = quantity.shape(nq, nu);
+                let dims: Vec<usize> = if cols == 1 { vec![rows] } else { vec![rows, cols] };
+                Ok((quantity, arrays::array(py, values, batch, &dims)?))
+            })
+            .collect()
+    };
+    match kernel.output {
+        Output::Matrix(r, c) => arrays::array(py, out, batch, &[r.of(nq, nu), c.of(nq, nu)]),
+        Output::Vector(n) => arrays::array(py, out, batch, &[n.of(nq, nu)]),
+        Output::Pose => arrays::tuple(py, parts(kernel.quantities)?.into_iter().map(|(_, a)| a).collect()),
+        Output::Quantities => {
+            let dict = PyDict::new(py);
+            for (quantity, a) in parts(kernel.quantities)? {
+                dict.set_item(quantity.name(), a)?;
+            }
+            Ok(dict.into_any())
+        }
+    }
+}
+
+/// A precision of the kernels: its slice kernels in a model and the batched widths.
+pub trait Scalar: arrays::Real {
+    fn run(info: &ModelInfo, entry: &Entry, inputs: &StateInputs<Self>, out: &mut [Self]) -> PyResult<()>;
+}
+
+macro_rules! scalar {
+    ($t:ty, $single:ident, $batched:ident, $width:ident) => {
+        impl Scalar for $t {
+            fn run(info: &ModelInfo, entry: &Entry, inputs: &StateInputs<$t>, out: &mut [$t]) -> PyResult<()> {
+                let single = (entry.$single)(&info.$single);
+                let widths = info.$width;
+                match (entry.$batched, widths.first()) {
+                    (Some(field), Some(width)) if inputs.states > 1 => run_batched(field(width), width.lanes, single, inputs, out),
+                    _ => run_single(single, inputs, out),
+                }
+            }
+        }
+    };
+}
+
+scalar!(f64, f64, batched_f64, batched_f64);
+scalar!(f32, f32, batched_f32, batched_f32);
+
+fn length_error(_: skyarm_model::registry::LengthMismatch) -> PyErr {
+    PyValueError::new_err("a kernel refused its inputs' lengths (a defect of the bindings)")
+}
+
+/// One state per call.
+fn run_single<T: Copy + Default>(kernel: FlatKernel<T>, inputs: &StateInputs<T>, out: &mut [T]) -> PyResult<()> {
+    let entries = out.len() / inputs.states;
+    for (s, chunk) in out.chunks_exact_mut(entries).enumerate() {
+        kernel(inputs.q(s), inputs.qd(s), chunk).map_err(length_error)?;
+    }
+    Ok(())
+}
+
+/// `lanes` states per call, the inputs packed as structure of arrays and the outputs
+/// unpacked; a last partial group is run state by state, so that every state's values are
+/// the single-state kernel's (the batched lanes equal it bit for bit, README "Batched
+/// kernels").
+fn run_batched<T: Copy + Default>(kernel: BatchKernel<T>, lanes: usize, single: FlatKernel<T>, inputs: &StateInputs<T>, out: &mut [T]) -> PyResult<()> {
+    let (nq, states) = (inputs.nq, inputs.states);
+    let entries = out.len() / states;
+    let simd = Simd::detect();
+    let (mut q, mut qd, mut o) = (vec![T::default(); nq * lanes], vec![T::default(); nq * lanes], vec![T::default(); entries * lanes]);
+    let groups = states / lanes;
+    for g in 0..groups {
+        for l in 0..lanes {
+            let s = g * lanes + l;
+            for (i, (&a, &b)) in inputs.q(s).iter().zip(inputs.qd(s)).enumerate() {
+                q[i * lanes + l] = a;
+                qd[i * lanes + l] = b;
+            }
+        }
+        kernel(simd, &q, &qd, &mut o).map_err(length_error)?;
+        let block = &mut out[g * lanes * entries..(g + 1) * lanes * entries];
+        for (e, values) in o.chunks_exact(lanes).enumerate() {
+            for (l, &v) in values.iter().enumerate() {
+                block[l * entries + e] = v;
+            }
+        }
+    }
+    for s in groups * lanes..states {
+        single(inputs.q(s), inputs.qd(s), &mut out[s * entries..(s + 1) * entries]).map_err(length_error)?;
+    }
+    Ok(())
+}
+
+/// The layout of `evaluate` (for the reference's flat output).
+pub fn layout(model: &skyarm_spec::Model) -> Layout {
+    Layout { nq: model.nq(), nu: model.nu() }
+}
