@@ -267,14 +267,7 @@ fn run(args: Args) -> Result<(), String> {
             Ok(())
         }
         Command::Control { model, steps, f32 } => {
-            let outputs: Vec<serde_json::Value> = cli::control::run(&model, &steps, f32)?
-                .into_iter()
-                .map(|r| match r {
-                    Ok(out) => serde_json::to_value(out).map_err(|e| e.to_string()),
-                    Err(fault) => Ok(serde_json::json!({ "fault": fault })),
-                })
-                .collect::<Result<_, _>>()?;
-            println!("{}", pretty(&outputs)?);
+            println!("{}", pretty(&cli::control::run(&model, &steps, f32)?)?);
             Ok(())
         }
         Command::Header { output } => {

@@ -4,9 +4,10 @@
 //! `{"settings": {...the scenario's controller: block...}, "steps": [{"q": [...], "qd": [...],
 //! "desired": {"position": [3], "rotation": [[3], [3], [3]], "velocity": [3], ...}}]}`.
 
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
+use serde_json::{Value, json};
 use skyarm_controller::Desired;
-use skyarm_sim::{ControllerConfig, Precision};
+use skyarm_sim::{Command, ControllerConfig, Precision};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -53,25 +54,36 @@ impl DesiredMotion {
     }
 }
 
-/// One step's command (`skyarm_sim::Command`), or the fault that stopped the law.
-#[derive(Debug, Serialize)]
-pub struct StepOutput {
-    pub rotors: Vec<f64>,
-    pub joints: Vec<f64>,
-    pub clamped: usize,
-    pub lead_clamped: usize,
-    pub unallocated: [f64; 6],
-    pub position_error: f64,
-    pub orientation_error: f64,
-    pub sigma_min: f64,
-    pub damping: f64,
-    pub clearance: f64,
-    pub barrier_saturated: bool,
-    pub near_singularity: bool,
+/// A number as JSON, a non-finite one as its name (`"inf"`, `"-inf"`, `"NaN"`: JSON has none,
+/// and a clearance with no obstacle is infinite).
+fn number(x: f64) -> Value {
+    if x.is_finite() { json!(x) } else { json!(x.to_string()) }
+}
+
+fn numbers(x: &[f64]) -> Value {
+    Value::Array(x.iter().map(|&v| number(v)).collect())
+}
+
+/// One step's command (`skyarm_sim::Command`) as JSON.
+pub fn command_json(c: &Command) -> Value {
+    json!({
+        "rotors": numbers(&c.rotors),
+        "joints": numbers(&c.joints),
+        "clamped": c.clamped,
+        "lead_clamped": c.lead_clamped,
+        "unallocated": numbers(&c.unallocated),
+        "position_error": number(c.position_error),
+        "orientation_error": number(c.orientation_error),
+        "sigma_min": number(c.sigma_min),
+        "damping": number(c.damping),
+        "clearance": number(c.clearance),
+        "barrier_saturated": c.barrier_saturated,
+        "near_singularity": c.near_singularity,
+    })
 }
 
 /// The steps of `path` through model `name`'s controller.
-pub fn run(name: &str, path: &str, single: bool) -> Result<Vec<Result<StepOutput, String>>, String> {
+pub fn run(name: &str, path: &str, single: bool) -> Result<Vec<Value>, String> {
     let entry = skyarm_sim::registry::find(name)?;
     let text = super::read_text(path)?;
     let steps: Steps = serde_json::from_str(&text).map_err(|e| format!("{path}: {e}"))?;
@@ -90,20 +102,10 @@ pub fn run(name: &str, path: &str, single: bool) -> Result<Vec<Result<StepOutput
             if s.q.len() != nq || s.qd.len() != nq {
                 return Err(format!("{path}: steps[{i}]: q and qd need {nq} entries each"));
             }
-            Ok(law.step(&s.q, &s.qd, &s.desired.desired()).map(|c| StepOutput {
-                rotors: c.rotors,
-                joints: c.joints,
-                clamped: c.clamped,
-                lead_clamped: c.lead_clamped,
-                unallocated: c.unallocated,
-                position_error: c.position_error,
-                orientation_error: c.orientation_error,
-                sigma_min: c.sigma_min,
-                damping: c.damping,
-                clearance: c.clearance,
-                barrier_saturated: c.barrier_saturated,
-                near_singularity: c.near_singularity,
-            }).map_err(|e| e.to_string()))
+            Ok(match law.step(&s.q, &s.qd, &s.desired.desired()) {
+                Ok(c) => command_json(&c),
+                Err(fault) => json!({ "fault": fault.to_string() }),
+            })
         })
         .collect()
 }

@@ -1,6 +1,6 @@
 """`skyarm.compile(path)`: a spec's generated kernels as an extension module built on this
-machine, cached by spec hash, skyarm version and rustc version (a second call imports the
-cached module). The module is skyarm-python-core over that one model, so its Model works
+machine, cached by spec hash, skyarm version, rustc version and the installed package's build
+(a second call imports the cached module). The module is skyarm-python-core over that one model, so its Model works
 with the Controller, experiment and montecarlo as a compiled-in one does (docs/python.md)."""
 
 from __future__ import annotations
@@ -96,7 +96,10 @@ def compile(path: str, *, cache_dir: Optional[str] = None, verbose: bool = False
     reference = _native.load(path)  # a broken spec raises SpecError before any build
     facts = _native.check(path)
     rustc = _toolchain()
-    key_text = f"{reference.spec_hash:016x}/{_native.SKYARM_VERSION}/{rustc}"
+    # The installed package's own build too (its extension file's size and time): a module
+    # built against other bindings' sources is not reused.
+    native = os.stat(_native.__file__)
+    key_text = f"{reference.spec_hash:016x}/{_native.SKYARM_VERSION}/{rustc}/{native.st_size}/{native.st_mtime_ns}"
     key = hashlib.sha256(key_text.encode()).hexdigest()[:16]
     module_name = f"skyarm_model_{key}"
     root = _cache_dir(cache_dir)

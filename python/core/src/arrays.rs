@@ -10,7 +10,7 @@ use pyo3::types::{PyDict, PyTuple};
 
 /// A precision of the kernels as numpy sees it; the reference computes in f64 and is
 /// narrowed only where a caller asks for f32 (never: the bindings refuse f32 there).
-pub trait Real: Element + Copy + Default + Send + Sync + Into<f64> {
+pub trait Real: Element + Copy + Default + Send + Sync + Into<f64> + 'static {
     fn narrow(x: f64) -> Self;
 }
 

@@ -16,6 +16,8 @@ pub mod model;
 pub mod reference;
 pub mod spec;
 pub mod studies;
+pub mod timing;
+pub mod transpose;
 
 use pyo3::prelude::*;
 
@@ -32,6 +34,7 @@ pub fn register(module: &Bound<'_, PyModule>) -> PyResult<()> {
     module.add_function(wrap_pyfunction!(spec::check, module)?)?;
     module.add_function(wrap_pyfunction!(studies::experiment, module)?)?;
     module.add_function(wrap_pyfunction!(studies::montecarlo, module)?)?;
+    module.add_function(wrap_pyfunction!(timing::batched_kernel_time, module)?)?;
     module.add("SKYARM_VERSION", env!("CARGO_PKG_VERSION"))?;
     // Where `skyarm.compile` finds the sources to build a spec's extension against.
     module.add("SOURCE_DIR", concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))?;

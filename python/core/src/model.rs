@@ -5,6 +5,9 @@
 //! kernels where the table has them (at the CPU's best instruction set) and per state in Rust
 //! for the others.
 
+use core::mem::MaybeUninit;
+use std::borrow::Cow;
+
 use numpy::{Element, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -140,36 +143,66 @@ impl Model {
         let entries = entry.kernel.output.entries(nq, nu);
         let states = batch.unwrap_or(1);
         let states_in = StateInputs::new(entry.kernel, &slices, nq, states);
-        let mut out = vec![T::default(); states * entries];
-        match &self.backend {
-            Backend::Compiled(model) => {
-                let info = model.info();
-                py.detach(|| T::run(info, entry, &states_in, &mut out))?;
+        let info = self.info();
+        let flat = match info.and_then(|info| T::batched(info, entry)).filter(|&(_, lanes)| states >= lanes) {
+            Some((kernel, lanes)) => {
+                let single = T::single(info.expect("a compiled model"), entry);
+                // Uninitialised (no memset of a large output): every entry is written below,
+                // through `MaybeUninit` (nothing reads it before).
+                let flat = unsafe { numpy::PyArray1::<T>::new(py, [states * entries], false) };
+                // SAFETY: the array is fresh and owned here; no other view of it exists.
+                let out = unsafe { core::slice::from_raw_parts_mut(flat.data().cast::<core::mem::MaybeUninit<T>>(), states * entries) };
+                py.detach(|| run_batched(kernel, lanes, single, &states_in, out))?;
+                flat
             }
-            Backend::Reference(reference) => {
-                let wide = StateInputs { q: states_in.q.iter().map(|&x| x.into()).collect(), qd: states_in.qd.iter().map(|&x| x.into()).collect(), nq, states };
-                let mut out64 = vec![0.0; out.len()];
-                reference.run(entry.kernel, &wide, &mut out64)?;
-                for (o, x) in out.iter_mut().zip(out64) {
-                    *o = T::narrow(x);
+            None => {
+                let flat = numpy::PyArray1::<T>::zeros(py, [states * entries], false);
+                // SAFETY: the array is fresh and owned here; no other view of it exists.
+                let out = unsafe { flat.as_slice_mut() }.map_err(|e| PyValueError::new_err(e.to_string()))?;
+                match &self.backend {
+                    _ if states == 0 => {}
+                    Backend::Compiled(_) => {
+                        let single = T::single(info.expect("a compiled model"), entry);
+                        py.detach(|| run_single(single, &states_in, out))?;
+                    }
+                    Backend::Reference(reference) => {
+                        let wide = states_in.map(Into::<f64>::into);
+                        let mut out64 = vec![0.0; out.len()];
+                        reference.run(entry.kernel, &wide, &mut out64)?;
+                        for (o, x) in out.iter_mut().zip(out64) {
+                            *o = T::narrow(x);
+                        }
+                    }
                 }
+                flat
             }
-        }
-        shape_output(py, entry.kernel, out, batch, nq, nu)
+        };
+        shape_output(py, entry.kernel, flat, batch, nq, nu)
     }
 }
 
-/// A kernel's inputs per state as `(q, qd)` of `nq` each: an `eta` input placed in `q[3..6]`
-/// (the slice adapters read it there), an absent `qd` zero.
-pub struct StateInputs<T> {
-    pub q: Vec<T>,
-    pub qd: Vec<T>,
+/// A kernel's inputs per state as `(q, qd)` of `nq` each: the caller's arrays where the
+/// kernel takes `q` (and `qd`) as they are, else copies with an `eta` input placed in
+/// `q[3..6]` (the slice adapters read it there); an absent `qd` is zero.
+pub struct StateInputs<'a, T: Clone> {
+    pub q: Cow<'a, [T]>,
+    /// `None`: zero at every state.
+    pub qd: Option<Cow<'a, [T]>>,
+    zeros: Vec<T>,
     pub nq: usize,
     pub states: usize,
 }
 
-impl<T: Copy + Default> StateInputs<T> {
-    fn new(kernel: &Kernel, slices: &[&[T]], nq: usize, states: usize) -> StateInputs<T> {
+impl<'a, T: Copy + Default> StateInputs<'a, T> {
+    pub fn new(kernel: &Kernel, slices: &[&'a [T]], nq: usize, states: usize) -> StateInputs<'a, T> {
+        let zeros = vec![T::default(); nq];
+        match (kernel.inputs, slices) {
+            ([("q", Dim::Nq)], [q]) => return StateInputs { q: Cow::Borrowed(q), qd: None, zeros, nq, states },
+            ([("q", Dim::Nq), ("qd", Dim::Nq)], [q, qd]) => {
+                return StateInputs { q: Cow::Borrowed(q), qd: Some(Cow::Borrowed(qd)), zeros, nq, states };
+            }
+            _ => {}
+        }
         let mut q = vec![T::default(); states * nq];
         let mut qd = vec![T::default(); states * nq];
         for (&(name, dim), values) in kernel.inputs.iter().zip(slices) {
@@ -183,7 +216,18 @@ impl<T: Copy + Default> StateInputs<T> {
                 target[s * nq + at..s * nq + at + n].copy_from_slice(&values[s * n..(s + 1) * n]);
             }
         }
-        StateInputs { q, qd, nq, states }
+        StateInputs { q: Cow::Owned(q), qd: Some(Cow::Owned(qd)), zeros, nq, states }
+    }
+
+    /// The same states in another precision (the reference's f64).
+    pub fn map<U: Copy + Default>(&self, f: impl Fn(T) -> U) -> StateInputs<'static, U> {
+        StateInputs {
+            q: Cow::Owned(self.q.iter().map(|&x| f(x)).collect()),
+            qd: self.qd.as_ref().map(|qd| Cow::Owned(qd.iter().map(|&x| f(x)).collect())),
+            zeros: vec![U::default(); self.nq],
+            nq: self.nq,
+            states: self.states,
+        }
     }
 
     pub fn q(&self, s: usize) -> &[T] {
@@ -191,14 +235,27 @@ impl<T: Copy + Default> StateInputs<T> {
     }
 
     pub fn qd(&self, s: usize) -> &[T] {
-        &self.qd[s * self.nq..(s + 1) * self.nq]
+        match &self.qd {
+            Some(qd) => &qd[s * self.nq..(s + 1) * self.nq],
+            None => &self.zeros,
+        }
     }
 }
 
-/// The flat outputs as arrays: a matrix `(rows, cols)`, a vector, the pose as `(p_e, R_e)`,
-/// `evaluate` as a dict by quantity name; a batch axis first.
-fn shape_output<'py, T: Element + Copy>(py: Python<'py>, kernel: &Kernel, out: Vec<T>, batch: Option<usize>, nq: usize, nu: usize) -> PyResult<Bound<'py, PyAny>> {
+/// The flat outputs as arrays: a matrix `(rows, cols)` and a vector as views of it, the
+/// pose as `(p_e, R_e)` and `evaluate` as a dict by quantity name (copies); a batch axis first.
+fn shape_output<'py, T: Element + Copy>(
+    py: Python<'py>,
+    kernel: &Kernel,
+    flat: Bound<'py, numpy::PyArray1<T>>,
+    batch: Option<usize>,
+    nq: usize,
+    nu: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let shape = |dims: &[usize]| -> Vec<usize> { batch.into_iter().chain(dims.iter().copied()).collect() };
     let parts = |quantities: &[Quantity]| -> PyResult<Vec<(Quantity, Bound<'py, PyAny>)>> {
+        let view = flat.readonly();
+        let out = view.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
         let states = batch.unwrap_or(1);
         let total = kernel.output.entries(nq, nu);
         let mut start = 0;
@@ -215,8 +272,8 @@ fn shape_output<'py, T: Element + Copy>(py: Python<'py>, kernel: &Kernel, out: V
             .collect()
     };
     match kernel.output {
-        Output::Matrix(r, c) => arrays::array(py, out, batch, &[r.of(nq, nu), c.of(nq, nu)]),
-        Output::Vector(n) => arrays::array(py, out, batch, &[n.of(nq, nu)]),
+        Output::Matrix(r, c) => Ok(flat.reshape(shape(&[r.of(nq, nu), c.of(nq, nu)]))?.into_any()),
+        Output::Vector(n) => Ok(flat.reshape(shape(&[n.of(nq, nu)]))?.into_any()),
         Output::Pose => arrays::tuple(py, parts(kernel.quantities)?.into_iter().map(|(_, a)| a).collect()),
         Output::Quantities => {
             let dict = PyDict::new(py);
@@ -230,33 +287,42 @@ fn shape_output<'py, T: Element + Copy>(py: Python<'py>, kernel: &Kernel, out: V
 
 /// A precision of the kernels: its slice kernels in a model and the batched widths.
 pub trait Scalar: arrays::Real {
-    fn run(info: &ModelInfo, entry: &Entry, inputs: &StateInputs<Self>, out: &mut [Self]) -> PyResult<()>;
+    fn single(info: &ModelInfo, entry: &Entry) -> FlatKernel<Self>;
+    /// The batched kernel of `entry` and its lanes, where it has one (the first width:
+    /// 4 lanes of f64, 8 of f32).
+    fn batched(info: &ModelInfo, entry: &Entry) -> Option<(BatchKernel<Self>, usize)>;
+}
+
+/// The width the bindings run a batch at: 4 lanes of f64 or 8 of f32, the narrowest (one
+/// AVX2 register per value; on tilthex_arm4 the wider ones took 1.1-1.4x its time per state,
+/// measured with `skyarm._native.batched_kernel_time(m, kernel, q, qd, lanes)`).
+pub fn batched_width<T>(widths: &[BatchKernels<T>]) -> Option<&BatchKernels<T>> {
+    widths.iter().min_by_key(|w| w.lanes)
 }
 
 macro_rules! scalar {
-    ($t:ty, $single:ident, $batched:ident, $width:ident) => {
+    ($t:ty, $single:ident, $batched:ident) => {
         impl Scalar for $t {
-            fn run(info: &ModelInfo, entry: &Entry, inputs: &StateInputs<$t>, out: &mut [$t]) -> PyResult<()> {
-                let single = (entry.$single)(&info.$single);
-                let widths = info.$width;
-                match (entry.$batched, widths.first()) {
-                    (Some(field), Some(width)) if inputs.states > 1 => run_batched(field(width), width.lanes, single, inputs, out),
-                    _ => run_single(single, inputs, out),
-                }
+            fn single(info: &ModelInfo, entry: &Entry) -> FlatKernel<$t> {
+                (entry.$single)(&info.$single)
+            }
+            fn batched(info: &ModelInfo, entry: &Entry) -> Option<(BatchKernel<$t>, usize)> {
+                let field = entry.$batched?;
+                batched_width(info.$batched).map(|width| (field(width), width.lanes))
             }
         }
     };
 }
 
-scalar!(f64, f64, batched_f64, batched_f64);
-scalar!(f32, f32, batched_f32, batched_f32);
+scalar!(f64, f64, batched_f64);
+scalar!(f32, f32, batched_f32);
 
 fn length_error(_: skyarm_model::registry::LengthMismatch) -> PyErr {
     PyValueError::new_err("a kernel refused its inputs' lengths (a defect of the bindings)")
 }
 
 /// One state per call.
-fn run_single<T: Copy + Default>(kernel: FlatKernel<T>, inputs: &StateInputs<T>, out: &mut [T]) -> PyResult<()> {
+fn run_single<T: Copy + Default>(kernel: FlatKernel<T>, inputs: &StateInputs<'_, T>, out: &mut [T]) -> PyResult<()> {
     let entries = out.len() / inputs.states;
     for (s, chunk) in out.chunks_exact_mut(entries).enumerate() {
         kernel(inputs.q(s), inputs.qd(s), chunk).map_err(length_error)?;
@@ -268,30 +334,52 @@ fn run_single<T: Copy + Default>(kernel: FlatKernel<T>, inputs: &StateInputs<T>,
 /// unpacked; a last partial group is run state by state, so that every state's values are
 /// the single-state kernel's (the batched lanes equal it bit for bit, README "Batched
 /// kernels").
-fn run_batched<T: Copy + Default>(kernel: BatchKernel<T>, lanes: usize, single: FlatKernel<T>, inputs: &StateInputs<T>, out: &mut [T]) -> PyResult<()> {
+pub fn run_batched<T: Copy + Default + 'static>(
+    kernel: BatchKernel<T>,
+    lanes: usize,
+    single: FlatKernel<T>,
+    inputs: &StateInputs<'_, T>,
+    out: &mut [MaybeUninit<T>],
+) -> PyResult<()> {
+    // The widths as constants, so that packing and unpacking unroll (they cost as much as the
+    // kernel with the width a variable).
+    match lanes {
+        4 => run_lanes::<T, 4>(kernel, single, inputs, out),
+        8 => run_lanes::<T, 8>(kernel, single, inputs, out),
+        16 => run_lanes::<T, 16>(kernel, single, inputs, out),
+        _ => unreachable!("the batched widths are 4, 8 and 16 lanes"),
+    }
+}
+
+fn run_lanes<T: Copy + Default + 'static, const L: usize>(
+    kernel: BatchKernel<T>,
+    single: FlatKernel<T>,
+    inputs: &StateInputs<'_, T>,
+    out: &mut [MaybeUninit<T>],
+) -> PyResult<()> {
     let (nq, states) = (inputs.nq, inputs.states);
     let entries = out.len() / states;
     let simd = Simd::detect();
-    let (mut q, mut qd, mut o) = (vec![T::default(); nq * lanes], vec![T::default(); nq * lanes], vec![T::default(); entries * lanes]);
-    let groups = states / lanes;
+    let (mut q, mut qd, mut o) = (vec![[T::default(); L]; nq], vec![[T::default(); L]; nq], vec![[T::default(); L]; entries]);
+    let groups = states / L;
     for g in 0..groups {
-        for l in 0..lanes {
-            let s = g * lanes + l;
-            for (i, (&a, &b)) in inputs.q(s).iter().zip(inputs.qd(s)).enumerate() {
-                q[i * lanes + l] = a;
-                qd[i * lanes + l] = b;
-            }
+        let states = g * L * nq..(g + 1) * L * nq;
+        crate::transpose::pack::<T, L>(&inputs.q[states.clone()], &mut q);
+        // A kernel of `q` alone reads zeros, packed once.
+        if let Some(velocities) = &inputs.qd {
+            crate::transpose::pack::<T, L>(&velocities[states], &mut qd);
         }
-        kernel(simd, &q, &qd, &mut o).map_err(length_error)?;
-        let block = &mut out[g * lanes * entries..(g + 1) * lanes * entries];
-        for (e, values) in o.chunks_exact(lanes).enumerate() {
-            for (l, &v) in values.iter().enumerate() {
-                block[l * entries + e] = v;
-            }
-        }
+        let block = &mut out[g * L * entries..(g + 1) * L * entries];
+        crate::transpose::prefetch(block);
+        kernel(simd, q.as_flattened(), qd.as_flattened(), o.as_flattened_mut()).map_err(length_error)?;
+        crate::transpose::unpack::<T, L>(&o, block);
     }
-    for s in groups * lanes..states {
-        single(inputs.q(s), inputs.qd(s), &mut out[s * entries..(s + 1) * entries]).map_err(length_error)?;
+    let mut scratch = vec![T::default(); entries];
+    for s in groups * L..states {
+        single(inputs.q(s), inputs.qd(s), &mut scratch).map_err(length_error)?;
+        for (value, &x) in out[s * entries..(s + 1) * entries].iter_mut().zip(&scratch) {
+            value.write(x);
+        }
     }
     Ok(())
 }
@@ -300,3 +388,19 @@ fn run_batched<T: Copy + Default>(kernel: BatchKernel<T>, lanes: usize, single: 
 pub fn layout(model: &skyarm_spec::Model) -> Layout {
     Layout { nq: model.nq(), nu: model.nu() }
 }
+
+macro_rules! batched_lookup {
+    (() $([$name:ident $into:ident $of:ident ($($arg:ident: $len:tt),*) ($($output:tt)*) [$($quantity:ident),*] $batched:ident $doc:literal $c_doc:literal])*) => {
+        /// The f64 batched kernel of the table's row `name`, where it has one.
+        pub fn batched_f64(name: &str) -> Option<fn(&BatchKernels<f64>) -> BatchKernel<f64>> {
+            $(
+                if name == stringify!($name) {
+                    return batched_field!($batched, $name);
+                }
+            )*
+            None
+        }
+    };
+}
+
+skyarm_model::for_each_kernel!(batched_lookup);

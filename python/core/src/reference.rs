@@ -28,7 +28,7 @@ impl ReferenceModel {
     }
 
     /// `kernel`'s outputs at every state into `out` (states one after the other).
-    pub fn run(&self, kernel: &Kernel, inputs: &StateInputs<f64>, out: &mut [f64]) -> PyResult<()> {
+    pub fn run(&self, kernel: &Kernel, inputs: &StateInputs<'_, f64>, out: &mut [f64]) -> PyResult<()> {
         let mut reference = self.lock()?;
         let (nq, nu) = (reference.nq(), reference.model().nu());
         let entries = kernel.output.entries(nq, nu);
