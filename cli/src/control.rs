@@ -91,7 +91,7 @@ pub fn run(name: &str, path: &str, single: bool) -> Result<Vec<Value>, String> {
     let nq = entry.info().nq;
     let model = skyarm_sim::compiled_model(entry.info());
     let mut law = entry.controller(if single { Precision::F32 } else { Precision::F64 });
-    let mut settings = law.settings().clone();
+    let mut settings = *law.settings();
     steps.settings.apply(&mut settings, model.rotor_reach());
     law.set_settings(settings);
     steps

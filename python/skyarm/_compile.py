@@ -107,7 +107,8 @@ def compile(path: str, *, cache_dir: Optional[str] = None, verbose: bool = False
     suffix = ".pyd" if sys.platform == "win32" else ".abi3.so"
     library = os.path.join(home, module_name + suffix)
     if not os.path.isfile(library):
-        _build(path, facts.get("urdf"), module_name, home, library, os.path.join(root, "target"), verbose)
+        target = os.environ.get("SKYARM_COMPILE_TARGET") or os.path.join(root, "target")
+        _build(path, facts.get("urdf"), module_name, home, library, target, verbose)
     return _import(module_name, library, reference.name)
 
 

@@ -68,3 +68,9 @@ def test_broken_spec_raises_before_building(tmp_path, cache):
     with pytest.raises(skyarm.SpecError) as info:
         skyarm.compile(str(path), cache_dir=cache)
     assert info.value.field == "rotors.star.tilt"
+
+
+def test_no_toolchain_is_said_clearly(spec, tmp_path, monkeypatch):
+    monkeypatch.setenv("PATH", str(tmp_path))
+    with pytest.raises(RuntimeError, match="needs a Rust toolchain"):
+        skyarm.compile(spec, cache_dir=str(tmp_path / "cache"))

@@ -351,3 +351,37 @@ fn margins_json_has_the_documented_keys() {
     refuses(&["margins", "--model", "tilthex_arm2", "--scenario", &imu], "navigation filter is not in the linearisation");
     refuses(&["margins", "--model", "tilthex_arm2", "--variant", "take_off"], "not the loop at hover");
 }
+
+#[test]
+fn control_steps_the_law_and_refuses_bad_steps() {
+    // At rest at the state's own end effector: the law holds hover, every rotor within bounds.
+    let (_, pose, _) = skyarm(&[
+        "eval",
+        "--model",
+        "tilthex_arm2",
+        "--states",
+        scratch("rest.json", b"[{\"q\": [0,0,1,0,0,0,0.2,-0.4], \"qd\": [0,0,0,0,0,0,0,0]}]").to_str().unwrap(),
+    ]);
+    let pose: serde_json::Value = serde_json::from_str(&pose).expect("eval's JSON");
+    let desired = serde_json::json!({"position": pose[0]["pe"], "rotation": pose[0]["Re"]});
+    let step = serde_json::json!({"q": [0, 0, 1, 0, 0, 0, 0.2, -0.4], "qd": [0, 0, 0, 0, 0, 0, 0, 0], "desired": desired});
+    let file = serde_json::json!({"settings": {"null_damping": 20.0}, "steps": [step, step]});
+    let path = scratch("steps.json", file.to_string().as_bytes());
+    let (code, out, err) = skyarm(&["control", "--model", "tilthex_arm2", "--steps", path.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let steps: serde_json::Value = serde_json::from_str(&out).expect("control's JSON");
+    assert_eq!(steps.as_array().map(Vec::len), Some(2));
+    let rotors = numbers(&steps[0]["rotors"]);
+    assert!(rotors.len() == 6 && rotors.iter().all(|&u| u > 1.0e4 && u < 4.77e5), "{rotors:?}");
+    assert_eq!(steps[0]["clearance"], "inf", "no obstacle: an infinite clearance, named");
+    let short = serde_json::json!({"steps": [{"q": [0, 0, 1], "qd": [0, 0, 0], "desired": desired}]});
+    refuses(
+        &["control", "--model", "tilthex_arm2", "--steps", scratch("short.json", short.to_string().as_bytes()).to_str().unwrap()],
+        "q and qd need 8 entries",
+    );
+    let unknown = serde_json::json!({"settings": {"gainz": 1}, "steps": []});
+    refuses(
+        &["control", "--model", "tilthex_arm2", "--steps", scratch("unknown.json", unknown.to_string().as_bytes()).to_str().unwrap()],
+        "unknown field",
+    );
+}

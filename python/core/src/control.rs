@@ -12,7 +12,12 @@ use skyarm_sim::{ControllerConfig, Flight, Precision};
 
 use crate::model::{Backend, Model};
 
-pyo3::create_exception!(skyarm, ControlFault, PyRuntimeError, "The control law could not compute a command at this state (a non-finite input, a singular M): the message says which.");
+pyo3::create_exception!(
+    skyarm,
+    ControlFault,
+    PyRuntimeError,
+    "The control law could not compute a command at this state (a non-finite input, a singular M): the message says which."
+);
 
 /// A controller of one compiled model.
 #[pyclass(module = "skyarm._native")]
@@ -24,8 +29,14 @@ pub struct Controller {
 /// A dict's `key` as `N` floats (`None` when absent).
 fn floats<const N: usize>(d: &Bound<'_, PyDict>, key: &str, what: &str) -> PyResult<Option<[f64; N]>> {
     let Some(v) = d.get_item(key)? else { return Ok(None) };
-    let values: Vec<f64> = crate::arrays::contiguous::<f64>(d.py(), key, &v)?.readonly().as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?.to_vec();
-    <[f64; N]>::try_from(values.as_slice()).map(Some).map_err(|_| PyValueError::new_err(format!("{what}[{key:?}]: {N} values, not {}", values.len())))
+    let values: Vec<f64> = crate::arrays::contiguous::<f64>(d.py(), key, &v)?
+        .readonly()
+        .as_slice()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?
+        .to_vec();
+    <[f64; N]>::try_from(values.as_slice())
+        .map(Some)
+        .map_err(|_| PyValueError::new_err(format!("{what}[{key:?}]: {N} values, not {}", values.len())))
 }
 
 use numpy::{PyArrayMethods, PyUntypedArrayMethods};
@@ -82,7 +93,7 @@ impl Controller {
             crate::arrays::Precision::F32 => Precision::F32,
         };
         let mut law = entry.controller(precision);
-        let mut s = law.settings().clone();
+        let mut s = *law.settings();
         config(py, settings)?.apply(&mut s, model.spec.rotor_reach());
         law.set_settings(s);
         Ok(Controller { law: Mutex::new(law), nq: model.nq() })

@@ -50,19 +50,40 @@ impl Which {
 impl Model {
     /// `dtau/dq` and `dtau/dqd` of `tau = M qdd + c + g + D qd` at `(q, qd, qdd)`.
     #[pyo3(signature = (q, qd, qdd, *, dtype = None))]
-    fn rnea_derivatives<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, qdd: &Bound<'py, PyAny>, dtype: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
+    fn rnea_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+        dtype: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
         self.derivatives(py, Which::Rnea, [q, qd, qdd], dtype)
     }
 
     /// `qdd = M^-1 (B w - c - g - D qd)` and its partials at `(q, qd, w)`.
     #[pyo3(signature = (q, qd, w, *, dtype = None))]
-    fn forward_dynamics_derivatives<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, w: &Bound<'py, PyAny>, dtype: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
+    fn forward_dynamics_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        w: &Bound<'py, PyAny>,
+        dtype: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
         self.derivatives(py, Which::ForwardDynamics, [q, qd, w], dtype)
     }
 
     /// `A = df/dx`, `B = df/dw` of `xdot = f(x, w) = [qd; qdd]` at `(q, qd, w)`.
     #[pyo3(signature = (q, qd, w, *, dtype = None))]
-    fn linearize<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>, w: &Bound<'py, PyAny>, dtype: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
+    fn linearize<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        w: &Bound<'py, PyAny>,
+        dtype: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
         self.derivatives(py, Which::Linearize, [q, qd, w], dtype)
     }
 }
@@ -72,7 +93,13 @@ impl Model {
         self.nu() + self.nq() - 6
     }
 
-    fn derivatives<'py>(&self, py: Python<'py>, which: Which, inputs: [&Bound<'py, PyAny>; 3], dtype: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
+    fn derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        which: Which,
+        inputs: [&Bound<'py, PyAny>; 3],
+        dtype: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
         let precision = arrays::precision(py, dtype, &inputs)?;
         if let Some(info) = self.info()
             && info.derivatives_f64.is_none()
@@ -84,9 +111,9 @@ impl Model {
         }
         match precision {
             Precision::F64 => self.derivatives_in::<f64>(py, which, inputs, |info| info.derivatives_f64),
-            Precision::F32 if matches!(self.backend, Backend::Reference(_)) => {
-                Err(PyValueError::new_err("dtype=float32: a model loaded from a spec is evaluated by the numeric reference, in float64 only"))
-            }
+            Precision::F32 if matches!(self.backend, Backend::Reference(_)) => Err(PyValueError::new_err(
+                "dtype=float32: a model loaded from a spec is evaluated by the numeric reference, in float64 only",
+            )),
             Precision::F32 => self.derivatives_in::<f32>(py, which, inputs, |info| info.derivatives_f32),
         }
     }
@@ -106,7 +133,8 @@ impl Model {
         let described: Vec<(&str, usize, &[usize])> = (0..3).map(|i| (names[i], lengths[i], shapes[i].as_slice())).collect();
         let batch = arrays::batch_size(&described)?;
         let views: Vec<_> = arrays.iter().map(|a| a.readonly()).collect();
-        let slices: Vec<&[T]> = views.iter().map(|v| v.as_slice()).collect::<Result<_, _>>().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let slices: Vec<&[T]> =
+            views.iter().map(|v| v.as_slice()).collect::<Result<_, _>>().map_err(|e| PyValueError::new_err(e.to_string()))?;
         let outputs = which.outputs(nq, nw);
         let entries: usize = outputs.iter().map(|(_, d)| d.iter().product::<usize>()).sum();
         let states = batch.unwrap_or(1);

@@ -24,8 +24,9 @@ use crate::reference::ReferenceModel;
 pub enum Backend {
     /// Generated kernels compiled into this extension (or one `skyarm.compile` built).
     Compiled(&'static dyn CompiledModel),
-    /// The numeric reference of a spec loaded at run time (f64 only).
-    Reference(ReferenceModel),
+    /// The numeric reference of a spec loaded at run time (f64 only; boxed: its workspace
+    /// is large beside a reference).
+    Reference(Box<ReferenceModel>),
 }
 
 /// A model: its sizes, spec and kernels.
@@ -64,13 +65,16 @@ impl Model {
     }
 }
 
+/// A row's field of the batched kernels of one width.
+pub type BatchedField<T> = fn(&BatchKernels<T>) -> BatchKernel<T>;
+
 /// One kernel of the table in both precisions, single-state and (where it has one) batched.
 pub struct Entry {
     pub kernel: &'static Kernel,
     pub f64: fn(&SliceKernels<f64>) -> FlatKernel<f64>,
     pub f32: fn(&SliceKernels<f32>) -> FlatKernel<f32>,
-    pub batched_f64: Option<fn(&BatchKernels<f64>) -> BatchKernel<f64>>,
-    pub batched_f32: Option<fn(&BatchKernels<f32>) -> BatchKernel<f32>>,
+    pub batched_f64: Option<BatchedField<f64>>,
+    pub batched_f32: Option<BatchedField<f32>>,
 }
 
 impl Entry {
@@ -116,7 +120,13 @@ skyarm_model::for_each_kernel!(kernel_methods);
 
 impl Model {
     /// `entry` at the inputs: checks, converts, runs, shapes the output.
-    fn call<'py>(&self, py: Python<'py>, entry: &Entry, inputs: &[&Bound<'py, PyAny>], dtype: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyAny>> {
+    fn call<'py>(
+        &self,
+        py: Python<'py>,
+        entry: &Entry,
+        inputs: &[&Bound<'py, PyAny>],
+        dtype: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         match arrays::precision(py, dtype, inputs)? {
             Precision::F64 => self.call_in::<f64>(py, entry, inputs),
             Precision::F32 => {
@@ -138,32 +148,41 @@ impl Model {
         let described: Vec<(&str, usize, &[usize])> = lengths.iter().zip(&shapes).map(|(&(name, n), s)| (name, n, s.as_slice())).collect();
         let batch = arrays::batch_size(&described)?;
         let views: Vec<_> = arrays.iter().map(|a| a.readonly()).collect();
-        let slices: Vec<&[T]> = views.iter().map(|v| v.as_slice()).collect::<Result<_, _>>().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let slices: Vec<&[T]> =
+            views.iter().map(|v| v.as_slice()).collect::<Result<_, _>>().map_err(|e| PyValueError::new_err(e.to_string()))?;
         let (nq, nu) = (self.nq(), self.nu());
         let entries = entry.kernel.output.entries(nq, nu);
         let states = batch.unwrap_or(1);
         let states_in = StateInputs::new(entry.kernel, &slices, nq, states);
         let info = self.info();
+        // A matrix or vector is made in its final shape (no reshape); a pose or `evaluate` flat,
+        // then split.
+        let dims: Vec<usize> = match entry.kernel.output {
+            Output::Matrix(r, c) => batch.into_iter().chain([r.of(nq, nu), c.of(nq, nu)]).collect(),
+            Output::Vector(n) => batch.into_iter().chain([n.of(nq, nu)]).collect(),
+            Output::Pose | Output::Quantities => vec![states * entries],
+        };
         let flat = match info.and_then(|info| T::batched(info, entry)).filter(|&(_, lanes)| states >= lanes) {
             Some((kernel, lanes)) => {
                 let single = T::single(info.expect("a compiled model"), entry);
                 // Uninitialised (no memset of a large output): every entry is written below,
                 // through `MaybeUninit` (nothing reads it before).
-                let flat = unsafe { numpy::PyArray1::<T>::new(py, [states * entries], false) };
+                let flat = unsafe { numpy::PyArrayDyn::<T>::new(py, dims, false) };
                 // SAFETY: the array is fresh and owned here; no other view of it exists.
                 let out = unsafe { core::slice::from_raw_parts_mut(flat.data().cast::<core::mem::MaybeUninit<T>>(), states * entries) };
                 py.detach(|| run_batched(kernel, lanes, single, &states_in, out))?;
                 flat
             }
             None => {
-                let flat = numpy::PyArray1::<T>::zeros(py, [states * entries], false);
+                let flat = numpy::PyArrayDyn::<T>::zeros(py, dims, false);
                 // SAFETY: the array is fresh and owned here; no other view of it exists.
                 let out = unsafe { flat.as_slice_mut() }.map_err(|e| PyValueError::new_err(e.to_string()))?;
                 match &self.backend {
                     _ if states == 0 => {}
                     Backend::Compiled(_) => {
                         let single = T::single(info.expect("a compiled model"), entry);
-                        py.detach(|| run_single(single, &states_in, out))?;
+                        // One state is shorter than releasing and taking the GIL again.
+                        if states == 1 { run_single(single, &states_in, out)? } else { py.detach(|| run_single(single, &states_in, out))? }
                     }
                     Backend::Reference(reference) => {
                         let wide = states_in.map(Into::<f64>::into);
@@ -242,17 +261,16 @@ impl<'a, T: Copy + Default> StateInputs<'a, T> {
     }
 }
 
-/// The flat outputs as arrays: a matrix `(rows, cols)` and a vector as views of it, the
-/// pose as `(p_e, R_e)` and `evaluate` as a dict by quantity name (copies); a batch axis first.
+/// The outputs as arrays: a matrix or vector as made, the pose as `(p_e, R_e)` and
+/// `evaluate` as a dict by quantity name (copies of the flat output); a batch axis first.
 fn shape_output<'py, T: Element + Copy>(
     py: Python<'py>,
     kernel: &Kernel,
-    flat: Bound<'py, numpy::PyArray1<T>>,
+    flat: Bound<'py, numpy::PyArrayDyn<T>>,
     batch: Option<usize>,
     nq: usize,
     nu: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let shape = |dims: &[usize]| -> Vec<usize> { batch.into_iter().chain(dims.iter().copied()).collect() };
     let parts = |quantities: &[Quantity]| -> PyResult<Vec<(Quantity, Bound<'py, PyAny>)>> {
         let view = flat.readonly();
         let out = view.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
@@ -272,8 +290,7 @@ fn shape_output<'py, T: Element + Copy>(
             .collect()
     };
     match kernel.output {
-        Output::Matrix(r, c) => Ok(flat.reshape(shape(&[r.of(nq, nu), c.of(nq, nu)]))?.into_any()),
-        Output::Vector(n) => Ok(flat.reshape(shape(&[n.of(nq, nu)]))?.into_any()),
+        Output::Matrix(..) | Output::Vector(_) => Ok(flat.into_any()),
         Output::Pose => arrays::tuple(py, parts(kernel.quantities)?.into_iter().map(|(_, a)| a).collect()),
         Output::Quantities => {
             let dict = PyDict::new(py);
@@ -392,7 +409,7 @@ pub fn layout(model: &skyarm_spec::Model) -> Layout {
 macro_rules! batched_lookup {
     (() $([$name:ident $into:ident $of:ident ($($arg:ident: $len:tt),*) ($($output:tt)*) [$($quantity:ident),*] $batched:ident $doc:literal $c_doc:literal])*) => {
         /// The f64 batched kernel of the table's row `name`, where it has one.
-        pub fn batched_f64(name: &str) -> Option<fn(&BatchKernels<f64>) -> BatchKernel<f64>> {
+        pub fn batched_f64(name: &str) -> Option<BatchedField<f64>> {
             $(
                 if name == stringify!($name) {
                     return batched_field!($batched, $name);

@@ -10,7 +10,12 @@ use skyarm_spec::{JointKind, SpecErrors};
 use crate::model::{Backend, Model};
 use crate::reference::ReferenceModel;
 
-pyo3::create_exception!(skyarm, SpecError, PyValueError, "A spec that does not validate: `file`, `line` (1-based, 0 for the whole file) and `field` (dotted path) of its first fault; the message lists every fault with its source line.");
+pyo3::create_exception!(
+    skyarm,
+    SpecError,
+    PyValueError,
+    "A spec that does not validate: `file`, `line` (1-based, 0 for the whole file) and `field` (dotted path) of its first fault; the message lists every fault with its source line."
+);
 
 /// `errors` as a `SpecError` located at its first fault.
 pub fn spec_error(py: Python<'_>, errors: &SpecErrors) -> PyErr {
@@ -38,7 +43,7 @@ pub fn read(py: Python<'_>, path: &str) -> PyResult<skyarm_spec::Model> {
 #[pyfunction]
 pub fn load(py: Python<'_>, path: &str) -> PyResult<Model> {
     let spec = read(py, path)?;
-    Ok(Model { backend: Backend::Reference(ReferenceModel::new(&spec)), spec })
+    Ok(Model { backend: Backend::Reference(Box::new(ReferenceModel::new(&spec))), spec })
 }
 
 /// The compiled models' names.
@@ -140,7 +145,10 @@ fn parameters<'py>(py: Python<'py>, m: &skyarm_spec::Model) -> PyResult<Bound<'p
         limits.append(j.limits.map(|l| l.to_vec()))?;
     }
     d.set_item("limits", limits)?;
-    d.set_item("joint_kinds", m.joints.iter().map(|j| if j.kind == JointKind::Revolute { "revolute" } else { "prismatic" }).collect::<Vec<_>>())?;
+    d.set_item(
+        "joint_kinds",
+        m.joints.iter().map(|j| if j.kind == JointKind::Revolute { "revolute" } else { "prismatic" }).collect::<Vec<_>>(),
+    )?;
     d.set_item("link_masses", m.joints.iter().map(|j| j.mass).collect::<Vec<_>>())?;
     d.set_item("k_f", m.k_f)?;
     d.set_item("k_d", m.k_d)?;

@@ -24,7 +24,13 @@ fn scenario(py: Python<'_>, scenario: Option<&Bound<'_, PyAny>>) -> PyResult<Sce
 /// (`out/experimentN/`, as `skyarm experiment` writes it); returns its metrics.
 #[pyfunction]
 #[pyo3(signature = (number, model, scenario = None, out = "results"))]
-pub fn experiment<'py>(py: Python<'py>, number: u8, model: &str, scenario: Option<&Bound<'py, PyAny>>, out: &str) -> PyResult<Bound<'py, PyDict>> {
+pub fn experiment<'py>(
+    py: Python<'py>,
+    number: u8,
+    model: &str,
+    scenario: Option<&Bound<'py, PyAny>>,
+    out: &str,
+) -> PyResult<Bound<'py, PyDict>> {
     let scenario = self::scenario(py, scenario)?;
     let dir = std::path::Path::new(out).join(format!("experiment{number}"));
     let run = |dir: &std::path::Path| match number {

@@ -15,7 +15,14 @@ use crate::model::{Backend, Model, batched_f64};
 /// state by state), so N should be a multiple of 8.
 #[pyfunction]
 #[pyo3(signature = (model, kernel, q, qd, lanes = None))]
-pub fn batched_kernel_time(py: Python<'_>, model: &Model, kernel: &str, q: &Bound<'_, PyAny>, qd: &Bound<'_, PyAny>, lanes: Option<usize>) -> PyResult<f64> {
+pub fn batched_kernel_time(
+    py: Python<'_>,
+    model: &Model,
+    kernel: &str,
+    q: &Bound<'_, PyAny>,
+    qd: &Bound<'_, PyAny>,
+    lanes: Option<usize>,
+) -> PyResult<f64> {
     let Backend::Compiled(entry) = &model.backend else { return Err(PyValueError::new_err("a compiled model")) };
     let info = entry.info();
     let field = batched_f64(kernel).ok_or_else(|| PyValueError::new_err(format!("{kernel} has no batched kernel")))?;
@@ -28,7 +35,8 @@ pub fn batched_kernel_time(py: Python<'_>, model: &Model, kernel: &str, q: &Boun
     let (lanes, nq) = (width.lanes, info.nq);
     let (q, qd) = (crate::arrays::contiguous::<f64>(py, "q", q)?, crate::arrays::contiguous::<f64>(py, "qd", qd)?);
     let (q, qd) = (q.readonly(), qd.readonly());
-    let (q, qd) = (q.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?, qd.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?);
+    let (q, qd) =
+        (q.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?, qd.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?);
     let groups = q.len() / nq / lanes;
     let pack = |x: &[f64]| -> Vec<Vec<f64>> {
         (0..groups)

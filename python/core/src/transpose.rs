@@ -13,7 +13,7 @@ pub fn pack<T: Copy + 'static, const L: usize>(block: &[T], out: &mut [[T; L]]) 
     let n = out.len();
     assert_eq!(block.len(), L * n, "L states of the rows");
     #[cfg(target_arch = "x86_64")]
-    if L % 4 == 0 && core::any::TypeId::of::<T>() == core::any::TypeId::of::<f64>() && std::is_x86_feature_detected!("avx") {
+    if L.is_multiple_of(4) && core::any::TypeId::of::<T>() == core::any::TypeId::of::<f64>() && std::is_x86_feature_detected!("avx") {
         // SAFETY: T is f64 (checked), so the casts reinterpret the same memory; the CPU has
         // AVX (checked).
         unsafe {
@@ -36,7 +36,7 @@ pub fn pack<T: Copy + 'static, const L: usize>(block: &[T], out: &mut [[T; L]]) 
 unsafe fn pack_f64_avx<const L: usize>(block: &[f64], out: &mut [[f64; L]]) {
     use core::arch::x86_64::*;
     let n = out.len();
-    assert!(L % 4 == 0 && block.len() == L * n, "L states of the rows, L a multiple of 4");
+    assert!(L.is_multiple_of(4) && block.len() == L * n, "L states of the rows, L a multiple of 4");
     let tiles = n / 4;
     for quad in (0..L).step_by(4) {
         for t in 0..tiles {
@@ -45,7 +45,8 @@ unsafe fn pack_f64_avx<const L: usize>(block: &[f64], out: &mut [[f64; L]]) {
             // `out` exist and have lanes quad..quad+4.
             unsafe {
                 let state = |j: usize| block.as_ptr().add((quad + j) * n + e);
-                let (r0, r1, r2, r3) = (_mm256_loadu_pd(state(0)), _mm256_loadu_pd(state(1)), _mm256_loadu_pd(state(2)), _mm256_loadu_pd(state(3)));
+                let (r0, r1, r2, r3) =
+                    (_mm256_loadu_pd(state(0)), _mm256_loadu_pd(state(1)), _mm256_loadu_pd(state(2)), _mm256_loadu_pd(state(3)));
                 let (a, b) = (_mm256_unpacklo_pd(r0, r1), _mm256_unpackhi_pd(r0, r1));
                 let (c, d) = (_mm256_unpacklo_pd(r2, r3), _mm256_unpackhi_pd(r2, r3));
                 _mm256_storeu_pd(out[e].as_mut_ptr().add(quad), _mm256_permute2f128_pd(a, c, 0x20));
@@ -81,7 +82,7 @@ pub fn prefetch<T>(block: &[MaybeUninit<T>]) {
 /// `o` (`entries` rows of `L` lanes) into `block` (`L` states of `entries`).
 pub fn unpack<T: Copy + 'static, const L: usize>(o: &[[T; L]], block: &mut [MaybeUninit<T>]) {
     #[cfg(target_arch = "x86_64")]
-    if L % 4 == 0 && core::any::TypeId::of::<T>() == core::any::TypeId::of::<f64>() && std::is_x86_feature_detected!("avx") {
+    if L.is_multiple_of(4) && core::any::TypeId::of::<T>() == core::any::TypeId::of::<f64>() && std::is_x86_feature_detected!("avx") {
         // SAFETY: T is f64 (checked), so the casts reinterpret the same memory; the CPU has
         // AVX (checked).
         unsafe {
@@ -108,7 +109,7 @@ fn unpack_scalar<T: Copy, const L: usize>(o: &[[T; L]], block: &mut [MaybeUninit
 unsafe fn unpack_f64_avx<const L: usize>(o: &[[f64; L]], block: &mut [MaybeUninit<f64>]) {
     use core::arch::x86_64::*;
     let entries = o.len();
-    assert!(L % 4 == 0 && block.len() == L * entries, "L states of the entries, L a multiple of 4");
+    assert!(L.is_multiple_of(4) && block.len() == L * entries, "L states of the entries, L a multiple of 4");
     let tiles = entries / 4;
     let base = block.as_mut_ptr().cast::<f64>();
     for quad in (0..L).step_by(4) {
