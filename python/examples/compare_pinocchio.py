@@ -64,6 +64,19 @@ def pinocchio_model(lines):
     return model, ee
 
 
+def paired(first, second, rounds: int) -> tuple:
+    """Median ns of each and the median of their per-round ratio (robust to the machine's
+    load drifting between rounds)."""
+    a, b = [], []
+    for _ in range(rounds):
+        for times, f in ((a, first), (b, second)):
+            start = time.perf_counter_ns()
+            r = f()
+            elapsed = time.perf_counter_ns() - start
+            times.append(r if isinstance(r, float) else elapsed)
+    return statistics.median(a), statistics.median(b), statistics.median(x / y for x, y in zip(a, b))
+
+
 def interleaved(contenders: dict, rounds: int) -> dict:
     """ns per call of each contender, median over rounds that run them all in turn; a
     contender that returns a float has timed itself (the Rust kernel, packing excluded)."""
@@ -135,11 +148,13 @@ def main():
     # its own (the kernel times itself, its inputs packed beforehand, each group's output
     # kept), so that neither follows Pinocchio's loop through a cold cache.
     kernel = {"M": "mass_matrix", "nle": "nonlinear_effects", "J": "jacobian"}
+    ratios = {}
     for k, name in kernel.items():
         call = (lambda: m.mass_matrix(q)) if k == "M" else (lambda: m.nonlinear_effects(q, qd)) if k == "nle" else (lambda: m.jacobian(q))
-        pair = interleaved({"python": call, "rust": lambda name=name: skyarm._native.batched_kernel_time(m, name, q, qd)}, args.rounds)
-        per_state[f"python_pair_{k}"] = pair["python"] / args.batch
-        per_state[f"rust_batched_{k}"] = pair["rust"] / args.batch
+        python, rust, ratio = paired(call, lambda name=name: skyarm._native.batched_kernel_time(m, name, q, qd), args.rounds)
+        per_state[f"python_pair_{k}"] = python / args.batch
+        per_state[f"rust_batched_{k}"] = rust / args.batch
+        ratios[k] = round(ratio, 3)
     result = {
         "model": args.model,
         "batch": args.batch,
@@ -147,7 +162,7 @@ def main():
         "pinocchio_version": pin.__version__,
         "single_call_ns": {k: round(v, 1) for k, v in single.items()},
         "batch_per_state_ns": {k: round(v, 2) for k, v in per_state.items()},
-        "python_batch_over_rust_batched": {k: round(per_state[f"python_pair_{k}"] / per_state[f"rust_batched_{k}"], 3) for k in kernel},
+        "python_batch_over_rust_batched": ratios,
         "pinocchio_over_skyarm_single": {k: round(single[f"pinocchio_{k}"] / single[f"skyarm_{k}"], 2) for k in kernel},
         "pinocchio_over_skyarm_batch": {k: round(per_state[f"pinocchio_{k}"] / per_state[f"skyarm_{k}"], 2) for k in kernel},
     }
