@@ -91,3 +91,14 @@ def test_check_summary():
     assert [j["name"] for j in facts["joints"]] == skyarm.Model("tilthex_arm4").joints
     assert facts["hover_within_bounds"] is True and len(facts["hover_inputs"]) == 6
     assert 0 < facts["tilt_envelope"] < np.pi / 2
+
+
+def test_parameters_and_names_are_the_spec():
+    m = skyarm.Model("tilthex_arm4")
+    facts = skyarm.check(os.path.join(MODELS, "tilthex_arm4.yaml"))
+    p = m.parameters
+    assert p["base_mass"] == facts["base_mass"] and p["total_mass"] == facts["total_mass"]
+    assert len(p["rotor_positions"]) == m.nu and len(p["damping"]) == m.nq and len(p["limits"]) == m.nq
+    assert p["limits"][:6] == [None] * 6 and p["u_min"] == facts["u_min"]
+    assert m.spec == open(os.path.join(MODELS, "tilthex_arm4.yaml")).read()
+    assert m.name in repr(m) and "compiled" in repr(m)

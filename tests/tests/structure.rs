@@ -141,9 +141,23 @@ fn no_two_files_import_each_other() {
     let root = root();
     let mut circles = Vec::new();
     let mut crates = 0;
-    for manifest in
-        ["model", "model-spec", "codegen", "generated", "study-models", "controller", "sim", "cli", "cli/bin", "capi", "tests", "embedded"]
-    {
+    for manifest in [
+        "model",
+        "model-spec",
+        "codegen",
+        "generated",
+        "study-models",
+        "controller",
+        "sim",
+        "replay",
+        "cli",
+        "cli/bin",
+        "capi",
+        "tests",
+        "embedded",
+        "python",
+        "python/core",
+    ] {
         let src = root.join(manifest).join("src");
         if !src.is_dir() {
             continue;

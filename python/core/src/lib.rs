@@ -15,6 +15,7 @@ pub mod json;
 pub mod model;
 pub mod reference;
 pub mod spec;
+pub mod states;
 pub mod studies;
 pub mod timing;
 pub mod transpose;

@@ -11,7 +11,7 @@ use skyarm_model::Quantity;
 use skyarm_model::kernel_table::Kernel;
 use skyarm_spec::reference::{Reference, allocation};
 
-use crate::model::StateInputs;
+use crate::states::StateInputs;
 
 /// The reference of one spec (its workspace is reused across calls, hence the lock).
 pub struct ReferenceModel {
