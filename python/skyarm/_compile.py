@@ -65,9 +65,9 @@ def _cache_dir(cache_dir: Optional[str]) -> str:
     return os.path.join(base, "skyarm")
 
 
-def _stage_spec(path: str, urdf: Optional[str], models: str) -> None:
+def _stage_spec(path: str, urdf: Optional[str], models: str) -> str:
     """The spec (and the URDF it refers to, at the same relative place) alone in a models
-    directory, as the build reads every spec of one."""
+    directory, as the build reads every spec of one; returns the directory."""
     spec_dir = os.path.dirname(os.path.abspath(path))
     depth = 0
     relative = None

@@ -31,3 +31,21 @@ def test_experiment_one(tmp_path):
     series = result["timeseries"]
     assert len(series["t"]) > 100 and np.all(np.diff(np.asarray(series["t"])) > 0)
     assert os.path.isfile(os.path.join(result["dir"], "replay.html"))
+
+
+def test_progress_without_tqdm_is_a_line_on_stderr(tmp_path, capsys, monkeypatch):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_tqdm(name, *args, **kwargs):
+        if name.startswith("tqdm"):
+            raise ImportError(name)
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_tqdm)
+    skyarm.montecarlo(model="tilthex_arm4", k=[0], trials=2, out=str(tmp_path), progress=True)
+    err = capsys.readouterr().err
+    assert "2/2 trials" in err
+    skyarm.montecarlo(model="tilthex_arm4", k=[0], trials=2, out=str(tmp_path), progress=False)
+    assert capsys.readouterr().err == ""
