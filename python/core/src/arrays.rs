@@ -2,7 +2,7 @@
 //! `(N, n)`) of one precision, copied only when it is not already a C-contiguous array of
 //! that dtype; outputs are fresh arrays of the kernel's shape with the batch axis first.
 
-use numpy::{Element, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
+use numpy::{Element, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -84,6 +84,54 @@ pub fn contiguous<'py, T: Element>(py: Python<'py>, name: &str, x: &Bound<'py, P
     Ok(copied.cast_into::<PyArrayDyn<T>>()?)
 }
 
+/// The inputs `(name, length of one state, value)` as C-contiguous arrays of `T`, borrowed
+/// for reading, and how many states they hold ([`batch_size`]).
+pub fn inputs<'py, T: Element>(
+    py: Python<'py>,
+    named: &[(&str, usize, &Bound<'py, PyAny>)],
+) -> PyResult<(Vec<PyReadonlyArrayDyn<'py, T>>, Option<usize>)> {
+    let arrays: Vec<_> = named.iter().map(|&(name, _, x)| contiguous::<T>(py, name, x)).collect::<PyResult<_>>()?;
+    let shapes: Vec<Vec<usize>> = arrays.iter().map(|a| a.shape().to_vec()).collect();
+    let described: Vec<(&str, usize, &[usize])> = named.iter().zip(&shapes).map(|(&(name, n, _), s)| (name, n, s.as_slice())).collect();
+    let batch = batch_size(&described)?;
+    Ok((arrays.iter().map(|a| a.readonly()).collect(), batch))
+}
+
+/// The read views' values (C-contiguous by [`contiguous`]).
+pub fn slices<'a, T: Element>(views: &'a [PyReadonlyArrayDyn<'_, T>]) -> PyResult<Vec<&'a [T]>> {
+    views.iter().map(|v| v.as_slice()).collect::<Result<_, _>>().map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// One input's values (copied) and shape.
+pub fn values<T: Element + Copy>(py: Python<'_>, name: &str, x: &Bound<'_, PyAny>) -> PyResult<(Vec<T>, Vec<usize>)> {
+    let a = contiguous::<T>(py, name, x)?;
+    let view = a.readonly();
+    let values = view.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?.to_vec();
+    Ok((values, a.shape().to_vec()))
+}
+
+/// A flat output (per state, each part's values row-major, one part after the other) as one
+/// array per part of shape `dims`, the batch axis first.
+pub fn split<'py, T: Element + Copy>(
+    py: Python<'py>,
+    out: &[T],
+    batch: Option<usize>,
+    parts: &[Vec<usize>],
+) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    let states = batch.unwrap_or(1);
+    let total: usize = parts.iter().map(|d| d.iter().product::<usize>()).sum();
+    let mut start = 0;
+    parts
+        .iter()
+        .map(|dims| {
+            let n: usize = dims.iter().product();
+            let values: Vec<T> = (0..states).flat_map(|s| out[s * total + start..s * total + start + n].iter().copied()).collect();
+            start += n;
+            array(py, values, batch, dims)
+        })
+        .collect()
+}
+
 /// How many states the inputs hold: `None` for one state (every input of shape `(n,)`),
 /// `Some(N)` for a batch (every input of shape `(N, n)`, the same `N`).
 pub fn batch_size(inputs: &[(&str, usize, &[usize])]) -> PyResult<Option<usize>> {
@@ -113,7 +161,7 @@ pub fn batch_size(inputs: &[(&str, usize, &[usize])]) -> PyResult<Option<usize>>
     Ok(batch.flatten())
 }
 
-fn shape_text(shape: &[usize]) -> String {
+pub fn shape_text(shape: &[usize]) -> String {
     match shape {
         [n] => format!("({n},)"),
         _ => format!("({})", shape.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")),

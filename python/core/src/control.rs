@@ -29,17 +29,11 @@ pub struct Controller {
 /// A dict's `key` as `N` floats (`None` when absent).
 fn floats<const N: usize>(d: &Bound<'_, PyDict>, key: &str, what: &str) -> PyResult<Option<[f64; N]>> {
     let Some(v) = d.get_item(key)? else { return Ok(None) };
-    let values: Vec<f64> = crate::arrays::contiguous::<f64>(d.py(), key, &v)?
-        .readonly()
-        .as_slice()
-        .map_err(|e| PyValueError::new_err(e.to_string()))?
-        .to_vec();
+    let (values, _) = crate::arrays::values::<f64>(d.py(), key, &v)?;
     <[f64; N]>::try_from(values.as_slice())
         .map(Some)
         .map_err(|_| PyValueError::new_err(format!("{what}[{key:?}]: {N} values, not {}", values.len())))
 }
-
-use numpy::{PyArrayMethods, PyUntypedArrayMethods};
 
 /// The desired end-effector motion from a dict: `position` (3) and `rotation` (3 x 3, rows)
 /// required; `velocity`, `acceleration`, `angular_velocity`, `angular_acceleration` zero when
@@ -75,6 +69,21 @@ pub fn config(py: Python<'_>, settings: Option<&Bound<'_, PyAny>>) -> PyResult<C
     Ok(config)
 }
 
+impl Controller {
+    fn law(&self) -> PyResult<std::sync::MutexGuard<'_, Box<dyn Flight>>> {
+        self.law.lock().map_err(|_| PyRuntimeError::new_err("controller poisoned by an earlier panic"))
+    }
+
+    /// One state's coordinates: shape `(nq,)`.
+    fn state(&self, py: Python<'_>, what: &str, x: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+        let (values, shape) = crate::arrays::values::<f64>(py, what, x)?;
+        if shape != [self.nq] {
+            return Err(PyValueError::new_err(format!("{what}: shape ({},), not {}", self.nq, crate::arrays::shape_text(&shape))));
+        }
+        Ok(values)
+    }
+}
+
 #[pymethods]
 impl Controller {
     /// The controller of compiled model `model` with its default settings, changed by
@@ -106,19 +115,11 @@ impl Controller {
         let m = measurement.cast::<PyDict>().map_err(|_| PyTypeError::new_err("measurement: a dict with q and qd (nq each)"))?;
         let state = |key: &str| -> PyResult<Vec<f64>> {
             let v = m.get_item(key)?.ok_or_else(|| PyValueError::new_err(format!("measurement: {key:?} is required")))?;
-            let a = crate::arrays::contiguous::<f64>(py, key, &v)?;
-            let values = a.readonly().as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?.to_vec();
-            if values.len() != self.nq || a.ndim() != 1 {
-                return Err(PyValueError::new_err(format!("measurement[{key:?}]: shape ({},), not {:?}", self.nq, a.shape())));
-            }
-            Ok(values)
+            self.state(py, &format!("measurement[{key:?}]"), &v)
         };
         let (q, qd) = (state("q")?, state("qd")?);
         let desired = self::desired(desired)?;
-        let command = {
-            let mut law = self.law.lock().map_err(|_| PyRuntimeError::new_err("controller poisoned by an earlier panic"))?;
-            law.step(&q, &qd, &desired).map_err(|e| ControlFault::new_err(e.to_string()))?
-        };
+        let command = { self.law()?.step(&q, &qd, &desired).map_err(|e| ControlFault::new_err(e.to_string()))? };
         let d = PyDict::new(py);
         d.set_item("rotors", numpy::PyArray1::from_vec(py, command.rotors))?;
         d.set_item("joints", numpy::PyArray1::from_vec(py, command.joints))?;
@@ -137,12 +138,8 @@ impl Controller {
 
     /// The end-effector pose `(p_e, R_e)` by the law's own kernels.
     fn end_effector<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
-        let a = crate::arrays::contiguous::<f64>(py, "q", q)?;
-        let q = a.readonly().as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?.to_vec();
-        if q.len() != self.nq {
-            return Err(PyValueError::new_err(format!("q: shape ({},), not ({},)", self.nq, q.len())));
-        }
-        let (p, r) = self.law.lock().map_err(|_| PyRuntimeError::new_err("controller poisoned"))?.end_effector(&q);
+        let q = self.state(py, "q", q)?;
+        let (p, r) = self.law()?.end_effector(&q);
         let r: Vec<f64> = r.iter().flatten().copied().collect();
         crate::arrays::tuple(py, vec![crate::arrays::array(py, p.to_vec(), None, &[3])?, crate::arrays::array(py, r, None, &[3, 3])?])
     }
@@ -150,19 +147,19 @@ impl Controller {
     /// The disturbance estimate (generalized acceleration, nq) the law carries.
     #[getter]
     fn disturbance(&self) -> PyResult<Vec<f64>> {
-        Ok(self.law.lock().map_err(|_| PyRuntimeError::new_err("controller poisoned"))?.disturbance())
+        Ok(self.law()?.disturbance())
     }
 
     /// The base's centre of mass the law uses (m in R; estimated in flight when on).
     #[getter]
     fn base_com(&self) -> PyResult<[f64; 3]> {
-        Ok(self.law.lock().map_err(|_| PyRuntimeError::new_err("controller poisoned"))?.base_com())
+        Ok(self.law()?.base_com())
     }
 
     /// "float64" or "float32".
     #[getter]
     fn dtype(&self) -> PyResult<&'static str> {
-        let law = self.law.lock().map_err(|_| PyRuntimeError::new_err("controller poisoned"))?;
+        let law = self.law()?;
         Ok(if law.precision() == Precision::F32 { "float32" } else { "float64" })
     }
 }

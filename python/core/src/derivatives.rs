@@ -5,7 +5,6 @@
 //! The generated kernels where the spec asks for them (`kernels: {derivatives: true}`), the
 //! reference's dual-number derivatives for a spec loaded at run time; per state in Rust.
 
-use numpy::{PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -128,13 +127,9 @@ impl Model {
         let (nq, nw) = (self.nq(), self.nw());
         let names = ["q", "qd", which.third()];
         let lengths = [nq, nq, if matches!(which, Which::Rnea) { nq } else { nw }];
-        let arrays: Vec<_> = names.iter().zip(inputs).map(|(name, x)| arrays::contiguous::<T>(py, name, x)).collect::<PyResult<_>>()?;
-        let shapes: Vec<Vec<usize>> = arrays.iter().map(|a| a.shape().to_vec()).collect();
-        let described: Vec<(&str, usize, &[usize])> = (0..3).map(|i| (names[i], lengths[i], shapes[i].as_slice())).collect();
-        let batch = arrays::batch_size(&described)?;
-        let views: Vec<_> = arrays.iter().map(|a| a.readonly()).collect();
-        let slices: Vec<&[T]> =
-            views.iter().map(|v| v.as_slice()).collect::<Result<_, _>>().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let named: Vec<_> = (0..3).map(|i| (names[i], lengths[i], inputs[i])).collect();
+        let (views, batch) = arrays::inputs::<T>(py, &named)?;
+        let slices = arrays::slices(&views)?;
         let outputs = which.outputs(nq, nw);
         let entries: usize = outputs.iter().map(|(_, d)| d.iter().product::<usize>()).sum();
         let states = batch.unwrap_or(1);
@@ -177,12 +172,9 @@ impl Model {
         };
         result.map_err(PyValueError::new_err)?;
         let d = PyDict::new(py);
-        let mut at = 0;
-        for (name, dims) in outputs {
-            let n: usize = dims.iter().product();
-            let values: Vec<T> = (0..states).flat_map(|s| out[s * entries + at..s * entries + at + n].iter().copied()).collect();
-            at += n;
-            d.set_item(name, arrays::array(py, values, batch, &dims)?)?;
+        let dims: Vec<Vec<usize>> = outputs.iter().map(|(_, dims)| dims.clone()).collect();
+        for ((name, _), part) in outputs.iter().zip(arrays::split(py, &out, batch, &dims)?) {
+            d.set_item(*name, part)?;
         }
         Ok(d)
     }

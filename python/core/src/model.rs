@@ -7,12 +7,12 @@
 
 use core::mem::MaybeUninit;
 
-use numpy::{Element, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{Element, PyArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use skyarm_model::kernel_table::{KERNELS, Kernel, Output};
-use skyarm_model::registry::{BatchKernel, BatchKernels, FlatKernel, Layout, ModelInfo, SliceKernels};
+use skyarm_model::registry::{BatchKernel, BatchKernels, FlatKernel, ModelInfo, SliceKernels};
 use skyarm_model::{Quantity, Simd};
 use skyarm_sim::registry::CompiledModel;
 
@@ -141,15 +141,9 @@ impl Model {
     }
 
     fn call_in<'py, T: Scalar>(&self, py: Python<'py>, entry: &Entry, inputs: &[&Bound<'py, PyAny>]) -> PyResult<Bound<'py, PyAny>> {
-        let lengths = self.input_lengths(entry.kernel);
-        let arrays: Vec<_> =
-            lengths.iter().zip(inputs).map(|(&(name, _), x)| arrays::contiguous::<T>(py, name, x)).collect::<PyResult<_>>()?;
-        let shapes: Vec<Vec<usize>> = arrays.iter().map(|a| a.shape().to_vec()).collect();
-        let described: Vec<(&str, usize, &[usize])> = lengths.iter().zip(&shapes).map(|(&(name, n), s)| (name, n, s.as_slice())).collect();
-        let batch = arrays::batch_size(&described)?;
-        let views: Vec<_> = arrays.iter().map(|a| a.readonly()).collect();
-        let slices: Vec<&[T]> =
-            views.iter().map(|v| v.as_slice()).collect::<Result<_, _>>().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let named: Vec<_> = self.input_lengths(entry.kernel).into_iter().zip(inputs).map(|((name, n), &x)| (name, n, x)).collect();
+        let (views, batch) = arrays::inputs::<T>(py, &named)?;
+        let slices = arrays::slices(&views)?;
         let (nq, nu) = (self.nq(), self.nu());
         let entries = entry.kernel.output.entries(nq, nu);
         let states = batch.unwrap_or(1);
@@ -213,20 +207,14 @@ fn shape_output<'py, T: Element + Copy>(
     let parts = |quantities: &[Quantity]| -> PyResult<Vec<(Quantity, Bound<'py, PyAny>)>> {
         let view = flat.readonly();
         let out = view.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?;
-        let states = batch.unwrap_or(1);
-        let total = kernel.output.entries(nq, nu);
-        let mut start = 0;
-        quantities
+        let dims: Vec<Vec<usize>> = quantities
             .iter()
-            .map(|&quantity| {
-                let n = quantity.entries(nq, nu);
-                let values: Vec<T> = (0..states).flat_map(|s| out[s * total + start..s * total + start + n].iter().copied()).collect();
-                start += n;
-                let (rows, cols) = quantity.shape(nq, nu);
-                let dims: Vec<usize> = if cols == 1 { vec![rows] } else { vec![rows, cols] };
-                Ok((quantity, arrays::array(py, values, batch, &dims)?))
+            .map(|q| match q.shape(nq, nu) {
+                (rows, 1) => vec![rows],
+                (rows, cols) => vec![rows, cols],
             })
-            .collect()
+            .collect();
+        Ok(quantities.iter().copied().zip(arrays::split(py, out, batch, &dims)?).collect())
     };
     match kernel.output {
         Output::Matrix(..) | Output::Vector(_) => Ok(flat.into_any()),
@@ -338,11 +326,6 @@ fn run_lanes<T: Copy + Default + 'static, const L: usize>(
         }
     }
     Ok(())
-}
-
-/// The layout of `evaluate` (for the reference's flat output).
-pub fn layout(model: &skyarm_spec::Model) -> Layout {
-    Layout { nq: model.nq(), nu: model.nu() }
 }
 
 macro_rules! batched_lookup {
