@@ -14,5 +14,6 @@ errors:
 motion_capture_latency: 0.005  # s
 motion_capture_rate: 100.0     # Hz
 velocity_filter_cutoff: 20.0   # Hz: joint velocities by filtered differentiation of the encoders
-imu: {}                        # the ICM-42688-P class defaults (docs/simulation.md)
+imu:                           # the ICM-42688-P class defaults (docs/simulation.md), and
+  rotor_telemetry: {}          # the ESCs' speed reports (2 rad/s, 4 ms late): each rotor's lag identified
 rotor_noise_on_reached_speed: true

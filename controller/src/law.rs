@@ -30,6 +30,7 @@ use crate::momentum_observer::{MomentumCoefficients, MomentumObserver, MomentumS
 use crate::observer::{Observer, ObserverCoefficients, ObserverState};
 use crate::redundancy::posture_gradient;
 use crate::redundancy::{Prepared, Redundancy};
+use crate::rotor_identification::{IdentificationCoefficients, IdentificationState, RotorIdentification};
 use crate::rotor_lead::{LeadCoefficients, RotorLead, RotorLeadState};
 
 /// Gains of eq. (12)-(13): each pair defines `s^2 + K_1 s + K_2`, Hurwitz when positive.
@@ -71,6 +72,10 @@ pub struct Settings {
     /// `None`: rotor speeds are commanded as allocated (the paper's controller ignores the
     /// rotors' lag).
     pub rotor_lead: Option<RotorLead>,
+    /// `Some` (with the lead on): each rotor's time constant identified in flight from the
+    /// ESCs' reports (`Controller::rotor_report`), the lead's zero per rotor at it
+    /// (`rotor_identification.rs`).
+    pub rotor_identification: Option<RotorIdentification>,
     /// How far the base's centre of mass is from where the model has it
     /// (`Parameters::base_com`), in R, m (a battery moved, a payload): the inner loop adds
     /// what that mass offset does to the base's generalized forces (`base_com.rs`).
@@ -106,6 +111,7 @@ impl Settings {
             observer: Some(Observer::default()),
             estimator: None,
             rotor_lead: Some(RotorLead::default()),
+            rotor_identification: None,
             base_com: [0.0; 3],
             com_estimation: None,
             attitude: None,
@@ -223,6 +229,7 @@ struct Coefficients<T, const NQ: usize> {
     observer: Option<ObserverCoefficients<T>>,
     estimator: Option<EstimatorCoefficients<T>>,
     lead: Option<LeadCoefficients<T>>,
+    identification: Option<IdentificationCoefficients<T>>,
     /// The model's viscous damping per coordinate.
     viscous: [T; NQ],
     /// Rotor input bounds and the speed bounds (their roots).
@@ -258,6 +265,10 @@ impl<T: Real, const NQ: usize> Coefficients<T, NQ> {
             observer: s.observer.map(|o| ObserverCoefficients::new(&o, s.period)),
             estimator: s.estimator.map(|e| EstimatorCoefficients::new(&e, s.period)),
             lead: s.rotor_lead.map(|l| LeadCoefficients::new(&l, s.period)),
+            identification: s
+                .rotor_identification
+                .zip(s.rotor_lead)
+                .map(|(i, l)| IdentificationCoefficients::new(&i, l.time_constant, s.period)),
             viscous: model.damping.map(T::from_f64),
             inputs: (u_min, u_max),
             speeds: (u_min.max(T::ZERO).sqrt(), u_max.sqrt()),
@@ -287,6 +298,7 @@ pub struct Controller<M, T, const NQ: usize, const NU: usize> {
     observer: ObserverState<T, NQ>,
     estimator: EstimatorState<T, NQ>,
     rotor_lead: RotorLeadState<T, NU>,
+    identification: IdentificationState<T, NU>,
     momentum: MomentumState<T, NQ>,
     /// The damped inverse's inverse-iteration vector, carried between steps.
     inverse_guess: [T; 6],
@@ -309,6 +321,7 @@ impl<M, T: Real, const NQ: usize, const NU: usize> Clone for Controller<M, T, NQ
             observer: self.observer,
             estimator: self.estimator,
             rotor_lead: self.rotor_lead,
+            identification: self.identification,
             momentum: self.momentum,
             inverse_guess: self.inverse_guess,
             rest: self.rest,
@@ -334,6 +347,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             observer: ObserverState::default(),
             estimator: EstimatorState::default(),
             rotor_lead: RotorLeadState::default(),
+            identification: IdentificationState::default(),
             momentum: MomentumState::default(),
             inverse_guess: [T::ZERO; 6],
             rest: None,
@@ -358,6 +372,9 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         }
         if c.lead.is_some() {
             self.rotor_lead.visit_states(f);
+        }
+        if c.identification.is_some() {
+            self.identification.visit_states(f);
         }
         if c.momentum.is_some() {
             self.momentum.visit_states(f);
@@ -396,6 +413,20 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
     /// when on, else the observer's).
     pub fn disturbance(&self) -> &[T; NQ] {
         if self.coefficients.estimator.is_some() { self.estimator.disturbance() } else { self.observer.disturbance() }
+    }
+
+    /// The ESCs' report of the rotor speeds (rad/s) `age` control steps before the coming
+    /// step, for the identification of their lags (ignored unless it is on).
+    pub fn rotor_report(&mut self, age: usize, speeds: &[T; NU]) {
+        if let Some(c) = &self.coefficients.identification {
+            self.identification.report(c, age, speeds);
+        }
+    }
+
+    /// Each rotor's time constant (s) as identified in flight (`None` unless that is on).
+    pub fn identified_time_constants(&self) -> Option<[f64; NU]> {
+        let c = self.coefficients.identification.as_ref()?;
+        Some(self.identification.b(c).map(|b| crate::rotor_identification::time_constant(b, self.settings.period)))
     }
 
     /// The end-effector pose at `q` from the kernels (for initialising trajectories).
@@ -454,20 +485,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
 
         // Eq. (8): [u; tau_arm] = K^-1 (M u_q + c + d + g), K = blockdiag(G_w, I), with the
         // observer's estimate taken out of what is asked of the plant.
-        let compensated: [T; NQ] = match (&c.momentum, &c.estimator, &c.observer) {
-            (Some(_), _, _) => uq,
-            (None, Some(_), _) => core::array::from_fn(|i| uq[i] - self.estimator.disturbance()[i]),
-            (None, None, Some(_)) => core::array::from_fn(|i| uq[i] - self.observer.disturbance()[i]),
-            (None, None, None) => uq,
-        };
-        let mut tau = generalized_forces(k, qd, &compensated, &c.viscous);
-        if c.momentum.is_some() {
-            tau.iter_mut().zip(self.momentum.residual()).for_each(|(t, r)| *t -= *r);
-        }
-        if c.offset_com {
-            let offset = self.offset_wrench(q, qd, &compensated);
-            tau.iter_mut().zip(offset).for_each(|(t, d)| *t += d);
-        }
+        let (compensated, tau) = self.forces(q, qd, &uq);
         if let Some(estimation) = &c.com_estimation {
             // The base's moment the law's model still misses, in Euler-rate force space: the
             // momentum residual (already net of the offset estimated so far), or `M w` of an
@@ -497,7 +515,15 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         let mut lead_clamped = 0;
         if let Some(lead) = &c.lead {
             let speeds = rotors.map(|u| u.sqrt());
-            let (commanded, count) = self.rotor_lead.filter_counting(lead, &speeds, c.speeds.0, c.speeds.1);
+            let (commanded, count) = match &c.identification {
+                Some(i) => {
+                    let b = self.identification.b(i);
+                    let led = self.rotor_lead.filter_identified(lead, &b, &speeds, c.speeds.0, c.speeds.1);
+                    self.identification.record(&led.0);
+                    led
+                }
+                None => self.rotor_lead.filter_counting(lead, &speeds, c.speeds.0, c.speeds.1),
+            };
             rotors = commanded.map(|w| w * w);
             lead_clamped = count;
         }
@@ -520,6 +546,27 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             },
         };
         Ok(())
+    }
+
+    /// Eq. (8) before the allocation at the joint acceleration `uq`: the acceleration asked
+    /// of the plant with the disturbance estimate taken out, and the generalized forces.
+    fn forces(&self, q: &[T; NQ], qd: &[T; NQ], uq: &[T; NQ]) -> ([T; NQ], [T; NQ]) {
+        let (c, k) = (&self.coefficients, &self.kernels);
+        let compensated: [T; NQ] = match (&c.momentum, &c.estimator, &c.observer) {
+            (Some(_), _, _) => *uq,
+            (None, Some(_), _) => core::array::from_fn(|i| uq[i] - self.estimator.disturbance()[i]),
+            (None, None, Some(_)) => core::array::from_fn(|i| uq[i] - self.observer.disturbance()[i]),
+            (None, None, None) => *uq,
+        };
+        let mut tau = generalized_forces(k, qd, &compensated, &c.viscous);
+        if c.momentum.is_some() {
+            tau.iter_mut().zip(self.momentum.residual()).for_each(|(t, r)| *t -= *r);
+        }
+        if c.offset_com {
+            let offset = self.offset_wrench(q, qd, &compensated);
+            tau.iter_mut().zip(offset).for_each(|(t, d)| *t += d);
+        }
+        (compensated, tau)
     }
 
     /// What the base's mass at `c_model + c` adds over the model's at `c_model`, at the

@@ -44,6 +44,7 @@ pub mod momentum_observer;
 pub mod navigation;
 pub mod observer;
 pub mod redundancy;
+pub mod rotor_identification;
 pub mod rotor_lead;
 pub mod tilt_envelope;
 

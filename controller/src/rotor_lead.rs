@@ -79,9 +79,21 @@ impl<T: Real, const NU: usize> RotorLeadState<T, NU> {
 
     /// [`RotorLeadState::filter`] and how many of the commands it clamped.
     pub fn filter_counting(&mut self, c: &LeadCoefficients<T>, desired: &[T; NU], low: T, high: T) -> ([T; NU], usize) {
-        let (z, p, gain) = (c.z, c.p, c.gain);
+        self.run(c.p, |_| (c.z, c.gain), desired, low, high)
+    }
+
+    /// [`RotorLeadState::filter_counting`] with each rotor's own `z = 1 - b[k]`, its time
+    /// constant as identified in flight (`rotor_identification.rs`): `K = (1 - p) / b[k]`.
+    pub fn filter_identified(&mut self, c: &LeadCoefficients<T>, b: &[T; NU], desired: &[T; NU], low: T, high: T) -> ([T; NU], usize) {
+        self.run(c.p, |k| (T::ONE - b[k], (T::ONE - c.p) / b[k]), desired, low, high)
+    }
+
+    fn run(&mut self, p: T, zero: impl Fn(usize) -> (T, T), desired: &[T; NU], low: T, high: T) -> ([T; NU], usize) {
         let raw: [T; NU] = match &self.previous {
-            Some((last_desired, last_out)) => core::array::from_fn(|k| p * last_out[k] + gain * (desired[k] - z * last_desired[k])),
+            Some((last_desired, last_out)) => core::array::from_fn(|k| {
+                let (z, gain) = zero(k);
+                p * last_out[k] + gain * (desired[k] - z * last_desired[k])
+            }),
             None => *desired,
         };
         let out = raw.map(|w| w.clamp(low, high));

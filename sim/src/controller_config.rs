@@ -10,6 +10,7 @@
 //!   observer: {enabled: false}  # eq. (8) alone
 //!   estimator: {enabled: true, base_bandwidth: 25, joint_bandwidth: 25, base_latency: 0.004, null_damping: 40, disturbance: true}
 //!   rotor_lead: {enabled: true, time_constant: 0.025, target: 0.008}
+//!   rotor_identification: {enabled: true, memory: 1.0, prior: 2000, delay: 0.004}
 //!   level: {gain: 60, max_tilt: 0.6}
 //!   obstacle_avoidance: {gain: 6, activation_distance: 1, closest_distance: 0.03, attitude_weight: 0.3}
 //!   joint_limits: {gain: 1, normalized: false}
@@ -25,6 +26,7 @@ use skyarm_controller::Settings;
 use skyarm_controller::estimator::Estimator;
 use skyarm_controller::observer::Observer;
 use skyarm_controller::redundancy::{JointLimits, LevelPlatform, Posture};
+use skyarm_controller::rotor_identification::RotorIdentification;
 use skyarm_controller::rotor_lead::RotorLead;
 use skyarm_controller::{AttitudeTask, ComEstimation, Desaturation, MomentumObserver};
 
@@ -37,6 +39,7 @@ pub struct ControllerConfig {
     pub observer: ObserverConfig,
     pub estimator: EstimatorConfig,
     pub rotor_lead: RotorLeadConfig,
+    pub rotor_identification: RotorIdentificationConfig,
     pub level: LevelConfig,
     pub obstacle_avoidance: AvoidanceConfig,
     pub joint_limits: JointLimitsConfig,
@@ -87,6 +90,19 @@ pub struct AttitudeConfig {
     /// rad/s
     pub frequency: Option<f64>,
     pub damping: Option<f64>,
+}
+
+/// The rotors' lags identified from the ESCs' reports (`skyarm_controller::rotor_identification`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RotorIdentificationConfig {
+    pub enabled: Option<bool>,
+    /// s
+    pub memory: Option<f64>,
+    /// (rad/s)^2
+    pub prior: Option<f64>,
+    /// s
+    pub delay: Option<f64>,
 }
 
 /// The centre-of-mass estimation (`skyarm_controller::com_estimation`).
@@ -274,6 +290,10 @@ impl ControllerConfig {
         {
             return Err(format!("controller.rotor_lead.target ({tau_e} s) is slower than the rotor it leads ({tau_m} s)"));
         }
+        let id = &self.rotor_identification;
+        check("rotor_identification.memory", id.memory, 0.0, 60.0, true, "s")?;
+        check("rotor_identification.prior", id.prior, 0.0, 1e9, true, "(rad/s)^2")?;
+        check("rotor_identification.delay", id.delay, 0.0, 0.02, false, "s")?;
         check("level.gain", self.level.gain, 0.0, 1e3, false, "")?;
         check("level.max_tilt", self.level.max_tilt, 0.0, 1.5, true, "rad")?;
         let h2 = &self.obstacle_avoidance;
@@ -326,6 +346,12 @@ impl ControllerConfig {
         if let Some(l) = settings.rotor_lead.as_mut() {
             set(&mut l.time_constant, self.rotor_lead.time_constant);
             set(&mut l.target, self.rotor_lead.target);
+        }
+        toggle(&mut settings.rotor_identification, self.rotor_identification.enabled, RotorIdentification::default);
+        if let Some(i) = settings.rotor_identification.as_mut() {
+            set(&mut i.memory, self.rotor_identification.memory);
+            set(&mut i.prior, self.rotor_identification.prior);
+            set(&mut i.delay, self.rotor_identification.delay);
         }
         toggle(&mut settings.com_estimation, self.com_estimation.enabled, ComEstimation::default);
         if let Some(e) = settings.com_estimation.as_mut() {

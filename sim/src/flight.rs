@@ -45,6 +45,13 @@ pub trait Flight: Send {
     fn set_settings(&mut self, settings: Settings);
     /// One control step at the measured `(q, qd)` (each of length nq).
     fn step(&mut self, q: &[f64], qd: &[f64], desired: &Desired) -> Result<Command, ControlFault>;
+    /// The ESCs' report of the rotor speeds `age` control steps before the coming step (a
+    /// law that does not use them ignores it).
+    fn rotor_report(&mut self, _age: usize, _speeds: &[f64]) {}
+    /// Each rotor's time constant as the law identified it, s (`None` unless it does).
+    fn identified_time_constants(&self) -> Option<Vec<f64>> {
+        None
+    }
     /// The end-effector pose from the law's own kernels.
     fn end_effector(&self, q: &[f64]) -> ([f64; 3], [[f64; 3]; 3]);
     /// The observer's estimate of the unmodelled generalized acceleration.
@@ -109,6 +116,13 @@ where
             near_singularity: r.near_singularity,
         })
     }
+    fn rotor_report(&mut self, age: usize, speeds: &[f64]) {
+        assert!(speeds.len() == NU, "the simulator reports every rotor");
+        self.controller.rotor_report(age, &narrow(speeds));
+    }
+    fn identified_time_constants(&self) -> Option<Vec<f64>> {
+        self.controller.identified_time_constants().map(|t| t.to_vec())
+    }
     fn end_effector(&self, q: &[f64]) -> ([f64; 3], [[f64; 3]; 3]) {
         let (p, r) = self.controller.end_effector(&narrow(q));
         (p.map(T::to_f64), r.map(|row| row.map(T::to_f64)))
@@ -162,6 +176,14 @@ impl Flight for Recorder {
     fn step(&mut self, q: &[f64], qd: &[f64], desired: &Desired) -> Result<Command, ControlFault> {
         self.inputs.push((q.to_vec(), qd.to_vec(), *desired));
         self.inner.step(q, qd, desired)
+    }
+    // The reports are not recorded: a replay through another controller flies without the
+    // identification (the flights replayed are the study's without telemetry).
+    fn rotor_report(&mut self, age: usize, speeds: &[f64]) {
+        self.inner.rotor_report(age, speeds);
+    }
+    fn identified_time_constants(&self) -> Option<Vec<f64>> {
+        self.inner.identified_time_constants()
     }
     fn end_effector(&self, q: &[f64]) -> ([f64; 3], [[f64; 3]; 3]) {
         self.inner.end_effector(q)

@@ -18,3 +18,10 @@ pub fn hover_inputs(model: &Model, q: &[f64]) -> Option<(Vec<f64>, usize)> {
     let clamped = skyarm_controller::allocation::bounded_inputs(&gw, &wrench, model.u_min, model.u_max, &mut u).ok()?;
     Some((u, clamped))
 }
+
+/// The smallest distance of the speeds `sqrt(u)` to a rotor bound, as a fraction of the
+/// speed range (0.5 at most: every rotor mid-range).
+pub fn speed_margin(model: &Model, u: &[f64]) -> f64 {
+    let (low, high) = (model.u_min.max(0.0).sqrt(), model.u_max.sqrt());
+    u.iter().map(|&u| u.max(0.0).sqrt()).map(|w| (w - low).min(high - w) / (high - low)).fold(f64::INFINITY, f64::min)
+}

@@ -111,7 +111,10 @@ impl Scenario {
     pub fn full_uncertainty() -> Scenario {
         Scenario {
             motion_capture_rate: 100.0,
-            imu: Some(crate::sensors::ImuConfig::default()),
+            imu: Some(crate::sensors::ImuConfig {
+                rotor_telemetry: Some(crate::sensors::TelemetryConfig::default()),
+                ..crate::sensors::ImuConfig::default()
+            }),
             ..Scenario::full_uncertainty_differentiated()
         }
     }

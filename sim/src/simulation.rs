@@ -104,9 +104,16 @@ pub struct Run {
     /// How many of the plant's hover inputs at the start state are past the rotor bounds
     /// (`hover.rs`; `usize::MAX` where its `G_w` loses rank): nonzero, no controller flies it.
     pub hover_clamped: usize,
+    /// How close the plant's hover speeds come to a rotor bound, as a fraction of the speed
+    /// range `[sqrt(u_min), sqrt(u_max)]` (0: at a bound; NaN where `G_w` loses rank): the
+    /// room left to the controller for everything else.
+    pub hover_margin: f64,
     /// With the IMU suite and samples recorded: every reading the flight stack took, the
     /// alignment's first, in order (a control step follows each `Encoders`), to replay it.
     pub readings: Vec<Reading>,
+    /// Each rotor's time constant as the law had identified it at the end, s (`None` unless
+    /// the identification is on).
+    pub identified_time_constants: Option<Vec<f64>>,
 }
 
 /// Position and orientation error of the plant's real end-effector against `desired`.
@@ -124,20 +131,21 @@ impl Simulation<'_> {
     /// and bounds are tallied (`Tally`); then the plant integrates one step under the command
     /// that has arrived.
     pub fn run(&mut self, q0: &[f64]) -> Run {
-        let (mut flow, draw, hover_clamped) = self.start(q0);
+        let (mut flow, draw, (hover_clamped, hover_margin)) = self.start(q0);
         let total_steps = (self.trajectory.duration() / flow.s.sim_dt).round() as usize;
         for step in 0..=total_steps {
             if flow.advance(self, step, step == total_steps).is_break() {
                 break;
             }
         }
+        let identified_time_constants = self.controller.identified_time_constants();
         let ClosedLoop { s, tally, samples, taken, .. } = flow;
-        Run { summary: tally.finish(s.sim_dt), samples, draw, hover_clamped, readings: taken }
+        Run { summary: tally.finish(s.sim_dt), samples, draw, hover_clamped, hover_margin, readings: taken, identified_time_constants }
     }
 
     /// The loop at `t = 0`: the plant at rest at `q0` (and what it drew, and how many of its
     /// hover inputs are past the rotor bounds), its sensors aligned, nothing commanded yet.
-    pub(crate) fn start(&mut self, q0: &[f64]) -> (ClosedLoop, Draw, usize) {
+    pub(crate) fn start(&mut self, q0: &[f64]) -> (ClosedLoop, Draw, (usize, f64)) {
         let s = self.scenario.clone();
         let root = Rng::new(s.seed);
         let (mut param_rng, sensor_rng, actuation_rng) = (root.fork(1), root.fork(2), root.fork(3));
@@ -160,7 +168,8 @@ impl Simulation<'_> {
         let imu_suite = imu_suite.map(|(suite, stack, _)| (suite, stack));
         let sensors = Sensors::new(sensor_rng, draw.joint_offsets.clone());
         let actuators = Actuators { rng: actuation_rng, queue: VecDeque::new(), applied: None };
-        let hover_clamped = crate::hover::hover_inputs(&plant.model, &plant.q).map_or(usize::MAX, |(_, clamped)| clamped);
+        let hover = crate::hover::hover_inputs(&plant.model, &plant.q)
+            .map_or((usize::MAX, f64::NAN), |(u, clamped)| (clamped, crate::hover::speed_margin(&plant.model, &u)));
         if s.release > 0.0 {
             let mut reference = Reference::new(&plant.model);
             plant.support = Some(crate::support::Support::new(&mut reference, &plant.q, s.release));
@@ -185,7 +194,7 @@ impl Simulation<'_> {
             samples: Vec::new(),
             steps_per_control,
         };
-        (flow, draw, hover_clamped)
+        (flow, draw, hover)
     }
 
     /// The plant at rest at `q0`: the given one, or the controller's model perturbed by the
@@ -406,8 +415,12 @@ impl ClosedLoop {
             };
             let motion = BaseMotion::from_coordinates(&plant.q, &plant.qd, &qdd, com);
             suite.base_readings(step, t, &frame_q, &motion, &mut self.readings);
-            if step.is_multiple_of(self.steps_per_control) {
+            // The rotors spin at the first command from the first step on (`Actuators::command`):
+            // before it, there is nothing for the ESCs to report.
+            if step > 0 && step.is_multiple_of(self.steps_per_control) {
                 suite.rotor_readings(t, &plant.rotor_speed, &mut self.readings);
+            }
+            if step.is_multiple_of(self.steps_per_control) {
                 self.readings.push(suite.encoders(&plant.q));
             }
             // A dropout silences every sensor.
@@ -421,6 +434,12 @@ impl ClosedLoop {
             }
         }
         if step.is_multiple_of(self.steps_per_control) {
+            if let Some((suite, stack)) = self.imu_suite.as_mut()
+                && let Some((stamp, speeds)) = stack.rotor_speeds.take()
+            {
+                let age = (suite.stamp(t).saturating_sub(stamp) as f64 / (s.control_period * 1e6)).round() as usize;
+                sim.controller.rotor_report(age, &speeds);
+            }
             let (mut qm, mut qdm) = match self.imu_suite.as_mut() {
                 Some((_, stack)) => stack.measure(),
                 None => self.sensors.measure(t, s),

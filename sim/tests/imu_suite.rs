@@ -52,9 +52,10 @@ fn the_flight_stack_sees_only_its_readings() {
         }
     }
     assert_eq!(steps, recorder.inputs.len(), "every control step replayed");
-    // The ESCs' reports: one a control step, each 4 ms (two steps) after its stamp.
+    // The ESCs' reports: one a control step from the second on (at the first the rotors are
+    // not yet spinning at the first command), each 4 ms (two steps) after its stamp.
     let reports = run.readings.iter().filter(|r| matches!(r, Reading::Rotors(..))).count();
-    assert_eq!(reports, steps - 2, "rotor-speed reports");
+    assert_eq!(reports, steps - 3, "rotor-speed reports");
     assert!(replay.rotor_speeds.as_ref().is_some_and(|(_, w)| w.len() == 6), "the stack keeps the newest");
     assert!(steps > 6000, "12 s at 500 Hz: {steps}");
     assert!(worst_position < 2e-3 && worst_angle < 3e-3, "estimate against truth: {worst_position} m, {worst_angle} rad");

@@ -17,7 +17,7 @@ use serde::Serialize;
 use super::montecarlo::{Study, run_study};
 use crate::controller_config::{
     AttitudeConfig, ComEstimationConfig, ControllerConfig, DesaturationConfig, EstimatorConfig, JointLimitsConfig, MomentumObserverConfig,
-    ObserverConfig, PostureConfig, RotorLeadConfig,
+    ObserverConfig, PostureConfig, RotorIdentificationConfig, RotorLeadConfig,
 };
 use crate::{ParameterErrors, Scenario};
 
@@ -29,7 +29,7 @@ pub struct Variant {
 }
 
 /// The variants, the shipped controller first. "Whatever is added later" goes here.
-pub const VARIANTS: [Variant; 23] = [
+pub const VARIANTS: [Variant; 24] = [
     Variant { name: "shipped", what: "the controller as shipped", apply: |_| {} },
     Variant {
         name: "no_observer",
@@ -138,6 +138,11 @@ pub const VARIANTS: [Variant; 23] = [
         name: "with_desaturation",
         what: "a wrench the rotors cannot give scaled by priority, the thrust and the attitude kept (desaturation.rs; on with the IMU suite)",
         apply: |s| s.controller.desaturation = DesaturationConfig { enabled: Some(true), ..Default::default() },
+    },
+    Variant {
+        name: "no_rotor_identification",
+        what: "with the IMU suite, the ESCs' speed reports not used: every rotor's lag taken as the lead's 25 ms instead of identified in flight (rotor_identification.rs)",
+        apply: |s| s.controller.rotor_identification = RotorIdentificationConfig { enabled: Some(false), ..Default::default() },
     },
     Variant {
         name: "level_gain_60",

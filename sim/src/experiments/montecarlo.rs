@@ -75,6 +75,12 @@ pub struct Trial {
     /// The plant's hover inputs past the rotor bounds at the start (`sim::hover`; nonzero:
     /// no controller can fly this plant).
     pub hover_clamped: usize,
+    /// Each rotor's time constant as the law identified it by the end, over the one it
+    /// assumes at the start (empty without the identification): beside the drawn
+    /// `rotor_lag.rotorK`, how well it found them.
+    pub identified_lags: Vec<f64>,
+    /// `Run::hover_margin`.
+    pub hover_margin: f64,
 }
 
 /// Per-condition statistics (`summary.json`).
@@ -262,6 +268,8 @@ pub(crate) fn fly_trials<'a>(study: &Study, owns: impl Fn(usize) -> bool, progre
                     offsets: r.draw.offsets,
                     unrealizable_inertias: r.draw.unrealizable_inertias,
                     hover_clamped: r.hover_clamped,
+                    hover_margin: r.hover_margin,
+                    identified_lags: r.identified_time_constants.iter().flatten().map(|t| t / study.scenario.rotor_time_constant).collect(),
                 }
             })
             .collect()
@@ -338,16 +346,20 @@ pub(crate) fn write_trials(path: &Path, trials: &[Trial]) -> Result<(), String> 
     let names: Vec<String> = trials.first().map(|t| t.factors.iter().map(|(n, _)| n.clone()).collect()).unwrap_or_default();
     let offsets: Vec<String> = trials.first().map(|t| t.offsets.iter().map(|(n, _)| n.clone()).collect()).unwrap_or_default();
     let mut out = String::from(
-        "k,study_seed,trial,seed,stable,reason,stop_time_s,rms_position_error_m,max_position_error_m,max_tilt_rad,rotor_clamps,unrealizable_inertias,hover_clamped",
+        "k,study_seed,trial,seed,stable,reason,stop_time_s,rms_position_error_m,max_position_error_m,max_tilt_rad,rotor_clamps,unrealizable_inertias,hover_clamped,hover_margin",
     );
     for n in names.iter().chain(&offsets) {
         let _ = write!(out, ",{n}");
+    }
+    let identified = trials.first().map_or(0, |t| t.identified_lags.len());
+    for k in 1..=identified {
+        let _ = write!(out, ",identified_lag.rotor{k}");
     }
     out.push('\n');
     for t in trials {
         let _ = write!(
             out,
-            "{},{},{},{},{},{},{},{:.6e},{:.6e},{:.6e},{},{},{}",
+            "{},{},{},{},{},{},{},{:.6e},{:.6e},{:.6e},{},{},{},{:.4}",
             t.k,
             t.study_seed,
             t.index,
@@ -360,7 +372,8 @@ pub(crate) fn write_trials(path: &Path, trials: &[Trial]) -> Result<(), String> 
             t.max_tilt,
             t.rotor_clamps,
             t.unrealizable_inertias,
-            t.hover_clamped
+            t.hover_clamped,
+            t.hover_margin
         );
         for n in &names {
             let f = t.factors.iter().find(|(m, _)| m == n).map_or(1.0, |(_, f)| *f);
@@ -369,6 +382,9 @@ pub(crate) fn write_trials(path: &Path, trials: &[Trial]) -> Result<(), String> 
         for n in &offsets {
             let x = t.offsets.iter().find(|(m, _)| m == n).map_or(0.0, |(_, x)| *x);
             let _ = write!(out, ",{x:.6e}");
+        }
+        for f in t.identified_lags.iter().chain(std::iter::repeat(&f64::NAN)).take(identified) {
+            let _ = write!(out, ",{f:.6}");
         }
         out.push('\n');
     }

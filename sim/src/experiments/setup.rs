@@ -3,6 +3,7 @@
 use skyarm_model::registry::ModelInfo;
 use skyarm_spec::Model;
 
+use skyarm_controller::rotor_identification::RotorIdentification;
 use skyarm_controller::{ComEstimation, Desaturation, Estimator, LevelPlatform, MomentumObserver, Obstacle, Obstacles, Settings};
 
 use crate::flight::{Flight, Precision};
@@ -125,9 +126,9 @@ pub fn configured(plantable: &Plantable, options: &RunOptions) -> (Box<dyn Fligh
     // of 200 trials, against 20 with the filter's velocities and the velocity observer:
     // docs/simulation.md, "The IMU suite").
     if options.scenario.velocity_filter_cutoff > 0.0 && settings.estimator.is_none() {
-        settings.estimator = Some(match options.scenario.imu {
+        settings.estimator = Some(match &options.scenario.imu {
             None => Estimator { base_latency: options.scenario.motion_capture_latency, ..Estimator::default() },
-            Some(_) => {
+            Some(imu) => {
                 // The filter's positions are smooth at the IMU's rate: the estimator can follow
                 // at 50 rad/s (base and joints alike: unequal bandwidths lose every trial), the
                 // disturbance is taken out by the momentum observer at 80 rad/s, and the rotor
@@ -155,6 +156,13 @@ pub fn configured(plantable: &Plantable, options: &RunOptions) -> (Box<dyn Fligh
                 }
                 if let Some(lead) = settings.rotor_lead.as_mut() {
                     lead.target = 0.003;
+                }
+                // With the ESCs' reports, each rotor's lag is identified in flight and the lead's
+                // zero put at it, told the link's delay (docs/simulation.md, "What limits
+                // experiment III").
+                if imu.rotor_telemetry.is_some() {
+                    settings.rotor_identification =
+                        Some(RotorIdentification { delay: options.scenario.delay, ..RotorIdentification::default() });
                 }
                 estimator
             }

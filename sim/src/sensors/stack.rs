@@ -86,7 +86,7 @@ pub struct FlightStack {
     pub filter: Box<dyn NavigationFilter>,
     joints: Differentiator,
     encoders: Option<Vec<f64>>,
-    /// The newest rotor-speed report (stamp, speeds), for laws that use it.
+    /// The newest rotor-speed report (stamp, speeds) the law has not been given yet.
     pub rotor_speeds: Option<(u64, Vec<f64>)>,
     control_period: f64,
     cutoff: f64,

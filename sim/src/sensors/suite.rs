@@ -62,7 +62,8 @@ impl ImuSuite {
         }
     }
 
-    fn stamp(&self, t: f64) -> u64 {
+    /// The sensors' clock at `t`, µs.
+    pub(crate) fn stamp(&self, t: f64) -> u64 {
         ((t + self.alignment) * 1e6).round() as u64
     }
 
