@@ -177,8 +177,9 @@ impl Flight for Recorder {
         self.inputs.push((q.to_vec(), qd.to_vec(), *desired));
         self.inner.step(q, qd, desired)
     }
-    // The reports are not recorded: a replay through another controller flies without the
-    // identification (the flights replayed are the study's without telemetry).
+    // The reports are not recorded: a replay of `inputs` through another controller flies
+    // without the identification (the replays here, the firmware's, `no_heap.rs`' and
+    // `imu_suite.rs`', fly scenarios without the ESCs' reports or do not replay the law).
     fn rotor_report(&mut self, age: usize, speeds: &[f64]) {
         self.inner.rotor_report(age, speeds);
     }
