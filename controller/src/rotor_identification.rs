@@ -71,11 +71,6 @@ impl<T: Real> IdentificationCoefficients<T> {
             delay: libm::round(s.delay / h) as usize,
         }
     }
-
-    /// `b_0`, before any report.
-    pub fn nominal(&self) -> T {
-        self.nominal
-    }
 }
 
 /// The identification's state, one lane per rotor.

@@ -20,8 +20,29 @@ pub fn hover_inputs(model: &Model, q: &[f64]) -> Option<(Vec<f64>, usize)> {
 }
 
 /// The smallest distance of the speeds `sqrt(u)` to a rotor bound, as a fraction of the
-/// speed range (0.5 at most: every rotor mid-range).
+/// speed range (0.5 at most: every rotor mid-range). NaN for a spec without `u_max`: a
+/// range without an end has no fraction.
 pub fn speed_margin(model: &Model, u: &[f64]) -> f64 {
     let (low, high) = (model.u_min.max(0.0).sqrt(), model.u_max.sqrt());
+    if !high.is_finite() {
+        return f64::NAN;
+    }
     u.iter().map(|&u| u.max(0.0).sqrt()).map(|w| (w - low).min(high - w) / (high - low)).fold(f64::INFINITY, f64::min)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Speeds 100 and 600 in [0, 1000] rad/s: the nearer bound is 100 away, a tenth of the
+    /// range; without an upper bound there is no range to take a fraction of.
+    #[test]
+    fn the_margin_is_a_fraction_of_the_speed_range() {
+        let mut model = crate::compiled_model(&skyarm_generated::MODELS[0]);
+        (model.u_min, model.u_max) = (0.0, 1.0e6);
+        let u = [1.0e4, 3.6e5];
+        assert!((speed_margin(&model, &u) - 0.1).abs() < 1e-15);
+        model.u_max = f64::INFINITY;
+        assert!(speed_margin(&model, &u).is_nan());
+    }
 }

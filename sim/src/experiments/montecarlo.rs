@@ -75,9 +75,9 @@ pub struct Trial {
     /// The plant's hover inputs past the rotor bounds at the start (`sim::hover`; nonzero:
     /// no controller can fly this plant).
     pub hover_clamped: usize,
-    /// Each rotor's time constant as the law identified it by the end, over the one it
-    /// assumes at the start (empty without the identification): beside the drawn
-    /// `rotor_lag.rotorK`, how well it found them.
+    /// Each rotor's time constant as the law identified it by the end, over the scenario's
+    /// nominal `rotor_time_constant` (empty without the identification): the scale of the
+    /// drawn `rotor_lag.rotorK` beside it, so the two columns say how well it found them.
     pub identified_lags: Vec<f64>,
     /// `Run::hover_margin`.
     pub hover_margin: f64,
