@@ -19,7 +19,7 @@
 
 use skyarm_model::Real;
 
-use crate::cholesky;
+use skyarm_model::cholesky;
 
 /// Why no inputs could be computed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -20,7 +20,7 @@
 
 use skyarm_model::Real;
 
-use crate::cholesky;
+use skyarm_model::cholesky;
 
 /// Settings of the damped inverse.
 #[derive(Clone, Copy, Debug, PartialEq)]

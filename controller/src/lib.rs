@@ -31,7 +31,6 @@ extern crate std;
 pub mod allocation;
 pub mod attitude_task;
 pub mod base_com;
-mod cholesky;
 pub mod com_estimation;
 pub mod damped_inverse;
 pub mod desaturation;

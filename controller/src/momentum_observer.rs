@@ -25,7 +25,7 @@
 
 use skyarm_model::{Quantities, Real};
 
-use crate::cholesky;
+use skyarm_model::cholesky;
 
 /// The momentum observer's settings.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -84,60 +84,6 @@ pub struct DynamicsTerms<'a, T, const NQ: usize, const NU: usize> {
     pub allocation_derivative: &'a [[T; NU]; 18],
 }
 
-/// `M^-1` of a symmetric positive definite `M` by Cholesky (`M = L L^T`, then
-/// `M^-1 = L^-T L^-1`); `None` when a pivot is not positive and finite.
-pub fn inverse_spd<T: Real, const N: usize>(m: &[[T; N]; N]) -> Option<[[T; N]; N]> {
-    // L and the reciprocals of its diagonal (one division per column: a division's latency
-    // is that of a dozen multiplications, and each column waits on the last).
-    let mut l = [[T::ZERO; N]; N];
-    let mut reciprocal = [T::ZERO; N];
-    for j in 0..N {
-        let mut d = m[j][j];
-        for k in 0..j {
-            d -= l[j][k] * l[j][k];
-        }
-        // Written so that a NaN pivot fails too.
-        if !(d > T::ZERO && d.is_finite()) {
-            return None;
-        }
-        let ljj = d.sqrt();
-        l[j][j] = ljj;
-        reciprocal[j] = T::ONE / ljj;
-        for i in j + 1..N {
-            let mut s = m[i][j];
-            for k in 0..j {
-                s -= l[i][k] * l[j][k];
-            }
-            l[i][j] = s * reciprocal[j];
-        }
-    }
-    // L^-1, lower triangular, by forward substitution of the identity's columns.
-    let mut li = [[T::ZERO; N]; N];
-    for c in 0..N {
-        li[c][c] = reciprocal[c];
-        for i in c + 1..N {
-            let mut s = T::ZERO;
-            for k in c..i {
-                s -= l[i][k] * li[k][c];
-            }
-            li[i][c] = s * reciprocal[i];
-        }
-    }
-    // M^-1 = L^-T L^-1, symmetric: (M^-1)_ij = sum_{k >= max(i, j)} li[k][i] li[k][j].
-    let mut inv = [[T::ZERO; N]; N];
-    for i in 0..N {
-        for j in 0..=i {
-            let mut s = T::ZERO;
-            for row in li.iter().skip(i) {
-                s += row[i] * row[j];
-            }
-            inv[i][j] = s;
-            inv[j][i] = s;
-        }
-    }
-    Some(inv)
-}
-
 /// `out = a b` for `a` `R x K` and `b` `K x C`, row by row (the inner loop runs along a row
 /// of `b` and of `out`, contiguous, so it vectorises).
 fn multiply<T: Real, const R: usize, const K: usize, const C: usize>(a: &[[T; K]; R], b: &[[T; C]; K], out: &mut [[T; C]; R]) {
@@ -161,7 +107,7 @@ pub fn forward_dynamics_derivatives<T: Real, const NQ: usize, const NU: usize, c
     out: &mut ForwardDynamicsDerivatives<T, NQ, NW>,
 ) -> bool {
     const { assert!(NQ >= 6 && NW == NU + NQ - 6, "w = [u; tau_m]") };
-    let Some(inverse) = inverse_spd(terms.mass_matrix) else { return false };
+    let Some(inverse) = crate::cholesky::inverse(terms.mass_matrix) else { return false };
     // B w - c - g - D qd.
     let mut rhs = [T::ZERO; NQ];
     for r in 0..NQ {

@@ -17,6 +17,7 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod cholesky;
 pub mod derivatives;
 pub mod kernel_table;
 pub mod lanes;

@@ -16,6 +16,7 @@
 
 use skyarm_controller::{ControlFault, Desired, Settings};
 use skyarm_model::registry::ModelInfo;
+use skyarm_model::cholesky;
 use skyarm_spec::Model;
 
 use crate::flight::{Command, Flight, Precision};
@@ -146,30 +147,14 @@ fn transpose(a: &[f64], r: usize, c: usize) -> Vec<f64> {
 }
 
 /// `s^-1 rhs` for a symmetric positive definite `s` (`n x n`) and `rhs` (`n x c`), by
-/// Cholesky; `None` when `s` is not positive definite.
+/// Cholesky (`skyarm_model::cholesky`); `None` when `s` is not positive definite.
 fn solve_spd(s: &[f64], rhs: &[f64], n: usize, c: usize) -> Option<Vec<f64>> {
-    let mut l = vec![0.0; n * n];
-    for j in 0..n {
-        let d = s[j * n + j] - (0..j).map(|k| l[j * n + k] * l[j * n + k]).sum::<f64>();
-        if d.is_nan() || d <= 0.0 {
-            return None;
-        }
-        l[j * n + j] = d.sqrt();
-        for i in j + 1..n {
-            l[i * n + j] = (s[i * n + j] - (0..j).map(|k| l[i * n + k] * l[j * n + k]).sum::<f64>()) / l[j * n + j];
-        }
+    let mut l = s.to_vec();
+    if !cholesky::factor_slice(&mut l, n) {
+        return None;
     }
     let mut x = rhs.to_vec();
-    for col in 0..c {
-        for i in 0..n {
-            let v = x[i * c + col] - (0..i).map(|k| l[i * n + k] * x[k * c + col]).sum::<f64>();
-            x[i * c + col] = v / l[i * n + i];
-        }
-        for i in (0..n).rev() {
-            let v = x[i * c + col] - (i + 1..n).map(|k| l[k * n + i] * x[k * c + col]).sum::<f64>();
-            x[i * c + col] = v / l[i * n + i];
-        }
-    }
+    cholesky::solve_slice(&l, n, &mut x, c);
     Some(x)
 }
 

@@ -15,7 +15,7 @@ use skyarm_model::Real;
 
 use super::rotation::{Mat3, add, conjugate, exp, log, matrix, mul_mat, mul_vec, normalized, product, scale, skew, sub};
 use super::{Coefficients, Covariance, Fix, Nominal, STATES};
-use crate::cholesky;
+use skyarm_model::cholesky;
 
 /// Measured quantities: position (3) and attitude (3).
 const MEASURED: usize = 6;

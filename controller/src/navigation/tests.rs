@@ -103,8 +103,8 @@ fn error(estimate: &Nominal<f64>, truth: &Nominal<f64>) -> [f64; STATES] {
 
 /// `dx^T P^-1 dx` by a Cholesky factor of `P`.
 fn nees(dx: &[f64; STATES], p: &Covariance<f64>) -> f64 {
-    let l = crate::cholesky::factor(p).expect("P stays positive definite");
-    crate::cholesky::forward(&l, *dx).iter().map(|w| w * w).sum()
+    let l = skyarm_model::cholesky::factor(p).expect("P stays positive definite");
+    skyarm_model::cholesky::forward(&l, *dx).iter().map(|w| w * w).sum()
 }
 
 /// Flies `seconds` with fixes every 10 ms (100 Hz) arriving `late` IMU samples after their
