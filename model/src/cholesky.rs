@@ -8,6 +8,10 @@
 //! (`skyarm_spec::reference`) keeps a factorisation of its own: it is the tests'
 //! independent check of these.
 
+// Index loops read like the sums they implement; `!(x > 0.0)` refuses NaN with the
+// non-positive numbers.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::Real;
 
 /// The lower factor `L` (the upper triangle left as zeros), or `None` when a pivot is not
@@ -188,7 +192,9 @@ mod tests {
 
     fn test_matrix() -> [[f64; 6]; 6] {
         let b_mat: [[f64; 6]; 6] = core::array::from_fn(|i| core::array::from_fn(|j| (((i * 7 + j * 3) % 11) as f64 - 5.0) / 5.0));
-        core::array::from_fn(|i| core::array::from_fn(|j| (0..6).map(|k| b_mat[i][k] * b_mat[j][k]).sum::<f64>() + f64::from(u8::from(i == j))))
+        core::array::from_fn(|i| {
+            core::array::from_fn(|j| (0..6).map(|k| b_mat[i][k] * b_mat[j][k]).sum::<f64>() + f64::from(u8::from(i == j)))
+        })
     }
 
     #[test]

@@ -15,8 +15,8 @@
 //! Bryson's rule: each state and input divided by the deviation one accepts.
 
 use skyarm_controller::{ControlFault, Desired, Settings};
-use skyarm_model::registry::ModelInfo;
 use skyarm_model::cholesky;
+use skyarm_model::registry::ModelInfo;
 use skyarm_spec::Model;
 
 use crate::flight::{Command, Flight, Precision};
