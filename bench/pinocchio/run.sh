@@ -71,9 +71,16 @@ if [ "$all_shipped" = 0 ]; then
     done
   done
   export SKYARM_MODELS="$models"
-  # A study model's name may then be among them; the studies' crate is not benchmarked.
-  mkdir -p "$work/no_study_models"
-  export SKYARM_STUDY_MODELS="$work/no_study_models"
+  # A study model's name may be among them: the studies' crate (not benchmarked) keeps the
+  # others, since a name finds one model.
+  study="$work/study_models"
+  rm -rf "$study" && mkdir -p "$study"
+  for f in "$root"/model-spec/study/*.yaml; do
+    taken=0
+    for n in "${names[@]}"; do [ "$n" != "$(spec_name "$f")" ] || taken=1; done
+    [ "$taken" = 1 ] || cp "$f" "$study/"
+  done
+  export SKYARM_STUDY_MODELS="$study"
 fi
 (cd "$root" && cargo build -q --release -p skyarm)
 # skyarm's kernels for this machine, as Pinocchio's code is (-march=native), in a target
