@@ -48,6 +48,19 @@ pub fn base_com_wrench<T: Real>(mass: T, com: Vec3<T>, gravity: Vec3<T>, q: &[T]
     [force[0], force[1], force[2], n[0], n[1], n[2]]
 }
 
+/// What the base's mass at `c_model + c` adds over the model's at `c_model`, at the
+/// acceleration `qdd`: `W(c_model + c) - W(c_model)` (the wrench is quadratic in the offset,
+/// so not `W(c)`).
+pub fn offset_wrench<T: Real>(mass: T, model_com: Vec3<T>, com: Vec3<T>, gravity: Vec3<T>, q: &[T], qd: &[T], qdd: &[T]) -> [T; 6] {
+    let total = core::array::from_fn(|k| model_com[k] + com[k]);
+    let mut w = base_com_wrench(mass, total, gravity, q, qd, qdd);
+    if model_com != [T::ZERO; 3] {
+        let known = base_com_wrench(mass, model_com, gravity, q, qd, qdd);
+        w.iter_mut().zip(known).for_each(|(t, d)| *t -= d);
+    }
+    w
+}
+
 trait Add3<T> {
     fn map_add(self, other: Self) -> Self;
 }

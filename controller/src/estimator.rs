@@ -148,7 +148,8 @@ impl<T: Real, const NQ: usize> EstimatorState<T, NQ> {
 
     /// Advances by one period with the measured positions `q` (the base's `delay` periods
     /// old). The first call starts at rest at `q`.
-    pub fn observe(&mut self, c: &EstimatorCoefficients<T>, q: &[T; NQ]) {
+    /// `learn`: whether the disturbance integrates (not while the vehicle is landed).
+    pub fn observe(&mut self, c: &EstimatorCoefficients<T>, q: &[T; NQ], learn: bool) {
         let Some(applied) = self.last_applied else {
             self.position = *q;
             self.past = [core::array::from_fn(|k| q[k]); MAX_LATENCY_STEPS];
@@ -164,7 +165,9 @@ impl<T: Real, const NQ: usize> EstimatorState<T, NQ> {
             let (p, v, w) = (self.position[k], self.velocity[k], self.disturbance[k]);
             self.position[k] = p + h * (v + l1 * e);
             self.velocity[k] = v + h * (applied[k] + w + l2 * e);
-            self.disturbance[k] = (w + h * l3 * e).clamp(-c.limit, c.limit);
+            if learn {
+                self.disturbance[k] = (w + h * l3 * e).clamp(-c.limit, c.limit);
+            }
         }
         self.steps += 1;
         let now = self.steps % MAX_LATENCY_STEPS;
@@ -197,7 +200,7 @@ mod tests {
         let (mut q, mut v) = ([0.1; NQ], [0.0; NQ]);
         // The last four positions, newest last (no heap in this crate's tests either).
         let mut history = [q; 4];
-        state.observe(&c, &q);
+        state.observe(&c, &q, true);
         state.applied(&applied);
         for _ in 0..2500 {
             for k in 0..NQ {
@@ -209,7 +212,7 @@ mod tests {
             history[3] = q;
             let late = history[0];
             let measured: [f64; NQ] = core::array::from_fn(|k| if k < 6 { late[k] } else { q[k] });
-            state.observe(&c, &measured);
+            state.observe(&c, &measured, true);
         }
         for k in 0..NQ {
             let a = applied[k] + w[k];

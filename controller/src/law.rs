@@ -18,7 +18,7 @@ use core::marker::PhantomData;
 use skyarm_model::{Kernels, Parameters, Quantities, Real, Robot};
 
 use crate::attitude_task::{AttitudeCoefficients, AttitudeTask, attitude_correction};
-use crate::base_com::base_com_wrench;
+use crate::base_com::offset_wrench;
 use crate::com_estimation::{ComCoefficients, ComEstimation, update_com};
 use crate::damped_inverse::{Damping, damped_inverse};
 use crate::desaturation::{Desaturation, allocate};
@@ -309,6 +309,8 @@ pub struct Controller<M, T, const NQ: usize, const NU: usize> {
     /// The kernels' outputs of the step, written in place (no copy of them through the
     /// stack: a firmware's stack is small).
     kernels: Quantities<T, NQ, NU>,
+    /// The flight stack's land detector: a stand or the ground holds the base.
+    landed: bool,
     model: PhantomData<M>,
 }
 
@@ -327,6 +329,7 @@ impl<M, T: Real, const NQ: usize, const NU: usize> Clone for Controller<M, T, NQ
             rest: self.rest,
             com: self.com,
             kernels: self.kernels,
+            landed: self.landed,
             model: PhantomData,
         }
     }
@@ -353,6 +356,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             rest: None,
             com: settings.base_com.map(T::from_f64),
             kernels: Quantities::zeros(),
+            landed: false,
             model: PhantomData,
         }
     }
@@ -415,6 +419,13 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         if self.coefficients.estimator.is_some() { self.estimator.disturbance() } else { self.observer.disturbance() }
     }
 
+    /// The land detector's verdict (PX4's `vehicle_land_detected`): while landed the
+    /// disturbance estimates and the centre of mass hold still, since what they would learn
+    /// is the support's force, not the plant's; the rotors' lags are still identified.
+    pub fn set_landed(&mut self, landed: bool) {
+        self.landed = landed;
+    }
+
     /// The ESCs' report of the rotor speeds (rad/s) `age` control steps before the coming
     /// step, for the identification of their lags (ignored unless it is on).
     pub fn rotor_report(&mut self, age: usize, speeds: &[T; NU]) {
@@ -449,7 +460,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             return Err(ControlFault::EulerSingularity { pitch: q[4].to_f64() as f32, cos: cos_pitch.to_f64() as f32 });
         }
         let estimated: Option<([T; NQ], [T; NQ])> = c.estimator.as_ref().map(|e| {
-            self.estimator.observe(e, q);
+            self.estimator.observe(e, q, !self.landed);
             let p = self.estimator.position();
             (core::array::from_fn(|i| if i < 6 { p[i] } else { q[i] }), *self.estimator.velocity())
         });
@@ -458,7 +469,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             None => (q, qd),
         };
         if let (Some(observer), None) = (&c.observer, &c.estimator) {
-            self.observer.observe(observer, qd);
+            self.observer.observe(observer, qd, !self.landed);
         }
         M::evaluate_into(q, qd, &mut self.kernels);
         let k = &self.kernels;
@@ -467,7 +478,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
                 Some(qdd) if c.offset_com => self.offset_wrench(q, qd, &qdd),
                 _ => [T::ZERO; 6],
             };
-            self.momentum.observe_kernels(m, k, &c.viscous, qd, &known);
+            self.momentum.observe_kernels(m, k, &c.viscous, qd, &known, !self.landed);
         }
         let task = task_acceleration(k, qd, desired, c.gains);
         let inverse = damped_inverse(&k.jacobian, c.damping, &mut self.inverse_guess).ok_or(ControlFault::Jacobian)?;
@@ -486,7 +497,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         // Eq. (8): [u; tau_arm] = K^-1 (M u_q + c + d + g), K = blockdiag(G_w, I), with the
         // observer's estimate taken out of what is asked of the plant.
         let (compensated, tau) = self.forces(q, qd, &uq);
-        if let Some(estimation) = &c.com_estimation {
+        if let Some(estimation) = c.com_estimation.as_ref().filter(|_| !self.landed) {
             // The base's moment the law's model still misses, in Euler-rate force space: the
             // momentum residual (already net of the offset estimated so far), or `M w` of an
             // acceleration observer's `w`.
@@ -569,18 +580,10 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         (compensated, tau)
     }
 
-    /// What the base's mass at `c_model + c` adds over the model's at `c_model`, at the
-    /// acceleration `qdd`: `W(c_model + c) - W(c_model)` (the wrench is quadratic in the
-    /// offset, so not `W(c)`; `base_com.rs`).
+    /// `base_com.rs`'s offset wrench of the estimate over the model's centre of mass.
     fn offset_wrench(&self, q: &[T; NQ], qd: &[T; NQ], qdd: &[T; NQ]) -> [T; 6] {
         let c = &self.coefficients;
-        let total = core::array::from_fn(|k| c.model_com[k] + self.com[k]);
-        let mut w = base_com_wrench(c.base_mass, total, c.gravity, q, qd, qdd);
-        if c.model_com != [T::ZERO; 3] {
-            let known = base_com_wrench(c.base_mass, c.model_com, c.gravity, q, qd, qdd);
-            w.iter_mut().zip(known).for_each(|(t, d)| *t -= d);
-        }
-        w
+        offset_wrench(c.base_mass, c.model_com, self.com, c.gravity, q, qd, qdd)
     }
 
     /// [`Controller::step`] on nalgebra vectors, returning the command.

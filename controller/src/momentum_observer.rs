@@ -101,9 +101,10 @@ impl<T: Real, const NQ: usize> MomentumState<T, NQ> {
         self.last_velocity.map(|last| core::array::from_fn(|i| (qd[i] - last[i]) * c.inverse_period))
     }
 
-    /// The residual's update at the step's `M`, `n` and velocities.
-    pub fn observe(&mut self, c: &MomentumCoefficients<T>, mass_matrix: &[[T; NQ]; NQ], n: &[T; NQ], qd: &[T; NQ]) {
-        if let Some(dv) = self.acceleration(c, qd) {
+    /// The residual's update at the step's `M`, `n` and velocities (`learn`: whether it
+    /// integrates; not while the vehicle is landed, when a stand takes what it misses).
+    pub fn observe(&mut self, c: &MomentumCoefficients<T>, mass_matrix: &[[T; NQ]; NQ], n: &[T; NQ], qd: &[T; NQ], learn: bool) {
+        if let Some(dv) = self.acceleration(c, qd).filter(|_| learn) {
             for i in 0..NQ {
                 let mut momentum_rate = T::ZERO;
                 for j in 0..NQ {
@@ -128,10 +129,11 @@ impl<T: Real, const NQ: usize> MomentumState<T, NQ> {
         viscous: &[T; NQ],
         qd: &[T; NQ],
         known: &[T; 6],
+        learn: bool,
     ) {
         let n: [T; NQ] =
             core::array::from_fn(|i| k.coriolis[i] + viscous[i] * qd[i] + k.gravity[i] + if i < 6 { known[i] } else { T::ZERO });
-        self.observe(c, &k.mass_matrix, &n, qd);
+        self.observe(c, &k.mass_matrix, &n, qd, learn);
     }
 
     /// After the allocation: records as delivered the wrench `given` that its inputs give
@@ -177,6 +179,22 @@ impl<T: Real, const NQ: usize> MomentumState<T, NQ> {
 mod tests {
     use super::*;
 
+    /// Not learning (landed), the residual holds whatever the momentum does; learning, the
+    /// same steps move it.
+    #[test]
+    fn the_residual_holds_still_while_it_does_not_learn() {
+        let c = MomentumCoefficients::<f64>::new(&MomentumObserver::default(), 0.002, 0.008);
+        let m = [[2.0, 0.1], [0.1, 1.0]];
+        let steps = |state: &mut MomentumState<f64, 2>, learn: bool| {
+            for k in 0..10 {
+                state.observe(&c, &m, &[1.0, 0.5], &[0.01 * k as f64, 0.0], learn);
+            }
+            *state.residual()
+        };
+        assert_eq!(steps(&mut MomentumState::default(), false), [0.0; 2]);
+        assert!(steps(&mut MomentumState::default(), true).iter().all(|r| r.abs() > 0.1));
+    }
+
     /// A plant `M qdd = tau - n + tau_ext` with a constant SPD `M`, constant `n`, delivered
     /// force `tau` exactly as recorded (no lag), integrated exactly over each period: the
     /// residual must follow `tau_ext` as `1 - (1 - beta)^k`, to round-off of the products.
@@ -195,13 +213,13 @@ mod tests {
         let qdd = solve3(&m, &rhs);
         let mut state = MomentumState::<f64, NQ>::default();
         let mut qd = [0.1, 0.0, -0.2];
-        state.observe(&c, &m, &n, &qd);
+        state.observe(&c, &m, &n, &qd, true);
         let base = [tau[0], tau[1], tau[2], 0.0, 0.0, 0.0];
         state.delivered(&c, &base, &tau);
         let beta = 1.0 - (-30.0f64 * period).exp();
         for k in 1..=200 {
             qd = core::array::from_fn(|i| qd[i] + period * qdd[i]);
-            state.observe(&c, &m, &n, &qd);
+            state.observe(&c, &m, &n, &qd, true);
             state.delivered(&c, &base, &tau);
             let expected = 1.0 - (1.0 - beta).powi(k);
             for i in 0..NQ {

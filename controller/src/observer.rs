@@ -78,7 +78,8 @@ impl<T: Real, const NQ: usize> ObserverState<T, NQ> {
     }
 
     /// Advances the observer by one `period` with the measured velocities (explicit Euler).
-    pub fn observe(&mut self, c: &ObserverCoefficients<T>, qd: &[T; NQ]) {
+    /// `learn`: whether the disturbance integrates (not while the vehicle is landed).
+    pub fn observe(&mut self, c: &ObserverCoefficients<T>, qd: &[T; NQ], learn: bool) {
         let Some(applied) = &self.last_applied else {
             self.velocity = *qd;
             return;
@@ -87,7 +88,9 @@ impl<T: Real, const NQ: usize> ObserverState<T, NQ> {
         for k in 0..NQ {
             let e = qd[k] - self.velocity[k];
             self.velocity[k] += h * (applied[k] + self.disturbance[k] + l1 * e);
-            self.disturbance[k] = (self.disturbance[k] + h * l2 * e).clamp(-limit, limit);
+            if learn {
+                self.disturbance[k] = (self.disturbance[k] + h * l2 * e).clamp(-limit, limit);
+            }
         }
     }
 
@@ -114,13 +117,13 @@ mod tests {
         let applied: [f64; NQ] = core::array::from_fn(|k| 0.3 * k as f64 - 1.0);
         let w: [f64; NQ] = core::array::from_fn(|k| 2.0 - 0.45 * k as f64);
         let mut qd = [0.1; NQ];
-        state.observe(&gains, &qd);
+        state.observe(&gains, &qd, true);
         state.applied(&applied);
         for _ in 0..2500 {
             for k in 0..NQ {
                 qd[k] += period * (applied[k] + w[k]);
             }
-            state.observe(&gains, &qd);
+            state.observe(&gains, &qd, true);
         }
         for (k, (estimate, truth)) in state.disturbance().iter().zip(&w).enumerate() {
             assert!((estimate - truth).abs() < 1e-9, "coordinate {k}: {estimate} vs {truth}");

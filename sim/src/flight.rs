@@ -47,6 +47,8 @@ pub trait Flight: Send {
     fn step(&mut self, q: &[f64], qd: &[f64], desired: &Desired) -> Result<Command, ControlFault>;
     /// The ESCs' report of the rotor speeds `age` control steps before the coming step (a
     /// law that does not use them ignores it).
+    /// The land detector's verdict (`Controller::set_landed`); ignored by a law without it.
+    fn set_landed(&mut self, _landed: bool) {}
     fn rotor_report(&mut self, _age: usize, _speeds: &[f64]) {}
     /// Each rotor's time constant as the law identified it, s (`None` unless it does).
     fn identified_time_constants(&self) -> Option<Vec<f64>> {
@@ -120,6 +122,9 @@ where
         assert!(speeds.len() == NU, "the simulator reports every rotor");
         self.controller.rotor_report(age, &narrow(speeds));
     }
+    fn set_landed(&mut self, landed: bool) {
+        self.controller.set_landed(landed);
+    }
     fn identified_time_constants(&self) -> Option<Vec<f64>> {
         self.controller.identified_time_constants().map(|t| t.to_vec())
     }
@@ -182,6 +187,9 @@ impl Flight for Recorder {
     // `imu_suite.rs`', fly scenarios without the ESCs' reports or do not replay the law).
     fn rotor_report(&mut self, age: usize, speeds: &[f64]) {
         self.inner.rotor_report(age, speeds);
+    }
+    fn set_landed(&mut self, landed: bool) {
+        self.inner.set_landed(landed);
     }
     fn identified_time_constants(&self) -> Option<Vec<f64>> {
         self.inner.identified_time_constants()

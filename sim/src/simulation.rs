@@ -451,6 +451,9 @@ impl ClosedLoop {
                 qdm.fill(f64::NAN);
             }
             let desired = sim.trajectory.at(t);
+            if let Some(support) = &plant.support {
+                sim.controller.set_landed(support.holds());
+            }
             match sim.controller.step(&qm, &qdm, &desired) {
                 Ok(cmd) => {
                     actuators.command(s, &cmd, t, step == 0, plant);

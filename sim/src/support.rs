@@ -17,6 +17,10 @@ use skyarm_spec::reference::Reference;
 /// The stand's natural frequency on each base coordinate, rad/s.
 pub const STIFFNESS_FREQUENCY: f64 = 50.0;
 
+/// The simulator's land detector: landed while the stand keeps more than this fraction of its
+/// strength (a flight stack's detector decides from thrust and motion; the simulator knows).
+pub const LANDED_STRENGTH: f64 = 0.1;
+
 #[derive(Clone, Debug)]
 pub struct Support {
     anchor: [f64; 6],
@@ -45,6 +49,11 @@ impl Support {
     /// Sets the strength for time `t`.
     pub fn at(&mut self, t: f64) {
         self.strength = 1.0 - crate::trajectory::smoothstep(t / self.release).0;
+    }
+
+    /// Whether the land detector says landed ([`LANDED_STRENGTH`]).
+    pub fn holds(&self) -> bool {
+        self.strength > LANDED_STRENGTH
     }
 
     /// Adds the stand's generalized force to the base's six entries of `tau`.
