@@ -60,6 +60,7 @@ int main(int argc, char **argv) {
                                       skyarm_tilthex_arm2_controller_align()) * skyarm_tilthex_arm2_controller_align());
     if (!controller || skyarm_tilthex_arm2_controller_init(controller) != SKYARM_OK) return 3;
     if (skyarm_tilthex_arm2_controller_init(NULL) != SKYARM_BAD_ARGUMENT) return 4;
+    if (skyarm_tilthex_arm2_controller_set_landed(NULL, 1) != SKYARM_BAD_ARGUMENT) return 4;
     if (fscanf(f, "%d", &steps) != 1) return 2;
     for (int s = 0; s < steps; s++) {
         double q[NQ], qd[NQ], rotors[NU], tau[NQ], outputs[NU + NQ];
@@ -68,6 +69,8 @@ int main(int argc, char **argv) {
         if (!read_values(f, q, NQ) || !read_values(f, qd, NQ) || !read_values(f, (double *)&desired, 24)) return 2;
         memset(rotors, 0, sizeof rotors);
         memset(tau, 0, sizeof tau);
+        /* Landed for the first 20 steps, as the Rust side (c_program.rs). */
+        if (skyarm_tilthex_arm2_controller_set_landed(controller, s < 20) != SKYARM_OK) return 5;
         int status = skyarm_tilthex_arm2_controller_step(controller, q, qd, &desired, rotors, tau, &report);
         memcpy(outputs, rotors, sizeof rotors);
         memcpy(outputs + NU, tau, sizeof tau);

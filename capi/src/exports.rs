@@ -75,6 +75,18 @@ macro_rules! kernels {
             unsafe { memory.write(Law::default()) };
             crate::SKYARM_OK
         }
+        /// The land detector's verdict (`Controller::set_landed`): nonzero while a stand or
+        /// the ground holds the base, so that the disturbance estimates hold still.
+        #[unsafe(export_name = concat!("skyarm_", stringify!($m), "_controller_set_landed", $suffix))]
+        pub unsafe extern "C" fn controller_set_landed(controller: *mut core::ffi::c_void, landed: i32) -> i32 {
+            let controller = controller as *mut Law;
+            if controller.is_null() || !controller.is_aligned() {
+                return crate::SKYARM_BAD_ARGUMENT;
+            }
+            // SAFETY: checked non-null and aligned; initialised by controller_init.
+            unsafe { (*controller).set_landed(landed != 0) };
+            crate::SKYARM_OK
+        }
         /// One control step: rotor inputs (NU, squared speeds) and generalized forces (NQ,
         /// joint torques from index 6) into the caller's arrays, the report into `report`
         /// (may be null). On a fault the outputs are left as they were.

@@ -137,6 +137,7 @@ fn the_c_program_agrees_with_the_rust_side() {
     let mut controller = Controller::<Model, f64, NQ, NU>::default();
     let mut out = Output::default();
     for (s, (q, qd, d)) in steps.iter().enumerate() {
+        controller.set_landed(s < 20);
         controller.step(q, qd, d, &mut out).unwrap();
         let want: Vec<f64> = out.rotors.iter().chain(&out.tau).copied().collect();
         let got = next("step 0");

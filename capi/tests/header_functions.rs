@@ -8,7 +8,7 @@ use std::process::Command;
 
 use skyarm_model::kernel_table::KERNELS;
 
-const CONTROLLER: [&str; 4] = ["controller_size", "controller_align", "controller_init", "controller_step"];
+const CONTROLLER: [&str; 5] = ["controller_size", "controller_align", "controller_init", "controller_set_landed", "controller_step"];
 
 /// The function names the header declares (`TYPE skyarm_...(`).
 fn declared(header: &str) -> BTreeSet<String> {

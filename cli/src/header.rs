@@ -132,6 +132,9 @@ uint32_t {size}(void);
 uint32_t {align}(void);
 /* Default settings, at rest. */
 int32_t {init}(void *memory);
+/* The land detector's verdict: landed nonzero while a stand or the ground holds the base
+ * (the disturbance estimates then hold still). */
+int32_t {landed}(void *controller, int32_t landed);
 /* One control step (period 2 ms): rotors[NU] the rotor inputs (squared speeds, rad^2/s^2),
  * tau[NQ] the generalized forces (joint torques or forces from index 6); report may be
  * null. On a fault nothing is written. */
@@ -142,6 +145,7 @@ int32_t {step}(void *controller, const {real} *q, const {real} *qd, const skyarm
         size = f("controller_size"),
         align = f("controller_align"),
         init = f("controller_init"),
+        landed = f("controller_set_landed"),
         step = f("controller_step"),
     );
 }
