@@ -182,9 +182,10 @@ impl Flight for Recorder {
         self.inputs.push((q.to_vec(), qd.to_vec(), *desired));
         self.inner.step(q, qd, desired)
     }
-    // The reports are not recorded: a replay of `inputs` through another controller flies
-    // without the identification (the replays here, the firmware's, `no_heap.rs`' and
-    // `imu_suite.rs`', fly scenarios without the ESCs' reports or do not replay the law).
+    // The reports and the land detector's verdicts are not recorded: a replay of `inputs`
+    // through another controller flies without the identification and never landed (the
+    // replays here, the firmware's, `no_heap.rs`' and `imu_suite.rs`', fly scenarios without
+    // the ESCs' reports or a stand, or do not replay the law).
     fn rotor_report(&mut self, age: usize, speeds: &[f64]) {
         self.inner.rotor_report(age, speeds);
     }
