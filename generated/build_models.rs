@@ -91,9 +91,10 @@ fn build(dir: &Path, out: &Path, taken: &[(String, PathBuf)]) -> Result<(), Stri
 /// `SKYARM_MAX_LETS` overrides where long kernels are split (tests use a small value to
 /// exercise the splitting on every kernel).
 fn options() -> Result<skyarm_codegen::EmitOptions, String> {
-    // The crate's `batched` feature (cargo tells a build script its features this way).
-    let mut options =
-        skyarm_codegen::EmitOptions { batched: std::env::var_os("CARGO_FEATURE_BATCHED").is_some(), ..Default::default() };
+    // The crate's `batched` and `fused` features (cargo tells a build script its features
+    // this way).
+    let feature = |name: &str| std::env::var_os(format!("CARGO_FEATURE_{name}")).is_some();
+    let mut options = skyarm_codegen::EmitOptions { batched: feature("BATCHED"), fused: feature("FUSED"), ..Default::default() };
     if let Ok(v) = std::env::var("SKYARM_MAX_LETS") {
         options.max_lets =
             v.parse().ok().filter(|&n: &usize| n > 0).ok_or_else(|| format!("SKYARM_MAX_LETS={v:?} is not a positive whole number"))?;

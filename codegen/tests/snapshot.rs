@@ -16,6 +16,12 @@ fn tiny_model_batched_module_is_unchanged() {
     golden(skyarm_codegen::EmitOptions { batched: true, ..Default::default() }, "expected_batched.rs");
 }
 
+/// The same with the fused kernels (`EmitOptions::fused`).
+#[test]
+fn tiny_model_fused_module_is_unchanged() {
+    golden(skyarm_codegen::EmitOptions { fused: true, ..Default::default() }, "expected_fused.rs");
+}
+
 fn golden(options: skyarm_codegen::EmitOptions, file: &str) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/tiny");
     let model = skyarm_spec::load(dir.join("spec.yaml")).unwrap();

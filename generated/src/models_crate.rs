@@ -86,6 +86,25 @@ macro_rules! kernels {
     };
 }
 
+/// A model's fused kernels (module `fused`) on slices, where the crate has them.
+#[cfg(all(feature = "fused", target_arch = "x86_64"))]
+macro_rules! fused {
+    ($model:ident, $p:ident, $real:ty) => {
+        Some({
+            use $model::fused;
+            kernels!(fused, $p, $real)
+        })
+    };
+}
+
+/// No fused kernels without the `fused` feature, or off x86-64.
+#[cfg(not(all(feature = "fused", target_arch = "x86_64")))]
+macro_rules! fused {
+    ($model:ident, $p:ident, $real:ty) => {
+        None
+    };
+}
+
 /// `s` as a `U` made only of `T`s (arrays of `T`, `Lanes` of `T`, `Quantities` of those),
 /// `None` where the sizes differ.
 ///
@@ -196,6 +215,8 @@ macro_rules! registry {
             f32: kernels!($model, f32, f32),
             batched_f64: batched!($model, f64),
             batched_f32: batched!($model, f32),
+            fused_f64: fused!($model, f64, f64),
+            fused_f32: fused!($model, f32, f32),
             derivatives_f64: $model::f64::DERIVATIVE_KERNELS,
             derivatives_f32: $model::f32::DERIVATIVE_KERNELS,
         }),*];

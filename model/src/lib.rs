@@ -19,6 +19,8 @@ extern crate std;
 
 pub mod cholesky;
 pub mod derivatives;
+#[cfg(target_arch = "x86_64")]
+pub mod fused;
 pub mod kernel_table;
 pub mod lanes;
 pub mod quantity;
@@ -205,5 +207,61 @@ macro_rules! forward_kernels {
                 }
             )*
         }
+    };
+}
+
+/// The `Model` of a generated module's `fused` module (README, "Fused kernels"): the same
+/// [`Robot`], its [`Kernels`] those of the module's `f64` and `f32`.
+#[cfg(target_arch = "x86_64")]
+#[macro_export]
+macro_rules! fused_model {
+    () => {
+        /// This model with the fused kernels where the CPU has FMA.
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+        pub struct Model;
+
+        impl $crate::Robot<NQ, NU> for Model {
+            const NAME: &'static str = super::NAME;
+            const SPEC: &'static str = super::SPEC;
+            const URDF: &'static str = super::URDF;
+            const SPEC_HASH: u64 = super::SPEC_HASH;
+            const PARAMETERS: $crate::Parameters<NQ, NU> = super::PARAMETERS;
+        }
+
+        $crate::for_each_kernel!(@crate forward_kernels(f64));
+        $crate::for_each_kernel!(@crate forward_kernels(f32));
+    };
+}
+
+/// A `fused` module's functions in precision `$p`: each calls the fused kernel of the same
+/// name (module `fma`) where [`fused::available`] says the CPU has FMA (asked once, then one
+/// load and a predicted branch per call), and the portable one elsewhere.
+#[cfg(target_arch = "x86_64")]
+#[doc(hidden)]
+#[macro_export]
+macro_rules! fused_dispatch {
+    (($p:ident) $([$name:ident $into:ident $of:ident ($($arg:ident: $len:tt),*) ($($output:tt)*) [$($quantity:ident),*] $batched:ident $doc:literal $c_doc:literal])*) => {
+        $(
+            #[doc = $doc]
+            #[inline]
+            pub fn $name($($arg: &[Real; $len]),*) -> $crate::kernel_output!(Real; $($output)*) {
+                if $crate::fused::available() {
+                    // SAFETY: the CPU has FMA, the fused kernel's one target feature.
+                    unsafe { fma::$name($($arg),*) }
+                } else {
+                    super::super::$p::$name($($arg),*)
+                }
+            }
+            #[doc = concat!("[`", stringify!($name), "`] written into the caller's `out`.")]
+            #[inline]
+            pub fn $into($($arg: &[Real; $len],)* out: &mut $crate::kernel_output!(Real; $($output)*)) {
+                if $crate::fused::available() {
+                    // SAFETY: as above.
+                    unsafe { fma::$into($($arg,)* out) }
+                } else {
+                    super::super::$p::$into($($arg,)* out)
+                }
+            }
+        )*
     };
 }

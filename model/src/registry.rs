@@ -124,6 +124,11 @@ pub struct ModelInfo {
     /// the crate was built without its `batched` feature.
     pub batched_f64: &'static [BatchKernels<f64>],
     pub batched_f32: &'static [BatchKernels<f32>],
+    /// The fused kernels (README, "Fused kernels": fused multiply-adds where the CPU has FMA,
+    /// the portable kernels elsewhere); `None` where the crate was built without its `fused`
+    /// feature or off x86-64.
+    pub fused_f64: Option<SliceKernels<f64>>,
+    pub fused_f32: Option<SliceKernels<f32>>,
     /// The derivative kernels, `None` where the spec does not ask for them.
     pub derivatives_f64: Option<DerivativeKernels<f64>>,
     pub derivatives_f32: Option<DerivativeKernels<f32>>,

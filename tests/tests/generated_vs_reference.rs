@@ -9,7 +9,7 @@
 //! rounded state, so only the kernels' own single-precision round-off counts: a few
 //! hundred operations at eps = 6e-8, amplified by the same cancellation.
 
-use skyarm_generated::{MODELS, ModelInfo, Quantity};
+use skyarm_generated::{MODELS, ModelInfo, Quantity, SliceKernels};
 use skyarm_spec::reference::{Reference, allocation};
 use skyarm_spec::sample::{Rng, random_state};
 use skyarm_tests::relative_error;
@@ -34,7 +34,22 @@ fn reference_values(reference: &mut Reference, q: &[f64], qd: &[f64]) -> Vec<f64
     out
 }
 
-fn check_model(info: &ModelInfo) -> (f64, f64) {
+/// The flat layout `evaluate` fills, filled by the one-quantity kernels instead.
+fn separate<T: Copy + Default>(k: &SliceKernels<T>, layout: skyarm_generated::Layout, q: &[T], qd: &[T]) -> Vec<T> {
+    let mut out = vec![T::default(); layout.len()];
+    (k.mass_matrix)(q, qd, &mut out[layout.mass_matrix()]).unwrap();
+    (k.coriolis)(q, qd, &mut out[layout.coriolis()]).unwrap();
+    (k.gravity)(q, qd, &mut out[layout.gravity()]).unwrap();
+    (k.jacobian)(q, qd, &mut out[layout.jacobian()]).unwrap();
+    (k.jacobian_dot)(q, qd, &mut out[layout.jacobian_dot()]).unwrap();
+    (k.allocation)(q, qd, &mut out[layout.allocation()]).unwrap();
+    (k.end_effector)(q, qd, &mut out[layout.position().start..layout.rotation().end]).unwrap();
+    out
+}
+
+/// `info`'s kernels `k64` and `k32` (the portable or the fused ones), `evaluate` and the
+/// one-quantity kernels, against the reference.
+fn check_model(info: &ModelInfo, k64: &SliceKernels<f64>, k32: &SliceKernels<f32>) -> (f64, f64) {
     let model = skyarm_sim::compiled_model(info);
     assert_eq!(model.hash, info.spec_hash, "{}: compiled from another version of the spec", info.name);
     let mut reference = Reference::new(&model);
@@ -46,15 +61,16 @@ fn check_model(info: &ModelInfo) -> (f64, f64) {
     let mut out32 = vec![0.0f32; layout.len()];
     for i in 0..STATES {
         let (q, qd) = random_state(&model, &mut rng, 80f64.to_radians(), 6.0);
-        (info.f64.evaluate)(&q, &qd, &mut out64).unwrap();
+        (k64.evaluate)(&q, &qd, &mut out64).unwrap();
         let want = reference_values(&mut reference, &q, &qd);
         let (q32, qd32): (Vec<f32>, Vec<f32>) = (q.iter().map(|&x| x as f32).collect(), qd.iter().map(|&x| x as f32).collect());
-        (info.f32.evaluate)(&q32, &qd32, &mut out32).unwrap();
+        (k32.evaluate)(&q32, &qd32, &mut out32).unwrap();
         let rounded = |v: &[f32]| v.iter().map(|&x| x as f64).collect::<Vec<f64>>();
         let want32 = reference_values(&mut reference, &rounded(&q32), &rounded(&qd32));
         let got32 = rounded(&out32);
-        for (name, range) in &ranges {
-            let e64 = relative_error(&out64[range.clone()], &want[range.clone()]);
+        let (separate64, separate32) = (separate(k64, layout, &q, &qd), rounded(&separate(k32, layout, &q32, &qd32)));
+        for ((name, range), (got64, got32)) in ranges.iter().flat_map(|r| [(r, (&out64, &got32)), (r, (&separate64, &separate32))]) {
+            let e64 = relative_error(&got64[range.clone()], &want[range.clone()]);
             let e32 = relative_error(&got32[range.clone()], &want32[range.clone()]);
             assert!(e64 <= F64_TOLERANCE, "{} state {i}: f64 {name} relative error {e64:e}\nq = {q:?}\nqd = {qd:?}", info.name);
             assert!(e32 <= F32_TOLERANCE, "{} state {i}: f32 {name} relative error {e32:e}\nq = {q:?}\nqd = {qd:?}", info.name);
@@ -72,8 +88,31 @@ fn check_model(info: &ModelInfo) -> (f64, f64) {
 fn generated_kernels_match_the_numeric_reference() {
     assert!(!MODELS.is_empty(), "no compiled models");
     for info in MODELS {
-        let (w64, w32) = check_model(info);
+        let (w64, w32) = check_model(info, &info.f64, &info.f32);
         println!("{}: worst relative error f64 {w64:.2e}, f32 {w32:.2e} over {STATES} states", info.name);
+    }
+}
+
+/// The fused kernels (README, "Fused kernels") within the same bounds: a fused multiply-add
+/// rounds once where the product and the sum rounded twice, so each operation's error stays
+/// within its half ulp and the bounds' reasoning holds unchanged. On a CPU without FMA they
+/// are the portable kernels, and this checks that path instead.
+#[cfg(feature = "fused")]
+#[test]
+fn fused_kernels_match_the_numeric_reference() {
+    for info in MODELS {
+        let (Some(k64), Some(k32)) = (&info.fused_f64, &info.fused_f32) else { panic!("{}: no fused kernels", info.name) };
+        let (w64, w32) = check_model(info, k64, k32);
+        println!("{} fused (FMA {}): worst relative error f64 {w64:.2e}, f32 {w32:.2e}", info.name, skyarm_model::fused::available());
+        // Where the CPU has FMA the fused kernels ran: their entries are not all the portable
+        // ones' bits (each rounding saved moves some last bits).
+        let model = skyarm_sim::compiled_model(info);
+        let (q, qd) = random_state(&model, &mut Rng::new(info.spec_hash), 80f64.to_radians(), 6.0);
+        let (mut fused, mut portable) = (vec![0.0; info.layout().len()], vec![0.0; info.layout().len()]);
+        (k64.evaluate)(&q, &qd, &mut fused).unwrap();
+        (info.f64.evaluate)(&q, &qd, &mut portable).unwrap();
+        let differ = fused.iter().zip(&portable).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
+        assert_eq!(differ > 0, skyarm_model::fused::available(), "{}: {differ} entries differ from the portable kernels'", info.name);
     }
 }
 

@@ -37,12 +37,12 @@ struct Frame {
     link: fn(&str) -> String,
 }
 
-fn single_frame(kernel: &Kernel, plan: &Plan) -> Frame {
+fn single_frame(kernel: &Kernel, plan: &Plan, mode: Mode) -> Frame {
     let qd_unused = kernel.inputs == Inputs::State && !plan.reads_velocity;
     let (params, _) = entry_signature(kernel, qd_unused);
     Frame {
         lints: quote!(#[allow(clippy::all, unused_variables)]),
-        isa: quote!(),
+        isa: fused_isa(mode),
         params,
         args: kernel.inputs.args(),
         part_params: kernel.inputs.params(),
@@ -88,6 +88,14 @@ fn batched_frame(kernel: &Kernel) -> Frame {
     }
 }
 
+/// The fused kernels' target feature (none for the portable ones).
+fn fused_isa(mode: Mode) -> TokenStream {
+    match mode {
+        Mode::Fused => quote!(#[target_feature(enable = "fma")]),
+        _ => quote!(),
+    }
+}
+
 /// The entry's parameters (`_qd` for a kernel of the state that does not read `qd`) and the
 /// wrapper's arguments.
 fn entry_signature(kernel: &Kernel, qd_unused: bool) -> (TokenStream, TokenStream) {
@@ -97,12 +105,12 @@ fn entry_signature(kernel: &Kernel, qd_unused: bool) -> (TokenStream, TokenStrea
 /// `NAME_into` (and its parts) in `mode`; for one state also `NAME`.
 pub(super) fn kernel_functions(kernel: &Kernel, plan: &Plan, mode: Mode) -> TokenStream {
     let frame = match mode {
-        Mode::Single => single_frame(kernel, plan),
+        Mode::Single | Mode::Fused => single_frame(kernel, plan, mode),
         Mode::Batched => batched_frame(kernel),
     };
     let into_name = format_ident!("{}_into", kernel.name);
     let into_doc = match mode {
-        Mode::Single => {
+        Mode::Single | Mode::Fused => {
             format!(" [`{}`] written into `out` (no copy through the stack: what the slice and C interfaces call).", kernel.name)
         }
         Mode::Batched => format!(" `{}` on every lane, written into `out`.", kernel.name),
@@ -136,8 +144,8 @@ pub(super) fn kernel_functions(kernel: &Kernel, plan: &Plan, mode: Mode) -> Toke
         }
     };
     match mode {
-        Mode::Single => {
-            let wrapper = wrapper(kernel, plan);
+        Mode::Single | Mode::Fused => {
+            let wrapper = wrapper(kernel, plan, mode);
             quote!(#entry #wrapper)
         }
         Mode::Batched => entry,
@@ -169,15 +177,17 @@ fn parts(kernel: &Kernel, plan: &Plan, frame: &Frame) -> (Vec<TokenStream>, Vec<
 }
 
 /// `NAME(inputs) -> output`, the value `NAME_into` writes into zeros.
-fn wrapper(kernel: &Kernel, plan: &Plan) -> TokenStream {
+fn wrapper(kernel: &Kernel, plan: &Plan, mode: Mode) -> TokenStream {
     let qd_unused = kernel.inputs == Inputs::State && !plan.reads_velocity;
     let (params, call_args) = entry_signature(kernel, qd_unused);
     let (name, into_name) = (format_ident!("{}", kernel.name), format_ident!("{}_into", kernel.name));
     let doc = format!(" {}", kernel.doc);
     let (ret_ty, zeros) = kernel.types();
+    let isa = fused_isa(mode);
     quote! {
         #[doc = #doc]
         #[inline]
+        #isa
         pub fn #name(#params) -> #ret_ty {
             let mut out = #zeros;
             #into_name(#call_args, &mut out);

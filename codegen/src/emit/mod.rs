@@ -16,6 +16,7 @@
 
 mod batched;
 mod function;
+mod fused;
 mod kernel;
 mod module;
 mod plan;
@@ -39,11 +40,14 @@ pub struct EmitOptions {
     /// AVX2 and AVX-512 (a build script sets it from its crate's `batched` feature: the
     /// firmware and the controller do not compile them).
     pub batched: bool,
+    /// Also the fused kernels (module `fused`, README "Fused kernels"): the single-state
+    /// kernels with fused multiply-adds, compiled for FMA (from the crate's `fused` feature).
+    pub fused: bool,
 }
 
 impl Default for EmitOptions {
     fn default() -> Self {
-        EmitOptions { max_lets: 1500, batched: false }
+        EmitOptions { max_lets: 1500, batched: false, fused: false }
     }
 }
 
@@ -51,7 +55,8 @@ impl Default for EmitOptions {
 pub fn emit_module(model: &Model, derivation: &Derivation, options: EmitOptions) -> String {
     let graph = &derivation.graph;
     let kernels = kernel::kernels(derivation);
-    let items = kernels.iter().map(|k| function::kernel_functions(k, &Plan::new(graph, k, options.max_lets, Mode::Single), Mode::Single));
+    let functions = |k: &kernel::Kernel, mode| function::kernel_functions(k, &Plan::new(graph, k, options.max_lets, mode), mode);
+    let items = kernels.iter().map(|k| functions(k, Mode::Single));
     let dynamics = match derivation.derivatives {
         Some(_) => {
             let kernels = module::forward_dynamics_tokens(model);
@@ -69,15 +74,27 @@ pub fn emit_module(model: &Model, derivation: &Derivation, options: EmitOptions)
     };
     // prettyplease prints a macro's body as raw tokens: the kernels are formatted as items
     // on their own and their text put where the markers stand.
-    let (kernels_marker, batched_marker) = (format_ident!("__KERNELS__"), format_ident!("__BATCHED__"));
+    let (kernels_marker, batched_marker, fused_marker) = (format_ident!("__KERNELS__"), format_ident!("__BATCHED__"), format_ident!("__FUSED__"));
     let batched: Vec<&kernel::Kernel> = kernels.iter().filter(|k| k.batched).collect();
     let batched_module = options.batched.then(|| batched::batched_module(&batched, &batched_marker));
-    let file: syn::File =
-        syn::parse2(module::module_tokens(model, derivation, &kernels_marker, batched_module)).expect("emitted code parses");
+    let fused_module = options.fused.then(|| fused::fused_module(&fused_marker));
+    let file: syn::File = syn::parse2(module::module_tokens(model, derivation, &kernels_marker, [batched_module, fused_module]))
+        .expect("emitted code parses");
     let mut module = fill(prettyplease::unparse(&file), &kernels_marker, &macro_body(single, 8));
+    if options.fused {
+        // The table's rows only (`kernels` lists them first): the fused `Model` implements
+        // `Kernels`, which has no derivatives.
+        let items = kernels.iter().take(skyarm_model::kernel_table::KERNELS.len()).map(|k| functions(k, Mode::Fused));
+        let body = quote! {
+            use ::skyarm_model::trig::Trig;
+            /// Everything `evaluate` computes at one state.
+            pub type Quantities = ::skyarm_model::Quantities<Real, NQ, NU>;
+            #(#items)*
+        };
+        module = fill(module, &fused_marker, &macro_body(body, 12));
+    }
     if options.batched {
-        let items =
-            batched.iter().map(|k| function::kernel_functions(k, &Plan::new(graph, k, options.max_lets, Mode::Batched), Mode::Batched));
+        let items = batched.iter().map(|k| functions(k, Mode::Batched));
         let register = batched::REAL.tokens();
         let body = quote! {
             use super::{Lanes, NQ, NU};

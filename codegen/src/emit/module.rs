@@ -21,9 +21,11 @@ pub(super) fn header(model: &Model) -> String {
     )
 }
 
-/// The module's items around the two macro bodies (`kernels_marker`, `batched`'s), which
+/// The module's items around the macro bodies (`kernels_marker`, the optional `batched`
+/// and `fused` modules'), which
 /// `emit_module` fills with the formatted kernels.
-pub(super) fn module_tokens(model: &Model, derivation: &Derivation, kernels_marker: &Ident, batched: Option<TokenStream>) -> TokenStream {
+pub(super) fn module_tokens(model: &Model, derivation: &Derivation, kernels_marker: &Ident, extra: [Option<TokenStream>; 2]) -> TokenStream {
+    let [batched, fused] = extra;
     let name = model.name.as_str();
     let (nq, nu, n_joints) =
         (Literal::usize_unsuffixed(derivation.nq), Literal::usize_unsuffixed(derivation.nu), Literal::usize_unsuffixed(derivation.nq - 6));
@@ -74,6 +76,8 @@ pub(super) fn module_tokens(model: &Model, derivation: &Derivation, kernels_mark
         }
 
         #batched
+
+        #fused
 
         ::skyarm_model::compiled_model!();
     }

@@ -15,6 +15,10 @@ use crate::expr::{Graph, Id, Node};
 pub(super) enum Mode {
     /// On one state, `Real` a float.
     Single,
+    /// On one state, every sum with a product for an operand in the same part written as
+    /// one fused multiply-add (`mul_add`, from `skyarm_model::fused`), every function
+    /// compiled for FMA.
+    Fused,
     /// On `Real = Lanes<_, L>`: constants splatted, the instruction set's attributes on every
     /// function.
     Batched,
@@ -95,7 +99,7 @@ impl Renderer<'_> {
     pub fn constant(&self, v: f64) -> TokenStream {
         let lit = literal(v);
         match self.mode {
-            Mode::Single => lit,
+            Mode::Single | Mode::Fused => lit,
             Mode::Batched => quote!(Real::splat(#lit)),
         }
     }
@@ -103,6 +107,10 @@ impl Renderer<'_> {
     /// The right-hand side of the `let` for an `Add` or `Mul` node.
     pub fn expression(&self, id: Id, part: usize) -> TokenStream {
         match self.graph.node(id) {
+            Node::Add(a, b) if self.mode == Mode::Fused && self.fusion(a, b, part).is_some() => {
+                let (x, y, c) = self.fusion(a, b, part).expect("checked");
+                quote!(mul_add(#x, #y, #c))
+            }
             Node::Add(a, b) => {
                 let negated = |x: Id| match self.graph.node(x) {
                     Node::Neg(y) => Some(self.operand(y, part)),
@@ -129,6 +137,37 @@ impl Renderer<'_> {
                 quote!(#a * #b)
             }
             other => unreachable!("no let for {other:?}"),
+        }
+    }
+
+    /// `a + b` as `x y + c`, where `a` or `b` is a product (or a negated one) computed in
+    /// `part` itself, whose factors are therefore at hand there: the product's own `let`
+    /// stays, and is dead where this was its only use. A direct product is taken before a
+    /// negated one, `a` before `b`.
+    fn fusion(&self, a: Id, b: Id, part: usize) -> Option<(TokenStream, TokenStream, TokenStream)> {
+        let here = |m: Id| self.part_of[m.0 as usize] == part;
+        let product = |m: Id, negated: bool| match self.graph.node(m) {
+            Node::Mul(x, y) if !negated && here(m) => Some((self.operand(x, part), y)),
+            Node::Neg(p) if negated => match self.graph.node(p) {
+                Node::Mul(x, y) if here(p) => Some((self.negated(x, part), y)),
+                _ => None,
+            },
+            _ => None,
+        };
+        [(a, b, false), (b, a, false), (a, b, true), (b, a, true)]
+            .into_iter()
+            .find_map(|(m, c, negated)| product(m, negated).map(|(x, y)| (x, self.operand(y, part), self.operand(c, part))))
+    }
+
+    /// `-x` as an operand: a constant's negation, a negation's operand, or `-x`.
+    fn negated(&self, x: Id, part: usize) -> TokenStream {
+        match self.graph.node(x) {
+            Node::Const(bits) => self.constant(-f64::from_bits(bits)),
+            Node::Neg(y) => self.operand(y, part),
+            _ => {
+                let x = self.operand(x, part);
+                quote!(-#x)
+            }
         }
     }
 
