@@ -2,6 +2,7 @@
 figure over the runs (the machines are shared: one process can land on a slow core or a
 noisy neighbour), the ratios recomputed from those medians. Prints one JSON line."""
 import json
+import os
 import statistics
 import sys
 
@@ -10,6 +11,9 @@ if not runs:
     sys.exit("no timing runs")
 out = {k: runs[0][k] for k in ["model", "nq", "states", "rounds"]}
 out["processes"] = len(runs)
+# Which of skyarm's kernels the C library was built with (run.sh's SKYARM_FUSED).
+out["skyarm_kernels"] = "portable" if os.environ.get("SKYARM_FUSED", "1") == "0" else "fused"
+
 for group in ["pinocchio_numeric", "pinocchio_codegen", "skyarm_f64"]:
     out[group] = {k: round(statistics.median(r[group][k] for r in runs), 1) for k in runs[0][group]}
 n, c, s = out["pinocchio_numeric"], out["pinocchio_codegen"], out["skyarm_f64"]

@@ -18,7 +18,9 @@
 # generated / skyarm; Pinocchio numeric M + nle + g + J + Jdot / skyarm evaluate), and each
 # process's ratios; with several specs, one such line per model and then
 # {"models": [...]} of them all. skyarm's kernels are built with -C target-cpu=native, as Pinocchio's code
-# is compiled with -march=native.
+# is compiled with -march=native, and with the fused kernels (README, "Fused kernels"), as g++
+# contracts Pinocchio's generated C into fused multiply-adds; SKYARM_FUSED=0 times the
+# portable kernels instead.
 set -euo pipefail
 [ $# -ge 1 ] || { echo "usage: run.sh SPEC.yaml [SPEC.yaml ...]" >&2; exit 2; }
 specs=()
@@ -85,7 +87,9 @@ fi
 (cd "$root" && cargo build -q --release -p skyarm)
 # skyarm's kernels for this machine, as Pinocchio's code is (-march=native), in a target
 # directory of their own so that the workspace's portable build stays as it is.
-(cd "$root" && RUSTFLAGS="-C target-cpu=native" CARGO_TARGET_DIR="$work/cargo" cargo build -q --release -p skyarm-capi)
+features=()
+[ "${SKYARM_FUSED:-1}" = 0 ] || features=(--features fused)
+(cd "$root" && RUSTFLAGS="-C target-cpu=native" CARGO_TARGET_DIR="$work/cargo" cargo build -q --release -p skyarm-capi "${features[@]}")
 lib="$work/cargo/release/libskyarm_capi.a"
 obj="$work/harness.o"
 if [ ! -f "$obj" ] || [ "$here/harness.cpp" -nt "$obj" ]; then

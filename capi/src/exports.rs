@@ -41,7 +41,10 @@ macro_rules! kernels {
     ($m:ident, $p:ident, $real:ty, $suffix:literal) => {
         use skyarm_generated::$m::{NQ, NU};
         use skyarm_model::Kernels;
+        #[cfg(not(all(feature = "fused", target_arch = "x86_64")))]
         type M = skyarm_generated::$m::Model;
+        #[cfg(all(feature = "fused", target_arch = "x86_64"))]
+        type M = skyarm_generated::$m::fused::Model;
         // `evaluate` fills the caller's buffer as a `Quantities`: its size must be the layout's
         // (no padding), so that its bytes are the flat layout.
         const _: () = assert!(

@@ -16,27 +16,8 @@ use skyarm_spec::sample::{Rng, random_state};
 
 use skyarm_sim::PlantStep;
 
+pub use super::timed::Times;
 use super::timed::{DERIVATIVES, QUANTITIES, Timed, derivative_kernel, kernel};
-
-/// Nanoseconds per call of each quantity.
-#[derive(Clone, Debug, Default, Serialize)]
-#[allow(non_snake_case)]
-pub struct Times {
-    pub M: f64,
-    pub c: f64,
-    pub g: f64,
-    /// `c + g` in one call (the reference: RNEA at `qdd = 0`).
-    pub nle: f64,
-    pub J: f64,
-    pub Jdot: f64,
-    pub Gw: f64,
-    pub all: f64,
-    /// The derivative kernels (README, "Linearization for MPC"); null for a model whose
-    /// spec does not ask for them.
-    pub rnea_derivatives: Option<f64>,
-    pub forward_dynamics_derivatives: Option<f64>,
-    pub linearize: Option<f64>,
-}
 
 #[derive(Clone, Debug, Serialize)]
 pub struct Report {
@@ -88,6 +69,9 @@ pub struct Report {
     /// Why the batched figures are null, where they are.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub batched_note: Option<&'static str>,
+    /// The fused kernels against the portable ones (`fused.rs`; null in a binary built
+    /// without `--features fused` or on a CPU without FMA).
+    pub fused: Option<super::fused::Fused>,
 }
 
 /// The first `cpu MHz` of /proc/cpuinfo, in GHz.
@@ -116,25 +100,6 @@ fn ops_rate(stats: &super::codegen::Stats, times: &Times, ghz: f64) -> Times {
         rnea_derivatives: times.rnea_derivatives.map(|t| per_cycle("rnea_derivatives", t)),
         forward_dynamics_derivatives: times.forward_dynamics_derivatives.map(|t| per_cycle("forward_dynamics_derivatives", t)),
         linearize: times.linearize.map(|t| per_cycle("linearize", t)),
-    }
-}
-
-impl Times {
-    fn set(&mut self, quantity: Timed, value: f64) {
-        let field = match quantity {
-            Timed::MassMatrix => &mut self.M,
-            Timed::Coriolis => &mut self.c,
-            Timed::Gravity => &mut self.g,
-            Timed::NonlinearEffects => &mut self.nle,
-            Timed::Jacobian => &mut self.J,
-            Timed::JacobianDot => &mut self.Jdot,
-            Timed::Allocation => &mut self.Gw,
-            Timed::All => &mut self.all,
-            Timed::RneaDerivatives => return self.rnea_derivatives = Some(value),
-            Timed::ForwardDynamicsDerivatives => return self.forward_dynamics_derivatives = Some(value),
-            Timed::Linearize => return self.linearize = Some(value),
-        };
-        *field = value;
     }
 }
 
@@ -293,6 +258,7 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
         black_box(plant.step(1e-3));
     });
     let batched = super::batched::bench(info, &q, &qd, rounds);
+    let fused = super::fused::bench(info, &q, &qd, rounds);
     let (stats, _) = super::codegen::stats(&model);
     let ghz = cpu_ghz();
     Ok(Report {
@@ -322,6 +288,7 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
         batched_f64: batched.as_ref().and_then(|b| b.batched_f64.clone()),
         batched_f32: batched.as_ref().and_then(|b| b.batched_f32.clone()),
         batched_all: batched.map(|b| b.batched_all).unwrap_or_default(),
+        fused,
     })
 }
 
@@ -373,6 +340,16 @@ pub fn render(r: &Report) -> String {
             "batched {} x{:<2} {:<8} ns per state: all {:.1} ({:.2}x), M {:.1} ({:.2}x), nle {:.1} ({:.2}x), J {:.1} ({:.2}x)\n",
             b.precision, b.lanes, b.isa, b.all, b.speedup.all, b.M, b.speedup.M, b.nle, b.speedup.nle, b.J, b.speedup.J
         );
+    }
+    match &r.fused {
+        None => out += "fused kernels: none in this binary (cargo build --release --features fused) or no FMA on this CPU\n",
+        Some(f) => {
+            let (t, s) = (&f.fused_f64, &f.speedup_f64);
+            out += &format!(
+                "fused f64 ns per call (portable / fused): M {:.1} ({:.2}x), nle {:.1} ({:.2}x), J {:.1} ({:.2}x), all {:.1} ({:.2}x); f32 all {:.2}x\n",
+                t.M, s.M, t.nle, s.nle, t.J, s.J, t.all, s.all, f.speedup_f32.all
+            );
+        }
     }
     out
 }

@@ -10,6 +10,7 @@ pub mod check;
 pub mod codegen;
 pub mod control;
 pub mod eval;
+pub mod fused;
 pub mod header;
 pub mod import;
 pub mod replay;

@@ -1,6 +1,7 @@
 //! What `skyarm bench` times, and each timed kernel on slices with its output length: one
 //! list for the single-state figures (`bench.rs`) and the batched ones (`batched.rs`).
 
+use serde::Serialize;
 use skyarm_model::registry::{DerivativeKernel, DerivativeKernels, FlatKernel, ModelInfo, SliceKernels};
 
 /// What the bench times, in the order of the report.
@@ -61,3 +62,43 @@ pub(crate) fn derivative_kernel<T>(k: &DerivativeKernels<T>, info: &ModelInfo, q
         _ => unreachable!("not a derivative kernel"),
     }
 }
+
+/// Nanoseconds per call of each quantity.
+#[derive(Clone, Debug, Default, Serialize)]
+#[allow(non_snake_case)]
+pub struct Times {
+    pub M: f64,
+    pub c: f64,
+    pub g: f64,
+    /// `c + g` in one call (the reference: RNEA at `qdd = 0`).
+    pub nle: f64,
+    pub J: f64,
+    pub Jdot: f64,
+    pub Gw: f64,
+    pub all: f64,
+    /// The derivative kernels (README, "Linearization for MPC"); null for a model whose
+    /// spec does not ask for them.
+    pub rnea_derivatives: Option<f64>,
+    pub forward_dynamics_derivatives: Option<f64>,
+    pub linearize: Option<f64>,
+}
+
+impl Times {
+    pub(crate) fn set(&mut self, quantity: Timed, value: f64) {
+        let field = match quantity {
+            Timed::MassMatrix => &mut self.M,
+            Timed::Coriolis => &mut self.c,
+            Timed::Gravity => &mut self.g,
+            Timed::NonlinearEffects => &mut self.nle,
+            Timed::Jacobian => &mut self.J,
+            Timed::JacobianDot => &mut self.Jdot,
+            Timed::Allocation => &mut self.Gw,
+            Timed::All => &mut self.all,
+            Timed::RneaDerivatives => return self.rnea_derivatives = Some(value),
+            Timed::ForwardDynamicsDerivatives => return self.forward_dynamics_derivatives = Some(value),
+            Timed::Linearize => return self.linearize = Some(value),
+        };
+        *field = value;
+    }
+}
+
