@@ -130,6 +130,13 @@ struct Native : public Generator {
   using Generator::Generator;
   void build() {
     this->initLib();
+    // The generated C, written once per library beside it, for count_ops.py to count its
+    // arithmetic (the marker file says the folder is complete).
+    const std::string sources = this->dynamicLibManager_ptr->getLibraryName() + "_sources";
+    if (!std::ifstream(sources + "/complete")) {
+      CppAD::cg::SaveFilesModelLibraryProcessor<double>::saveLibrarySourcesTo(*this->libcgen_ptr, sources);
+      std::ofstream(sources + "/complete") << "ok\n";
+    }
     if (!this->existLib()) {
       CppAD::cg::GccCompiler<double> compiler("/usr/bin/gcc");
       std::vector<std::string> flags = compiler.getCompileFlags();

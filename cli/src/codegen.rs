@@ -1,7 +1,7 @@
 //! `skyarm gen` and `skyarm stats`: the generator's output and its operation counts.
 
 use serde::Serialize;
-use skyarm_codegen::stats::{OpCount, after, before};
+use skyarm_codegen::stats::{FusedCount, OpCount, after, before, fused};
 use skyarm_codegen::{EmitOptions, Generated, generate};
 use skyarm_spec::Model;
 
@@ -11,6 +11,9 @@ pub struct QuantityStats {
     pub quantity: String,
     pub before: OpCount,
     pub after: OpCount,
+    /// The fused kernel's (README, "Fused kernels"); none for the derivative kernels, which
+    /// have no fused variant.
+    pub fused: Option<FusedCount>,
 }
 
 /// What `skyarm stats` reports.
@@ -29,15 +32,16 @@ pub fn stats(model: &Model) -> (Stats, Generated) {
         .quantities
         .iter()
         .chain([&d.fused_nonlinear_effects])
-        .map(|q| QuantityStats { quantity: q.name.to_string(), before: before(&d.graph, &q.entries), after: after(&d.graph, &q.entries) })
+        .map(|q| kernel_stats(&d.graph, q.name, &q.entries))
         .collect();
     let all: Vec<_> = d.quantities.iter().flat_map(|q| q.entries.iter().copied()).collect();
-    quantities.push(QuantityStats { quantity: "all (evaluate)".into(), before: before(&d.graph, &all), after: after(&d.graph, &all) });
+    quantities.push(kernel_stats(&d.graph, "all (evaluate)", &all));
     if let Some(derivatives) = &d.derivatives {
         let count = |name: &str, entries: &[skyarm_codegen::expr::Id]| QuantityStats {
             quantity: name.to_string(),
             before: before(&d.graph, entries),
             after: after(&d.graph, entries),
+            fused: None,
         };
         let rnea: Vec<_> = derivatives.dtau_dq.entries.iter().chain(&derivatives.dtau_dqd.entries).copied().collect();
         let rnea = count("rnea_derivatives", &rnea);
@@ -49,7 +53,8 @@ pub fn stats(model: &Model) -> (Stats, Generated) {
                 .map(|q| count(q.name, &q.entries));
         let solve = skyarm_codegen::stats::forward_dynamics_solve(d.nq, d.nu);
         let sum = |f: fn(&QuantityStats) -> OpCount| kernels.iter().chain([&rnea, &dgw]).map(f).fold(solve, |a, b| a + b);
-        let forward = QuantityStats { quantity: "forward_dynamics_derivatives".into(), before: sum(|q| q.before), after: sum(|q| q.after) };
+        let forward =
+            QuantityStats { quantity: "forward_dynamics_derivatives".into(), before: sum(|q| q.before), after: sum(|q| q.after), fused: None };
         // linearize copies the forward dynamics' partials into A and B: no arithmetic more.
         let linearize = QuantityStats { quantity: "linearize".into(), ..forward.clone() };
         quantities.extend([rnea, dgw, forward, linearize]);
@@ -57,16 +62,21 @@ pub fn stats(model: &Model) -> (Stats, Generated) {
     (Stats { model: model.name.clone(), generation_ms: generated.seconds * 1e3, quantities }, generated)
 }
 
+/// A kernel of the table: its counts as derived, as emitted, and as emitted fused.
+fn kernel_stats(graph: &skyarm_codegen::expr::Graph, name: &str, entries: &[skyarm_codegen::expr::Id]) -> QuantityStats {
+    QuantityStats { quantity: name.to_string(), before: before(graph, entries), after: after(graph, entries), fused: Some(fused(graph, entries)) }
+}
+
 /// The table `skyarm stats` prints.
 pub fn render(stats: &Stats) -> String {
     let mut out = format!("model {}: generated in {:.1} ms\n", stats.model, stats.generation_ms);
     out += &format!(
-        "{:<16} {:>12} {:>12} {:>6} {:>6} | {:>9} {:>9} {:>6} {:>6} {:>5}\n",
-        "quantity", "add before", "mul before", "div", "trig", "add after", "mul after", "neg", "div", "trig"
+        "{:<16} {:>12} {:>12} {:>6} {:>6} | {:>9} {:>9} {:>6} {:>6} {:>5} | {:>6} {:>6} {:>6}\n",
+        "quantity", "add before", "mul before", "div", "trig", "add after", "mul after", "neg", "div", "trig", "fma", "add", "mul"
     );
     for q in &stats.quantities {
         out += &format!(
-            "{:<16} {:>12.0} {:>12.0} {:>6.0} {:>6.0} | {:>9.0} {:>9.0} {:>6.0} {:>6.0} {:>5.0}\n",
+            "{:<16} {:>12.0} {:>12.0} {:>6.0} {:>6.0} | {:>9.0} {:>9.0} {:>6.0} {:>6.0} {:>5.0} | {:>6} {:>6} {:>6}\n",
             q.quantity,
             q.before.add,
             q.before.mul,
@@ -76,10 +86,18 @@ pub fn render(stats: &Stats) -> String {
             q.after.mul,
             q.after.neg,
             q.after.div,
-            q.after.trig
+            q.after.trig,
+            fused_column(q, |f| f.fma),
+            fused_column(q, |f| f.add),
+            fused_column(q, |f| f.mul)
         );
     }
     out
+}
+
+/// One column of the fused counts, `-` where the kernel has no fused variant.
+fn fused_column(q: &QuantityStats, field: fn(&FusedCount) -> f64) -> String {
+    q.fused.as_ref().map_or("-".into(), |f| format!("{:.0}", field(f)))
 }
 
 /// Where this binary's workspace was when it was built: the default path of the

@@ -81,6 +81,66 @@ pub fn after(graph: &Graph, roots: &[Id]) -> OpCount {
     count
 }
 
+/// The fused kernels' arithmetic (README, "Fused kernels"): the sums written as fused
+/// multiply-adds, the other sums, and the products still computed (a product whose every
+/// use was fused into a sum is gone).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct FusedCount {
+    pub fma: f64,
+    pub add: f64,
+    pub mul: f64,
+}
+
+/// [`FusedCount`] of the code for `roots`, choosing each sum's product as the emitter does
+/// (`emit/render.rs`: a direct product before a negated one, the first operand before the
+/// second), on the kernel as one function (a kernel split into parts fuses a little less:
+/// across a part's boundary the factors are not at hand).
+pub fn fused(graph: &Graph, roots: &[Id]) -> FusedCount {
+    let nodes = reachable(graph, roots);
+    let through = |x: Id| match graph.node(x) {
+        Node::Neg(y) => y,
+        _ => x,
+    };
+    let product = |m: Id, negated: bool| match graph.node(m) {
+        Node::Mul(..) if !negated => Some(m),
+        Node::Neg(p) if negated && matches!(graph.node(p), Node::Mul(..)) => Some(p),
+        _ => None,
+    };
+    // Whether a product's value is read other than as the product of a fused sum.
+    let mut read = vec![false; graph.len()];
+    let mut count = FusedCount::default();
+    for &id in &nodes {
+        match graph.node(id) {
+            Node::Add(a, b) => {
+                let chosen = [(a, b, false), (b, a, false), (a, b, true), (b, a, true)]
+                    .into_iter()
+                    .find_map(|(m, other, negated)| product(m, negated).map(|_| other));
+                match chosen {
+                    Some(other) => {
+                        count.fma += 1.0;
+                        read[through(other).0 as usize] = true;
+                    }
+                    None => {
+                        count.add += 1.0;
+                        read[through(a).0 as usize] = true;
+                        read[through(b).0 as usize] = true;
+                    }
+                }
+            }
+            Node::Mul(a, b) => {
+                read[through(a).0 as usize] = true;
+                read[through(b).0 as usize] = true;
+            }
+            _ => {}
+        }
+    }
+    for &r in roots {
+        read[through(r).0 as usize] = true;
+    }
+    count.mul = nodes.iter().filter(|&&id| matches!(graph.node(id), Node::Mul(..)) && read[id.0 as usize]).count() as f64;
+    count
+}
+
 /// Counts of the same expressions as unshared trees.
 pub fn before(graph: &Graph, roots: &[Id]) -> OpCount {
     let nodes = reachable(graph, roots);

@@ -267,6 +267,16 @@ fn bench_json_has_the_documented_keys() {
             }
         }
     }
+    // The fused figures: null in a binary without `--features fused` (or on a CPU without
+    // FMA), every time and speedup positive in one with them.
+    if !v["fused"].is_null() {
+        for group in ["fused_f64", "fused_f32", "speedup_f64", "speedup_f32"] {
+            for q in ["M", "c", "g", "nle", "J", "Jdot", "Gw", "all"] {
+                let t = v["fused"][group][q].as_f64().unwrap();
+                assert!(t.is_finite() && t > 0.0, "fused.{group}.{q} = {t}");
+            }
+        }
+    }
 }
 
 /// A model with derivative kernels times them against the reference's and counts them.
