@@ -1,6 +1,8 @@
 """The harness's timing runs (one JSON line each, read from stdin) as one: the median of each
 figure over the runs (the machines are shared: one process can land on a slow core or a
-noisy neighbour), the ratios recomputed from those medians. Prints one JSON line."""
+noisy neighbour), the ratios recomputed from those medians, and, given count_ops.py's output
+for the CRBA, RNEA and frame-Jacobian libraries (in that order) as the argument, their
+arithmetic. Prints one JSON line."""
 import json
 import os
 import statistics
@@ -25,4 +27,7 @@ out["ratios"] = {
     "evaluate_vs_numeric_all": round(n["all_separate"] / s["evaluate"], 2),
 }
 out["ratios_per_process"] = [r["ratios"] for r in runs]
+if len(sys.argv) > 1:
+    counts = [json.loads(line) for line in open(sys.argv[1]) if line.startswith("{")]
+    out["pinocchio_codegen_ops"] = dict(zip(["M", "nle", "J"], counts))
 print(json.dumps(out))

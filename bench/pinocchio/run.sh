@@ -13,7 +13,9 @@
 # `skyarm eval --spec` to 1e-12 on 50 random states (or refuses to time), builds the harness
 # (g++ -O3 -march=native; the first build and the generated libraries take minutes and are
 # cached), and times 1,000 states: 21 interleaved rounds per process (median), five
-# processes (median of each figure). The last stdout line is one JSON object:
+# processes (median of each figure), and counts the arithmetic of Pinocchio's generated C
+# (count_ops.py; target/pinocchio/NAME.pinocchio_ops.jsonl, which `skyarm stats` reads). The
+# last stdout line is one JSON object:
 # pinocchio_numeric, pinocchio_codegen, skyarm_f64 (ns per call) and ratios (Pinocchio
 # generated / skyarm; Pinocchio numeric M + nle + g + J + Jdot / skyarm evaluate), and each
 # process's ratios; with several specs, one such line per model and then
@@ -135,7 +137,12 @@ for spec in "${specs[@]}"; do
   "$venv/bin/python" "$here/check_values.py" pinocchio_values.json skyarm_values.json
   "$venv/bin/python" "$here/states.py" "$nq" 1000 time_states
   echo "timing (generated libraries are compiled on the first run: minutes)" >&2
-  for run in 1 2 3 4 5; do "$exe" "$work/$name.model.txt" time time_states.txt 21; done | tee "timing_runs_$name.jsonl" | "$venv/bin/python" "$here/aggregate.py" | tee -a "$results"
+  for run in 1 2 3 4 5; do "$exe" "$work/$name.model.txt" time time_states.txt 21; done > "timing_runs_$name.jsonl"
+  # The arithmetic of Pinocchio's generated C (the harness saved it on its first run), for
+  # the JSON and for `skyarm stats`, which prints it beside its own counts.
+  "$venv/bin/python" "$here/count_ops.py" "cg_crba_eval_${name}_sources" "cg_rnea_eval_${name}_sources" \
+    "cg_frame_jacobian_eval_${name}_sources" > "$name.pinocchio_ops.jsonl"
+  "$venv/bin/python" "$here/aggregate.py" "$name.pinocchio_ops.jsonl" < "timing_runs_$name.jsonl" | tee -a "$results"
 done
 if [ "${#specs[@]}" -gt 1 ]; then
   "$venv/bin/python" -c 'import json, sys; print(json.dumps({"models": [json.loads(l) for l in open(sys.argv[1])]}))' "$results"
