@@ -218,7 +218,9 @@ enum Command {
         #[arg(long, default_value_t = 21)]
         rounds: usize,
     },
-    /// Operation counts per quantity before and after optimisation, and generation time.
+    /// Operation counts per quantity before and after optimisation and in the fused kernels,
+    /// generation time, and Pinocchio's generated code's counts where bench/pinocchio/run.sh
+    /// has run.
     Stats {
         file: String,
         /// Print JSON instead of a table.
@@ -284,10 +286,17 @@ fn run(args: Args) -> Result<(), String> {
         Command::Stats { file, json } => {
             let model = skyarm_spec::load(&file).map_err(|e| e.to_string())?;
             let (stats, _) = cli::codegen::stats(&model);
+            let pinocchio = cli::pinocchio_ops::find(&model.name)?;
             if json {
-                println!("{}", pretty(&stats)?)
+                // The counts' keys, and Pinocchio's beside them (null where the harness has not run).
+                let mut value = serde_json::to_value(&stats).map_err(|e| e.to_string())?;
+                value["pinocchio_codegen"] = serde_json::to_value(&pinocchio).map_err(|e| e.to_string())?;
+                println!("{}", pretty(&value)?)
             } else {
-                print!("{}", cli::codegen::render(&stats))
+                print!("{}", cli::codegen::render(&stats));
+                if let Some(p) = &pinocchio {
+                    print!("{}", cli::pinocchio_ops::render(p, &stats));
+                }
             }
             Ok(())
         }

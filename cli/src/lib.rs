@@ -13,6 +13,7 @@ pub mod eval;
 pub mod fused;
 pub mod header;
 pub mod import;
+pub mod pinocchio_ops;
 pub mod replay;
 pub mod run;
 pub mod scenario;

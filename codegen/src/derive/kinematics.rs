@@ -48,6 +48,8 @@ pub struct Kinematics {
     pub bodies: Vec<Body>,
     /// Joint axes `z_{j-1}` in R, one per arm joint.
     pub axes: Vec<Vec3<Sym>>,
+    /// A point of each joint's axis in R: its frame's origin before the joint's motion.
+    pub origins: Vec<Vec3<Sym>>,
     /// End-effector frame in R.
     pub end_effector: Pose<Sym>,
 }
@@ -76,6 +78,7 @@ impl Kinematics {
             com_rates: vec![Vec3::zero(); n],
         }];
         let mut axes = Vec::with_capacity(n);
+        let mut origins = Vec::with_capacity(n);
         let mut frame = constant_pose(model.mount);
         for (i, joint) in model.joints.iter().enumerate() {
             let k = 6 + i;
@@ -84,6 +87,7 @@ impl Kinematics {
                 frame = frame.compose(constant_pose(joint.origin));
             }
             axes.push(frame.rot.column(2));
+            origins.push(frame.pos);
             // T_{i-1,i} = origin * [Rz(q) | Tz(q)] * after, the motion about the joint frame's z.
             let motion = match joint.kind {
                 JointKind::Revolute => Pose { rot: Mat3::rotation(2, Sym::sin(k), Sym::cos(k)), pos: Vec3::zero() },
@@ -107,7 +111,7 @@ impl Kinematics {
             }
         }
         let end_effector = frame.compose(constant_pose(model.tool));
-        Kinematics { nq: model.nq(), joints: model.joints.iter().map(|j| j.kind).collect(), base, bodies, axes, end_effector }
+        Kinematics { nq: model.nq(), joints: model.joints.iter().map(|j| j.kind).collect(), base, bodies, axes, origins, end_effector }
     }
 
     pub fn n_joints(&self) -> usize {

@@ -6,8 +6,8 @@
 //! joints, `T = 1/2 nu^T M_R(q_m) nu`, so `M(q) = S^T M_R S` (mass_matrix.rs), and the base
 //! translation block is the constant `m_total I` exactly. The bias `c` follows from
 //! d'Alembert's principle with the same Jacobians (coriolis.rs), `g` is the gradient of the
-//! potential energy (gravity.rs), `J` differentiates the end-effector position and `Jdot`
-//! is the directional derivative of `J` along `qd` (jacobian.rs). None of it shares code
+//! potential energy (gravity.rs), `J` differentiates the end-effector position or sums the
+//! joints' screws, and `Jdot` is the directional derivative of `J` along `qd` (jacobian.rs). None of it shares code
 //! with the numeric reference (RNEA, CRBA), which stays an independent check.
 
 mod allocation;
@@ -131,9 +131,13 @@ pub fn derive(model: &Model, with_derivatives: bool) -> Derivation {
 }
 
 /// Of two derivations of the same quantity, the one whose emitted code is shorter.
-fn fewest_operations(a: Vec<Sym>, b: Vec<Sym>) -> Vec<Sym> {
-    let count = |v: &[Sym]| graph(|g| crate::stats::after(g, &v.iter().map(|s| s.0).collect::<Vec<_>>()).total());
-    if count(&b) < count(&a) { b } else { a }
+pub(super) fn fewest_operations(a: Vec<Sym>, b: Vec<Sym>) -> Vec<Sym> {
+    if operations(&b) < operations(&a) { b } else { a }
+}
+
+/// The operations of the code that computes `v`.
+pub(super) fn operations(v: &[Sym]) -> f64 {
+    graph(|g| crate::stats::after(g, &v.iter().map(|s| s.0).collect::<Vec<_>>()).total())
 }
 
 /// `de/dq_k`, sharing work with earlier calls through `memo` (one memo per `k`).
