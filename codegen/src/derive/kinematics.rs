@@ -59,10 +59,16 @@ pub struct Kinematics {
 /// kernel. Rotation entries within 1e-15 of 0 or +-1 and offsets below 1e-15 m are made exact
 /// (a change of the model far below any tolerance, and what the spec's author meant).
 pub fn constant_pose(p: Pose<f64>) -> Pose<Sym> {
+    let p = snapped(p);
+    Pose::from_f64(p.rot, p.pos)
+}
+
+/// The pose [`constant_pose`] makes symbols of, still in `f64`.
+pub fn snapped(p: Pose<f64>) -> Pose<f64> {
     let snap = |x: f64, units: &[f64]| units.iter().copied().find(|u| (x - u).abs() < 1e-15).unwrap_or(x);
     let rot = Mat3(p.rot.0.map(|row| row.map(|x| snap(x, &[0.0, 1.0, -1.0]))));
     let pos = Vec3(p.pos.0.map(|x| snap(x, &[0.0])));
-    Pose::from_f64(rot, pos)
+    Pose { rot, pos }
 }
 
 impl Kinematics {

@@ -6,7 +6,7 @@
 use skyarm_spec::linalg::{Mat3, Pose, Scalar, Vec3};
 use skyarm_spec::{JointKind, Model};
 
-use super::kinematics::constant_pose;
+use super::kinematics::{constant_pose, snapped};
 use crate::sym::Sym;
 
 #[derive(Clone, Copy)]
@@ -136,6 +136,12 @@ impl Inertia {
 
 /// The arm as links in base coordinates: `X_i` from the parent (the base for link 1),
 /// the joint's motion subspace `S_i` in link coordinates, each link's inertia.
+///
+/// A link's coordinates are its joint's frame after the joint's motion (`origin * Z(q)`,
+/// docs/spec.md "Joint frames"), not the link frame after `after`: there `S_i` is the unit z
+/// axis, so `S_i qd_i`, `S_i . f` and `I S_i` cost nothing, `after_{i-1} * origin_i` is one
+/// constant stage between two joints, and the last `after` never appears (the link's
+/// inertia is carried into the joint's frame once, in `f64`).
 pub struct Chain {
     pub transforms: Vec<Transform>,
     pub subspaces: Vec<Motion>,
@@ -146,23 +152,25 @@ pub struct Chain {
 impl Chain {
     pub fn new(model: &Model) -> Chain {
         let (mut transforms, mut subspaces, mut inertias) = (Vec::new(), Vec::new(), Vec::new());
+        let mut previous_after = model.mount;
         for (i, joint) in model.joints.iter().enumerate() {
             let k = 6 + i;
             let motion = match joint.kind {
                 JointKind::Revolute => Pose { rot: Mat3::rotation(2, Sym::sin(k), Sym::cos(k)), pos: Vec3::zero() },
                 JointKind::Prismatic => Pose { rot: Mat3::identity(), pos: Vec3::new(Sym::zero(), Sym::zero(), Sym::coordinate(k)) },
             };
-            let before = if i == 0 { model.mount.compose(joint.origin) } else { joint.origin };
-            let before: Pose<Sym> = constant_pose(before);
-            let fixed: Pose<Sym> = constant_pose(joint.after);
-            // S in link coordinates: the joint's z axis seen through the fixed part after it.
-            let along_z = match joint.kind {
+            let before: Pose<Sym> = constant_pose(previous_after.compose(joint.origin));
+            subspaces.push(match joint.kind {
                 JointKind::Revolute => Motion { w: Vec3::unit(2), v: Vec3::zero() },
                 JointKind::Prismatic => Motion { w: Vec3::zero(), v: Vec3::unit(2) },
-            };
-            subspaces.push(Stage::from_pose(&fixed).apply(along_z));
-            transforms.push(Transform::from_poses(&[before, motion, fixed]));
-            inertias.push(Inertia::new(joint.mass, joint.com, joint.inertia));
+            });
+            transforms.push(Transform::from_poses(&[before, motion]));
+            // The link's centre of mass and inertia in the joint's frame: `after` maps link
+            // coordinates to it.
+            let after = snapped(joint.after);
+            let about_com = after.rot.mul_mat(joint.inertia).mul_mat(after.rot.transpose());
+            inertias.push(Inertia::new(joint.mass, after.apply(joint.com), about_com));
+            previous_after = joint.after;
         }
         Chain { transforms, subspaces, inertias, base_inertia: Inertia::new(model.base_mass, model.base_com, model.base_inertia) }
     }
