@@ -28,12 +28,8 @@ pub fn stats(model: &Model) -> (Stats, Generated) {
     let generated = generate(model, EmitOptions::default());
     let d = &generated.derivation;
     // Each quantity as its own kernel computes it, c + g (a kernel outside evaluate) too.
-    let mut quantities: Vec<QuantityStats> = d
-        .quantities
-        .iter()
-        .chain([&d.fused_nonlinear_effects])
-        .map(|q| kernel_stats(&d.graph, q.name, &q.entries))
-        .collect();
+    let mut quantities: Vec<QuantityStats> =
+        d.quantities.iter().chain([&d.fused_nonlinear_effects]).map(|q| kernel_stats(&d.graph, q.name, &q.entries)).collect();
     let all: Vec<_> = d.quantities.iter().flat_map(|q| q.entries.iter().copied()).collect();
     quantities.push(kernel_stats(&d.graph, "all (evaluate)", &all));
     if let Some(derivatives) = &d.derivatives {
@@ -53,8 +49,12 @@ pub fn stats(model: &Model) -> (Stats, Generated) {
                 .map(|q| count(q.name, &q.entries));
         let solve = skyarm_codegen::stats::forward_dynamics_solve(d.nq, d.nu);
         let sum = |f: fn(&QuantityStats) -> OpCount| kernels.iter().chain([&rnea, &dgw]).map(f).fold(solve, |a, b| a + b);
-        let forward =
-            QuantityStats { quantity: "forward_dynamics_derivatives".into(), before: sum(|q| q.before), after: sum(|q| q.after), fused: None };
+        let forward = QuantityStats {
+            quantity: "forward_dynamics_derivatives".into(),
+            before: sum(|q| q.before),
+            after: sum(|q| q.after),
+            fused: None,
+        };
         // linearize copies the forward dynamics' partials into A and B: no arithmetic more.
         let linearize = QuantityStats { quantity: "linearize".into(), ..forward.clone() };
         quantities.extend([rnea, dgw, forward, linearize]);
@@ -64,7 +64,12 @@ pub fn stats(model: &Model) -> (Stats, Generated) {
 
 /// A kernel of the table: its counts as derived, as emitted, and as emitted fused.
 fn kernel_stats(graph: &skyarm_codegen::expr::Graph, name: &str, entries: &[skyarm_codegen::expr::Id]) -> QuantityStats {
-    QuantityStats { quantity: name.to_string(), before: before(graph, entries), after: after(graph, entries), fused: Some(fused(graph, entries)) }
+    QuantityStats {
+        quantity: name.to_string(),
+        before: before(graph, entries),
+        after: after(graph, entries),
+        fused: Some(fused(graph, entries)),
+    }
 }
 
 /// The table `skyarm stats` prints.

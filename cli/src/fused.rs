@@ -22,7 +22,13 @@ pub struct Fused {
 }
 
 /// One precision: the fused kernels' times and their speedups over the portable ones.
-fn compare<T: Copy + Default>(info: &ModelInfo, portable: &SliceKernels<T>, fused: &SliceKernels<T>, states: &[(Vec<T>, Vec<T>)], rounds: usize) -> (Times, Times) {
+fn compare<T: Copy + Default>(
+    info: &ModelInfo,
+    portable: &SliceKernels<T>,
+    fused: &SliceKernels<T>,
+    states: &[(Vec<T>, Vec<T>)],
+    rounds: usize,
+) -> (Times, Times) {
     let (mut times, mut speedups) = (Times::default(), Times::default());
     let mut out = vec![T::default(); info.layout().len()];
     for quantity in QUANTITIES {

@@ -58,15 +58,18 @@ pub fn read(path: &std::path::Path) -> Result<Option<PinocchioOps>, String> {
 /// side, skyarm's portable and fused kernels.
 pub fn render(p: &PinocchioOps, stats: &Stats) -> String {
     let mut out = format!("against Pinocchio + CppADCodeGen's generated C ({}):\n", p.file);
-    out += &format!(
-        "{:<18} {:>10} {:>8} {:>12} {:>12} {:>12}\n",
-        "quantity", "pinocchio", "calls", "skyarm", "skyarm fused", "pin / skyarm"
-    );
+    out +=
+        &format!("{:<18} {:>10} {:>8} {:>12} {:>12} {:>12}\n", "quantity", "pinocchio", "calls", "skyarm", "skyarm fused", "pin / skyarm");
     for (name, c) in [("mass_matrix", &p.mass_matrix), ("nonlinear_effects", &p.nonlinear_effects), ("jacobian", &p.jacobian)] {
         let Some(q) = stats.quantities.iter().find(|q| q.quantity == name) else { continue };
         let skyarm = q.after.add + q.after.mul + q.after.neg + q.after.div;
         let fused = q.fused.map_or(f64::NAN, |f| f.fma + f.add + f.mul + q.after.neg + q.after.div);
-        out += &format!("{name:<18} {:>10.0} {:>8.0} {skyarm:>12.0} {fused:>12.0} {:>11.2}x\n", c.arithmetic(), c.calls, c.arithmetic() / skyarm);
+        out += &format!(
+            "{name:<18} {:>10.0} {:>8.0} {skyarm:>12.0} {fused:>12.0} {:>11.2}x\n",
+            c.arithmetic(),
+            c.calls,
+            c.arithmetic() / skyarm
+        );
     }
     out
 }
@@ -83,7 +86,8 @@ mod tests {
 
     #[test]
     fn reads_three_libraries_and_refuses_anything_else() {
-        let line = |f: &str, add: u32| format!("{{\"folder\": \"{f}\", \"add\": {add}, \"mul\": 2, \"div\": 0, \"neg\": 1, \"calls\": 8}}\n");
+        let line =
+            |f: &str, add: u32| format!("{{\"folder\": \"{f}\", \"add\": {add}, \"mul\": 2, \"div\": 0, \"neg\": 1, \"calls\": 8}}\n");
         let good = file("good", &(line("crba", 10) + &line("rnea", 20) + &line("jac", 30)));
         let ops = read(&good).unwrap().unwrap();
         assert_eq!((ops.mass_matrix.add, ops.nonlinear_effects.add, ops.jacobian.add), (10.0, 20.0, 30.0));

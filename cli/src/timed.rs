@@ -101,4 +101,3 @@ impl Times {
         *field = value;
     }
 }
-

@@ -46,6 +46,9 @@ pub mod f64 {
     use core::arch::x86_64::{_mm_cvtsd_f64, _mm_fmadd_sd, _mm_set_sd};
 
     /// `a b + c`, rounded once.
+    ///
+    /// # Safety
+    /// Called from code not compiled for FMA, the CPU must have it ([`super::available`]).
     #[inline]
     #[target_feature(enable = "fma")]
     pub fn mul_add(a: f64, b: f64, c: f64) -> f64 {
@@ -58,6 +61,9 @@ pub mod f32 {
     use core::arch::x86_64::{_mm_cvtss_f32, _mm_fmadd_ss, _mm_set_ss};
 
     /// `a b + c`, rounded once.
+    ///
+    /// # Safety
+    /// As the `f64` one's.
     #[inline]
     #[target_feature(enable = "fma")]
     pub fn mul_add(a: f32, b: f32, c: f32) -> f32 {

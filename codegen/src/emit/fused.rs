@@ -17,8 +17,10 @@ pub(super) fn fused_module(body_marker: &Ident) -> TokenStream {
             pub mod #p {
                 use super::{NQ, NU};
                 pub type Real = #p;
-                /// The fused kernels proper: each needs a CPU with FMA.
+                /// The fused kernels proper. Safety: each needs a CPU with FMA (the one
+                /// contract of them all, said here once).
                 pub mod fma {
+                    #![allow(clippy::missing_safety_doc)]
                     use super::{NQ, NU, Real};
                     use ::skyarm_model::fused::#p::mul_add;
                     fused_kernels!();

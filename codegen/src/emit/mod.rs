@@ -74,7 +74,8 @@ pub fn emit_module(model: &Model, derivation: &Derivation, options: EmitOptions)
     };
     // prettyplease prints a macro's body as raw tokens: the kernels are formatted as items
     // on their own and their text put where the markers stand.
-    let (kernels_marker, batched_marker, fused_marker) = (format_ident!("__KERNELS__"), format_ident!("__BATCHED__"), format_ident!("__FUSED__"));
+    let (kernels_marker, batched_marker, fused_marker) =
+        (format_ident!("__KERNELS__"), format_ident!("__BATCHED__"), format_ident!("__FUSED__"));
     let batched: Vec<&kernel::Kernel> = kernels.iter().filter(|k| k.batched).collect();
     let batched_module = options.batched.then(|| batched::batched_module(&batched, &batched_marker));
     let fused_module = options.fused.then(|| fused::fused_module(&fused_marker));

@@ -24,7 +24,12 @@ pub(super) fn header(model: &Model) -> String {
 /// The module's items around the macro bodies (`kernels_marker`, the optional `batched`
 /// and `fused` modules'), which
 /// `emit_module` fills with the formatted kernels.
-pub(super) fn module_tokens(model: &Model, derivation: &Derivation, kernels_marker: &Ident, extra: [Option<TokenStream>; 2]) -> TokenStream {
+pub(super) fn module_tokens(
+    model: &Model,
+    derivation: &Derivation,
+    kernels_marker: &Ident,
+    extra: [Option<TokenStream>; 2],
+) -> TokenStream {
     let [batched, fused] = extra;
     let name = model.name.as_str();
     let (nq, nu, n_joints) =
