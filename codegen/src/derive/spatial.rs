@@ -120,12 +120,13 @@ impl Inertia {
         let h = rot.mul_vec(self.first_moment);
         let rotated = rot.mul_mat(self.rotational).mul_mat(x.e);
         let diagonal = Sym::constant(2.0) * h.dot(p) + self.mass * p.dot(p);
-        let rotational = Mat3(std::array::from_fn(|i| {
-            std::array::from_fn(|j| {
-                let d = if i == j { diagonal } else { Sym::zero() };
-                rotated.0[i][j] + d - (h.0[i] * p.0[j] + p.0[i] * h.0[j]) - self.mass * p.0[i] * p.0[j]
-            })
-        }));
+        // Symmetric: the upper triangle, mirrored (its lower entries are other expressions of
+        // the same values, which the graph would not merge).
+        let upper = |i: usize, j: usize| {
+            let d = if i == j { diagonal } else { Sym::zero() };
+            rotated.0[i][j] + d - (h.0[i] * p.0[j] + p.0[i] * h.0[j]) - self.mass * p.0[i] * p.0[j]
+        };
+        let rotational = Mat3(std::array::from_fn(|i| std::array::from_fn(|j| if j >= i { upper(i, j) } else { upper(j, i) })));
         Inertia { mass: self.mass, first_moment: h + p.scale(self.mass), rotational }
     }
 
