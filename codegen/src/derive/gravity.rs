@@ -35,8 +35,8 @@ fn screws(kin: &Kinematics, model: &Model) -> Vec<Sym> {
     let gravity = Vec3::<Sym>::from_f64(model.gravity.0);
     let total = Sym::constant(model.total_mass());
     let mut g: Vec<Sym> = gravity.0.iter().map(|&x| -(total * x)).collect();
-    let moment = kin.base.rotation.mul_vec(first_moment(&kin.bodies)).cross(gravity);
-    g.extend((0..3).map(|k| -kin.base.euler_rates.column(k).dot(moment)));
+    let torque = kin.base.rotation.mul_vec(first_moment(&kin.bodies)).cross(gravity);
+    g.extend((0..3).map(|k| -kin.base.euler_rates.column(k).dot(torque)));
     let gravity_r = kin.base.rotation.tr_mul_vec(gravity);
     let n = kin.n_joints();
     // Joint j moves the links after it: bodies[j + 1..] (bodies[0] is the base).

@@ -107,11 +107,12 @@ impl Renderer<'_> {
     /// The right-hand side of the `let` for an `Add` or `Mul` node.
     pub fn expression(&self, id: Id, part: usize) -> TokenStream {
         match self.graph.node(id) {
-            Node::Add(a, b) if self.mode == Mode::Fused && self.fusion(a, b, part).is_some() => {
-                let (x, y, c) = self.fusion(a, b, part).expect("checked");
-                quote!(mul_add(#x, #y, #c))
-            }
             Node::Add(a, b) => {
+                if self.mode == Mode::Fused
+                    && let Some((x, y, c)) = self.fusion(a, b, part)
+                {
+                    return quote!(mul_add(#x, #y, #c));
+                }
                 let negated = |x: Id| match self.graph.node(x) {
                     Node::Neg(y) => Some(self.operand(y, part)),
                     Node::Const(bits) if f64::from_bits(bits) < 0.0 => Some(self.constant(-f64::from_bits(bits))),
