@@ -19,6 +19,7 @@ use skyarm_model::{Kernels, Parameters, Quantities, Real, Robot};
 
 use crate::attitude_task::{AttitudeCoefficients, AttitudeTask, attitude_correction};
 use crate::base_com::offset_wrench;
+use crate::bounded_acceleration::{BoundedAcceleration, BoundedCoefficients, bound_acceleration};
 use crate::com_estimation::{ComCoefficients, ComEstimation, update_com};
 use crate::damped_inverse::{Damping, damped_inverse};
 use crate::desaturation::{Desaturation, allocate};
@@ -28,6 +29,7 @@ use crate::estimator::{Estimator, EstimatorCoefficients, EstimatorState};
 use crate::geometry::Mat3;
 use crate::momentum_observer::{MomentumCoefficients, MomentumObserver, MomentumState};
 use crate::observer::{Observer, ObserverCoefficients, ObserverState};
+pub use crate::output::{ControlFault, Output, Report};
 use crate::redundancy::posture_gradient;
 use crate::redundancy::{Prepared, Redundancy};
 use crate::rotor_identification::{IdentificationCoefficients, IdentificationState, RotorIdentification};
@@ -93,6 +95,9 @@ pub struct Settings {
     /// `Some`: a wrench the rotors cannot give is scaled by priority (`desaturation.rs`)
     /// instead of clamped rotor by rotor.
     pub desaturation: Option<Desaturation>,
+    /// `Some`: where the rotors cannot give eq. (8)'s wrench, the joint acceleration moved to
+    /// the nearest they can give, the attitude kept first (`bounded_acceleration.rs`).
+    pub bounded_acceleration: Option<BoundedAcceleration>,
     /// Control period (s), for the observer's integration and the rotor lead.
     pub period: f64,
     /// `|cos theta|` below which commands are flagged `near_singularity` (0.1: 84 deg).
@@ -117,105 +122,13 @@ impl Settings {
             attitude: None,
             momentum_observer: None,
             desaturation: None,
+            bounded_acceleration: None,
             period: 0.002,
             singularity_warning: 0.1,
             singularity_limit: 1e-3,
         }
     }
 }
-
-/// What one control step measured besides the command.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Report<T> {
-    /// How many rotor inputs the allocation had to clamp this step with the wrench left
-    /// inexact (a saturated wrench; inputs moved to a bound through the null space of a
-    /// redundant rotor set do not count, nor does the lead's clamping on a fast change).
-    pub clamped: usize,
-    /// How many rotor-speed commands the rotor lead clamped to a bound this step (its lead on
-    /// a fast change asks for more than the rotor has: a saturation too).
-    pub lead_clamped: usize,
-    /// The base's generalized forces asked of the rotors less what the allocation gave
-    /// within their bounds (zero unless saturated; desaturation puts it in the lateral force).
-    pub unallocated: [T; 6],
-    /// `|p_d - p_e|`, m, from the nominal kinematics.
-    pub position_error: T,
-    /// Angle of `R_e^T R_d`, rad.
-    pub orientation_error: T,
-    /// Estimated smallest singular value of J and the damping used for `J^#`.
-    pub sigma_min: T,
-    pub damping: T,
-    /// Smallest clearance of the platform's cylinder to an obstacle (m; +inf without).
-    pub clearance: T,
-    pub barrier_saturated: bool,
-    /// `|cos theta|` is below [`Settings::singularity_warning`]: roll-pitch-yaw is near its
-    /// singularity (`det T = cos theta`, eq. 16), where `M` and `G_w` lose rank.
-    pub near_singularity: bool,
-}
-
-/// What one control step produced, in the caller's memory.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Output<T, const NQ: usize, const NU: usize> {
-    /// Rotor inputs `u` (squared speeds), within the spec's bounds, after the rotor lead.
-    pub rotors: [T; NU],
-    /// Generalized forces `M u_q + c + d + g`: the base's six (which the rotors give through
-    /// `G_w`), then the joint torques (forces for prismatic joints), `tau[6..]`.
-    pub tau: [T; NQ],
-    pub report: Report<T>,
-}
-
-impl<T: Real, const NQ: usize, const NU: usize> Default for Output<T, NQ, NU> {
-    fn default() -> Self {
-        let report = Report {
-            clamped: 0,
-            lead_clamped: 0,
-            unallocated: [T::ZERO; 6],
-            position_error: T::ZERO,
-            orientation_error: T::ZERO,
-            sigma_min: T::ZERO,
-            damping: T::ZERO,
-            clearance: T::INFINITY,
-            barrier_saturated: false,
-            near_singularity: false,
-        };
-        Output { rotors: [T::ZERO; NU], tau: [T::ZERO; NQ], report }
-    }
-}
-
-impl<T, const NQ: usize, const NU: usize> Output<T, NQ, NU> {
-    /// Joint torques (forces for prismatic joints).
-    pub fn joints(&self) -> &[T] {
-        &self.tau[6..]
-    }
-}
-
-/// Why a step could not produce a command.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum ControlFault {
-    /// A measurement is NaN or infinite: which (`"q"` or `"qd"`) and its index.
-    NonFiniteMeasurement(&'static str, usize),
-    /// The task Jacobian could not be inverted (non-finite kernel output).
-    Jacobian,
-    /// The allocation matrix is singular at this attitude.
-    Allocation,
-    /// The pitch is at the roll-pitch-yaw singularity (eq. 16). Single precision: an f32 law
-    /// on a single-precision FPU widens nothing, not even on this path.
-    EulerSingularity { pitch: f32, cos: f32 },
-}
-
-impl core::fmt::Display for ControlFault {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            ControlFault::NonFiniteMeasurement(name, k) => write!(f, "non-finite measurement: {name}[{k}]"),
-            ControlFault::Jacobian => write!(f, "the task Jacobian could not be inverted (non-finite kernel output)"),
-            ControlFault::Allocation => write!(f, "the allocation matrix is singular at this attitude"),
-            ControlFault::EulerSingularity { pitch, cos } => {
-                write!(f, "pitch {pitch:.4} rad is at the roll-pitch-yaw singularity (cos theta = {cos:.1e}, eq. 16)")
-            }
-        }
-    }
-}
-
-impl core::error::Error for ControlFault {}
 
 /// The settings and the model's constants as the law uses them, computed once in its
 /// precision when the settings are set: a Cortex-M4F emulates doubles, so no f64 arithmetic
@@ -252,6 +165,7 @@ struct Coefficients<T, const NQ: usize> {
     /// H4's `k4`.
     posture: Option<T>,
     desaturation: Option<Desaturation>,
+    bounded: Option<BoundedCoefficients<T>>,
 }
 
 impl<T: Real, const NQ: usize> Coefficients<T, NQ> {
@@ -286,6 +200,7 @@ impl<T: Real, const NQ: usize> Coefficients<T, NQ> {
                 .map(|m| MomentumCoefficients::new(&m, s.period, s.rotor_lead.map_or(m.actuator_lag, |l| l.target))),
             posture: s.redundancy.posture.map(|p| T::from_f64(p.gain)),
             desaturation: s.desaturation,
+            bounded: s.bounded_acceleration.as_ref().map(BoundedCoefficients::new),
         }
     }
 }
@@ -496,7 +411,12 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
 
         // Eq. (8): [u; tau_arm] = K^-1 (M u_q + c + d + g), K = blockdiag(G_w, I), with the
         // observer's estimate taken out of what is asked of the plant.
-        let (compensated, tau) = self.forces(q, qd, &uq);
+        let (mut compensated, mut tau) = self.forces(q, qd, &uq);
+        if let Some(b) = &c.bounded
+            && bound_acceleration(b, k, &tau, c.inputs, &mut uq)
+        {
+            (compensated, tau) = self.forces(q, qd, &uq);
+        }
         if let Some(estimation) = c.com_estimation.as_ref().filter(|_| !self.landed) {
             // The base's moment the law's model still misses, in Euler-rate force space: the
             // momentum residual (already net of the offset estimated so far), or `M w` of an

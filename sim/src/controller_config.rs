@@ -18,6 +18,7 @@
 //!   com_estimation: {enabled: true, time_constant: 0.5, limit: 0.15}
 //!   momentum_observer: {enabled: true, bandwidth: 80, actuator_lag: 0.008}
 //!   desaturation: {enabled: true, priority: [1, 1, 0, 0, 0, 2]}   # x y z roll pitch yaw, 0 first
+//!   bounded_acceleration: {enabled: true, attitude: 100, task: 1, rest: 0.01}
 //!   base_com: [0.0, 0.0, 0.0]   # m in R, where the estimate starts
 //! ```
 
@@ -28,7 +29,7 @@ use skyarm_controller::observer::Observer;
 use skyarm_controller::redundancy::{JointLimits, LevelPlatform, Posture};
 use skyarm_controller::rotor_identification::RotorIdentification;
 use skyarm_controller::rotor_lead::RotorLead;
-use skyarm_controller::{AttitudeTask, ComEstimation, Desaturation, MomentumObserver};
+use skyarm_controller::{AttitudeTask, BoundedAcceleration, ComEstimation, Desaturation, MomentumObserver};
 
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -49,6 +50,7 @@ pub struct ControllerConfig {
     pub posture: PostureConfig,
     pub momentum_observer: MomentumObserverConfig,
     pub desaturation: DesaturationConfig,
+    pub bounded_acceleration: BoundedAccelerationConfig,
     /// m in R: where the controller takes the base's centre of mass to be at the start.
     pub base_com: Option<[f64; 3]>,
 }
@@ -80,6 +82,19 @@ pub struct DesaturationConfig {
     pub enabled: Option<bool>,
     /// The level of each generalized force of the base (x, y, z, roll, pitch, yaw), 0 first.
     pub priority: Option<[u8; 6]>,
+}
+
+/// The joint acceleration bounded by the rotors (`skyarm_controller::bounded_acceleration`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BoundedAccelerationConfig {
+    pub enabled: Option<bool>,
+    /// The weights of the base's roll and pitch, the end effector's task and every coordinate.
+    pub attitude: Option<f64>,
+    pub task: Option<f64>,
+    pub rest: Option<f64>,
+    /// A fraction of the input range, [0, 0.4].
+    pub margin: Option<f64>,
 }
 
 /// The base's attitude as a second task (`skyarm_controller::attitude_task`).
@@ -313,6 +328,11 @@ impl ControllerConfig {
         check("momentum_observer.bandwidth", self.momentum_observer.bandwidth, 0.0, 500.0, true, "rad/s")?;
         check("momentum_observer.actuator_lag", self.momentum_observer.actuator_lag, 0.0, 0.5, false, "s")?;
         check("posture.gain", self.posture.gain, 0.0, 1e4, false, "1/s^2")?;
+        let b = &self.bounded_acceleration;
+        check("bounded_acceleration.attitude", b.attitude, 0.0, 1e6, false, "")?;
+        check("bounded_acceleration.task", b.task, 0.0, 1e6, false, "")?;
+        check("bounded_acceleration.rest", b.rest, 0.0, 1e6, true, "")?;
+        check("bounded_acceleration.margin", b.margin, 0.0, 0.4, false, "")?;
         for (axis, c) in self.base_com.iter().flatten().enumerate() {
             check(&format!("base_com[{axis}]"), Some(*c), -1.0, 1.0, false, "m")?;
         }
@@ -371,6 +391,13 @@ impl ControllerConfig {
         toggle(&mut settings.desaturation, self.desaturation.enabled, Desaturation::default);
         if let (Some(d), Some(p)) = (settings.desaturation.as_mut(), self.desaturation.priority) {
             d.priority = p;
+        }
+        toggle(&mut settings.bounded_acceleration, self.bounded_acceleration.enabled, BoundedAcceleration::default);
+        if let Some(b) = settings.bounded_acceleration.as_mut() {
+            set(&mut b.attitude, self.bounded_acceleration.attitude);
+            set(&mut b.task, self.bounded_acceleration.task);
+            set(&mut b.rest, self.bounded_acceleration.rest);
+            set(&mut b.margin, self.bounded_acceleration.margin);
         }
         if let Some(c) = self.base_com {
             settings.base_com = c;

@@ -16,8 +16,8 @@ use serde::Serialize;
 
 use super::montecarlo::{Study, run_study};
 use crate::controller_config::{
-    AttitudeConfig, ComEstimationConfig, ControllerConfig, DesaturationConfig, EstimatorConfig, JointLimitsConfig, MomentumObserverConfig,
-    ObserverConfig, PostureConfig, RotorIdentificationConfig, RotorLeadConfig,
+    AttitudeConfig, BoundedAccelerationConfig, ComEstimationConfig, ControllerConfig, DesaturationConfig, EstimatorConfig,
+    JointLimitsConfig, MomentumObserverConfig, ObserverConfig, PostureConfig, RotorIdentificationConfig, RotorLeadConfig,
 };
 use crate::{ParameterErrors, Scenario};
 
@@ -29,7 +29,7 @@ pub struct Variant {
 }
 
 /// The variants, the shipped controller first. "Whatever is added later" goes here.
-pub const VARIANTS: [Variant; 24] = [
+pub const VARIANTS: [Variant; 25] = [
     Variant { name: "shipped", what: "the controller as shipped", apply: |_| {} },
     Variant {
         name: "no_observer",
@@ -138,6 +138,11 @@ pub const VARIANTS: [Variant; 24] = [
         name: "with_desaturation",
         what: "a wrench the rotors cannot give scaled by priority, the thrust and the attitude kept (desaturation.rs; on with the IMU suite)",
         apply: |s| s.controller.desaturation = DesaturationConfig { enabled: Some(true), ..Default::default() },
+    },
+    Variant {
+        name: "no_bounded_acceleration",
+        what: "with the IMU suite, a wrench the rotors cannot give only desaturated by axes instead of the joint acceleration moved to the nearest the rotors can give, the attitude kept first (bounded_acceleration.rs)",
+        apply: |s| s.controller.bounded_acceleration = BoundedAccelerationConfig { enabled: Some(false), ..Default::default() },
     },
     Variant {
         name: "no_rotor_identification",
