@@ -3,7 +3,8 @@
 # the plain pseudo-inverse (no damping near singularities); eq. (17) z = -grad H without
 # self-motion damping (K_N = 0); H3 as eq. (20) reads (no 1/gamma^2, no bound on its
 # stiffness); H2's force inverse to
-# the distance all the way to 1 mm and its plain gradient on the attitude.
+# the distance all the way to 1 mm and its plain gradient on the attitude; the joint acceleration
+# not bounded by the rotors.
 # The paper gives no gains: eq. (12)-(13) critically damped at 10 rad/s (position) and
 # 15 rad/s (orientation), what this project flew before softening them; H1-H3 gains and the
 # maximum tilt are the defaults (docs/simulation.md).
@@ -13,6 +14,7 @@ controller:
   com_estimation: {enabled: false}
   rotor_lead: {enabled: false}
   inverse: {lambda_max: 0.0}
+  bounded_acceleration: {enabled: false}   # the allocation's plain clamp
   null_damping: 0.0
   joint_limits: {normalized: false, bounded: false}
   obstacle_avoidance: {closest_distance: 0.001, attitude_weight: 1.0}

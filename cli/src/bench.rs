@@ -35,6 +35,10 @@ pub struct Report {
     /// rotor lead, observer) in f64 and in f32, ns.
     pub controller_step: f64,
     pub controller_step_f32: f64,
+    /// f64, the same states asked to accelerate sideways at 3 g: the joint acceleration
+    /// bounded by the rotors (`bounded_acceleration.rs`) in the given fraction of the steps.
+    pub controller_step_saturated: f64,
+    pub controller_step_saturated_fraction: f64,
     /// The navigation filter (`skyarm_sim::sensors::navigation_times`): an IMU sample and a
     /// motion-capture fix 5 samples late, ns, in f64 (64 states kept, as the simulator) and
     /// f32 (16, as the firmware); and the controller step plus one fix, f64.
@@ -250,7 +254,8 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
     // Near hover: roll and pitch of the random states scaled down.
     let hover: Vec<Vec<f64>> =
         q.iter().map(|x| x.iter().enumerate().map(|(k, v)| if k == 3 || k == 4 { v * 0.1 } else { *v }).collect()).collect();
-    let (controller_step, controller_step_f32) = skyarm_sim::registry::find(info.name)?.controller_step_times(&hover, &qd, rounds);
+    let steps = skyarm_sim::registry::find(info.name)?.controller_step_times(&hover, &qd, rounds);
+    let (controller_step, controller_step_f32) = (steps.f64, steps.f32);
     let navigation_f64 = skyarm_sim::sensors::navigation_times::<f64, { skyarm_sim::sensors::HISTORY }>(rounds);
     let navigation_f32 = skyarm_sim::sensors::navigation_times::<f32, 16>(rounds);
     let mut plant = PlantStep::new(&model, &hover[0], 380.0);
@@ -277,6 +282,8 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
         speedup_f64: speedup,
         controller_step,
         controller_step_f32,
+        controller_step_saturated: steps.saturated,
+        controller_step_saturated_fraction: steps.saturated_fraction,
         navigation_f64,
         navigation_f32,
         controller_step_and_fix: controller_step + navigation_f64.fix,
@@ -327,6 +334,11 @@ pub fn render(r: &Report) -> String {
     out += &format!(
         "controller step {:.0} ns (f32: {:.0} ns), simulation step (RK4) {:.0} ns, code generation {:.1} ms\n",
         r.controller_step, r.controller_step_f32, r.sim_step, r.codegen_ms
+    );
+    out += &format!(
+        "controller step asked past the rotors {:.0} ns (the acceleration bounded in {:.0} % of the steps)\n",
+        r.controller_step_saturated,
+        100.0 * r.controller_step_saturated_fraction
     );
     out += &format!(
         "navigation filter: IMU sample {:.0} ns, fix 5 samples late {:.0} ns (f32: {:.0}, {:.0} ns); controller step plus a fix {:.0} ns\n",

@@ -122,7 +122,9 @@ impl Settings {
             attitude: None,
             momentum_observer: None,
             desaturation: None,
-            bounded_acceleration: None,
+            // On tuning seeds 1 and 2 (100 trials each) the default errors at k = 15 lose 1
+            // of 200 with it against 8, every realistic error at k = 5 10 against 33.
+            bounded_acceleration: Some(BoundedAcceleration::default()),
             period: 0.002,
             singularity_warning: 0.1,
             singularity_limit: 1e-3,
@@ -412,9 +414,8 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         // Eq. (8): [u; tau_arm] = K^-1 (M u_q + c + d + g), K = blockdiag(G_w, I), with the
         // observer's estimate taken out of what is asked of the plant.
         let (mut compensated, mut tau) = self.forces(q, qd, &uq);
-        if let Some(b) = &c.bounded
-            && bound_acceleration(b, k, &tau, c.inputs, &mut uq)
-        {
+        let bounded = c.bounded.as_ref().is_some_and(|b| bound_acceleration(b, k, &tau, c.inputs, &mut uq));
+        if bounded {
             (compensated, tau) = self.forces(q, qd, &uq);
         }
         if let Some(estimation) = c.com_estimation.as_ref().filter(|_| !self.landed) {
@@ -466,6 +467,7 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             report: Report {
                 clamped,
                 lead_clamped,
+                bounded,
                 unallocated,
                 position_error: task.position_error_squared.sqrt(),
                 orientation_error: task.orientation_error,

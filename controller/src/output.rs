@@ -13,6 +13,9 @@ pub struct Report<T> {
     /// How many rotor-speed commands the rotor lead clamped to a bound this step (its lead on
     /// a fast change asks for more than the rotor has: a saturation too).
     pub lead_clamped: usize,
+    /// The joint acceleration was moved to one the rotors can give this step
+    /// (`bounded_acceleration.rs`): eq. (11)'s asked more than they have.
+    pub bounded: bool,
     /// The base's generalized forces asked of the rotors less what the allocation gave
     /// within their bounds (zero unless saturated; desaturation puts it in the lateral force).
     pub unallocated: [T; 6],
@@ -47,6 +50,7 @@ impl<T: Real, const NQ: usize, const NU: usize> Default for Output<T, NQ, NU> {
         let report = Report {
             clamped: 0,
             lead_clamped: 0,
+            bounded: false,
             unallocated: [T::ZERO; 6],
             position_error: T::ZERO,
             orientation_error: T::ZERO,

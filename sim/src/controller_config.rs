@@ -266,6 +266,7 @@ impl ControllerConfig {
             obstacle_avoidance: AvoidanceConfig { closest_distance: Some(0.001), attitude_weight: Some(1.0), ..Default::default() },
             joint_limits: JointLimitsConfig { normalized: Some(false), bounded: Some(false), ..Default::default() },
             inverse: InverseConfig { lambda_max: Some(0.0), ..Default::default() },
+            bounded_acceleration: BoundedAccelerationConfig { enabled: Some(false), ..Default::default() },
             ..Default::default()
         }
     }

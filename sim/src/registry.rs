@@ -21,8 +21,19 @@ pub trait CompiledModel: Send + Sync {
     /// The model's controller with its default settings.
     fn controller(&self, precision: Precision) -> Box<dyn Flight>;
     /// ns per controller step in f64 and in f32, interleaved rounds, on the states
-    /// `(q[i], qd[i])` with the desired pose at each state's own end-effector.
-    fn controller_step_times(&self, q: &[Vec<f64>], qd: &[Vec<f64>], rounds: usize) -> (f64, f64);
+    /// `(q[i], qd[i])` with the desired pose at each state's own end-effector (and asked to
+    /// accelerate past the rotors, [`StepTimes`]).
+    fn controller_step_times(&self, q: &[Vec<f64>], qd: &[Vec<f64>], rounds: usize) -> StepTimes;
+}
+
+/// Medians of one controller step (ns): f64 and f32 at the given states, and f64 asked more
+/// than the rotors can give, with the fraction of those steps that bounded the acceleration.
+#[derive(Clone, Copy, Debug)]
+pub struct StepTimes {
+    pub f64: f64,
+    pub f32: f64,
+    pub saturated: f64,
+    pub saturated_fraction: f64,
 }
 
 struct Entry<M, const NQ: usize, const NU: usize> {
@@ -68,7 +79,7 @@ impl<M: Robot<NQ, NU>, const NQ: usize, const NU: usize> CompiledModel for Entry
         make_controller::<M, NQ, NU>(precision)
     }
 
-    fn controller_step_times(&self, q: &[Vec<f64>], qd: &[Vec<f64>], rounds: usize) -> (f64, f64) {
+    fn controller_step_times(&self, q: &[Vec<f64>], qd: &[Vec<f64>], rounds: usize) -> StepTimes {
         let (a, b) = (inputs::<M, f64, NQ, NU>(q, qd), inputs::<M, f32, NQ, NU>(q, qd));
         let mut c64 = Controller::<M, f64, NQ, NU>::default();
         let mut c32 = Controller::<M, f32, NQ, NU>::default();
@@ -81,8 +92,24 @@ impl<M: Robot<NQ, NU>, const NQ: usize, const NU: usize> CompiledModel for Entry
             let r = c32.step(black_box(&b.q[i]), black_box(&b.qd[i]), &b.desired[i], &mut out32);
             black_box((&r, &out32));
         };
-        let t = interleaved(rounds, a.q.len(), &mut [&mut step64, &mut step32]);
-        (median(&t[0]), median(&t[1]))
+        // The same states asked to accelerate sideways at 3 g: more than the rotors have, so
+        // every step bounds the joint acceleration (the QP of bounded_acceleration.rs).
+        let mut saturated = Controller::<M, f64, NQ, NU>::default();
+        let mut out = Output::default();
+        let sideways: Vec<Desired<f64>> = a.desired.iter().map(|d| Desired { acceleration: [3.0 * 9.81, 0.0, 0.0], ..*d }).collect();
+        let mut bounded = 0usize;
+        let mut step_saturated = |i: usize| {
+            let r = saturated.step(black_box(&a.q[i]), black_box(&a.qd[i]), &sideways[i], &mut out);
+            bounded += usize::from(r.is_ok() && out.report.bounded);
+            black_box((&r, &out));
+        };
+        let t = interleaved(rounds, a.q.len(), &mut [&mut step64, &mut step32, &mut step_saturated]);
+        StepTimes {
+            f64: median(&t[0]),
+            f32: median(&t[1]),
+            saturated: median(&t[2]),
+            saturated_fraction: bounded as f64 / ((rounds + 1) * a.q.len()) as f64,
+        }
     }
 }
 

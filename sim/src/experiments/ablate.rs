@@ -141,7 +141,7 @@ pub const VARIANTS: [Variant; 25] = [
     },
     Variant {
         name: "no_bounded_acceleration",
-        what: "with the IMU suite, a wrench the rotors cannot give only desaturated by axes instead of the joint acceleration moved to the nearest the rotors can give, the attitude kept first (bounded_acceleration.rs)",
+        what: "a wrench the rotors cannot give clamped (desaturated by axes with the IMU suite) instead of the joint acceleration moved to the nearest the rotors can give, the attitude kept first (bounded_acceleration.rs)",
         apply: |s| s.controller.bounded_acceleration = BoundedAccelerationConfig { enabled: Some(false), ..Default::default() },
     },
     Variant {

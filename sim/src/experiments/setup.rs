@@ -4,9 +4,7 @@ use skyarm_model::registry::ModelInfo;
 use skyarm_spec::Model;
 
 use skyarm_controller::rotor_identification::RotorIdentification;
-use skyarm_controller::{
-    BoundedAcceleration, ComEstimation, Desaturation, Estimator, LevelPlatform, MomentumObserver, Obstacle, Obstacles, Settings,
-};
+use skyarm_controller::{ComEstimation, Desaturation, Estimator, LevelPlatform, MomentumObserver, Obstacle, Obstacles, Settings};
 
 use crate::flight::{Flight, Precision};
 use crate::registry::CompiledModel;
@@ -144,11 +142,6 @@ pub fn configured(plantable: &Plantable, options: &RunOptions) -> (Box<dyn Fligh
                 // cannot hover): on tuning seed 1 at k = 3 and 5 this loses 3 and 38 of 100
                 // trials against 23 and 78 (docs/simulation.md, "What limits experiment III").
                 settings.desaturation = Some(Desaturation::default());
-                // Where the rotors cannot give the wrench, the joint acceleration nearest to
-                // the one asked that they can, the attitude kept first and the arm free to
-                // push the base: on tuning seeds 1 and 2 at k = 5 this loses 11 of 200
-                // against 33 (docs/simulation.md, "What limits experiment III").
-                settings.bounded_acceleration = Some(BoundedAcceleration::default());
                 // The base's centre of mass estimated in flight from the momentum residual's
                 // moment: the offset's moment the observer takes out anyway, but its inertia
                 // and translation-rotation coupling (2.1 and 0.47 times the model's at k = 5)
