@@ -71,6 +71,7 @@ pub fn command_json(c: &Command) -> Value {
         "joints": numbers(&c.joints),
         "clamped": c.clamped,
         "lead_clamped": c.lead_clamped,
+        "bounded": c.bounded,
         "unallocated": numbers(&c.unallocated),
         "position_error": number(c.position_error),
         "orientation_error": number(c.orientation_error),

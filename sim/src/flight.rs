@@ -24,6 +24,8 @@ pub struct Command {
     pub clamped: usize,
     /// Rotor-speed commands the rotor lead clamped to a bound.
     pub lead_clamped: usize,
+    /// The joint acceleration was moved to one the rotors can give (`Report::bounded`).
+    pub bounded: bool,
     /// The base's generalized forces the allocation could not give (`Report::unallocated`;
     /// NaN where the law allocates no wrench).
     pub unallocated: [f64; 6],
@@ -108,6 +110,7 @@ where
             joints: widen(out.joints()),
             clamped: r.clamped,
             lead_clamped: r.lead_clamped,
+            bounded: r.bounded,
             unallocated: r.unallocated.map(T::to_f64),
             position_error: r.position_error.to_f64(),
             orientation_error: r.orientation_error.to_f64(),

@@ -349,6 +349,7 @@ impl Flight for LqrHover {
             joints: w[nu..].to_vec(),
             clamped,
             lead_clamped: 0,
+            bounded: false,
             // The LQR commands inputs directly: it asks no wrench of an allocation.
             unallocated: [f64::NAN; 6],
             position_error,

@@ -149,7 +149,8 @@ fn a_replayed_trial_is_the_trial_of_the_study() {
 /// defaults (rotor lead, K_N = 16) fly a base with 8 % of its modelled inertia along the
 /// figure eight at the noise floor (k = 0 trials: 1 mm at worst, so 2 mm) without touching
 /// a rotor bound; the same controller without the lead (the paper's inner loop ignores the
-/// rotors' lag) chatters the rotors against their bounds and tracks ten times worse.
+/// rotors' lag) tracks ten times worse: its rotors chatter against their bounds, or, with
+/// the joint acceleration bounded by them (the default), the flight is lost.
 #[test]
 fn a_base_far_lighter_than_the_model_flies_with_the_rotor_lead() {
     skyarm_sim::install_compiled_models!(skyarm_generated);
@@ -168,14 +169,17 @@ fn a_base_far_lighter_than_the_model_flies_with_the_rotor_lead() {
     assert_eq!(lead.rotor_clamps, 0, "with the lead: {lead:?}");
     assert!(lead.max_position_error < 2e-3, "with the lead: {} m", lead.max_position_error);
     let lag = fly(Some(|c: &mut Settings| c.rotor_lead = None));
-    assert!(lag.rotor_clamps > 100, "without the lead: {lag:?}");
+    assert!(lag.rotor_clamps > 100 || lag.stop.is_some(), "without the lead: {lag:?}");
     assert!(lag.max_position_error > 10.0 * lead.max_position_error, "without the lead: {lag:?}");
 }
 
-/// A command far beyond the rotors (the end effector asked 0.3 m sideways at once): the plain
-/// clamp of six rotors leaves every axis of the wrench short, desaturation only the lateral
-/// force, and the report says by how much (`Report::unallocated`). Thrust, roll, pitch and yaw
-/// within 1e-9 of the largest shortfall: two 6 x 6 solves' round-off.
+/// A command far beyond the rotors (the end effector asked 0.3 m sideways at once), the joint
+/// acceleration not bounded by them: the plain clamp of six rotors leaves every axis of the
+/// wrench short, desaturation only the lateral force, and the report says by how much
+/// (`Report::unallocated`). Thrust, roll, pitch and yaw within 1e-9 of the largest shortfall:
+/// two 6 x 6 solves' round-off. With the acceleration bounded (the default) nothing is left
+/// unallocated: the acceleration itself was moved (`Report::bounded`), to within the QP's
+/// round-off (1e-9 N of the weight's 23 N).
 #[test]
 fn desaturation_gives_up_the_lateral_force_and_reports_it() {
     skyarm_sim::install_compiled_models!(skyarm_generated);
@@ -186,6 +190,13 @@ fn desaturation_gives_up_the_lateral_force_and_reports_it() {
     let (mut pos, rot) = c.end_effector(&q0);
     pos[0] += 0.3;
     let desired = Desired::at_rest(pos, rot);
+    let bounded = c.step(&q0, &qd, &desired).unwrap();
+    assert!(bounded.bounded && bounded.clamped == 0, "{bounded:?}");
+    assert!(bounded.unallocated.iter().all(|x| x.abs() < 1e-9), "{:?}", bounded.unallocated);
+    let mut settings = *c.settings();
+    settings.bounded_acceleration = None;
+    let mut c = p.controller(Precision::F64);
+    c.set_settings(settings);
     let clamped = c.step(&q0, &qd, &desired).unwrap();
     let largest = |w: &[f64]| w.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     assert!(clamped.clamped > 0 && largest(&clamped.unallocated[2..]) > 1e-3 * largest(&clamped.unallocated));

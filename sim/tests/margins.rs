@@ -4,7 +4,10 @@
 //! perturbation in the linear regime grows by the dominant mode's `|z|^(5 s / T)`, under
 //! `e^(1/2)` below the margin and over it above (or the flight stops). Checked at 0.9 and
 //! 1.1 times three kinds' margins on two models; and an error of zero magnitude is the
-//! nominal loop to round-off.
+//! nominal loop to round-off. The flights have the joint acceleration's bound by the rotors
+//! off (`bounded_acceleration.rs`): it acts only where a rotor reaches its bound, which no
+//! linearisation sees past, and there it holds flights the linear loop loses (tilthex_arm4
+//! at 1.1 times rotor 1's thrust-coefficient margin shrinks by 0.69 in 5 s with it).
 
 use skyarm_sim::Scenario;
 use skyarm_sim::margins::report::with_hover;
@@ -27,7 +30,9 @@ fn growth(hover: &Hover, kind: ErrorKind, m: f64) -> (f64, Option<String>) {
 fn check(model: &str, kinds: &[ErrorKind]) {
     skyarm_sim::install_compiled_models!(skyarm_generated);
     let threshold = (5.0 / GROWTH_HORIZON).exp();
-    with_hover(model, &Scenario::default(), None, |hover| {
+    let mut scenario = Scenario::default();
+    scenario.controller.bounded_acceleration.enabled = Some(false);
+    with_hover(model, &scenario, None, |hover| {
         for &kind in kinds {
             let found = margin(hover, kind);
             let value = found.value.unwrap_or_else(|| panic!("{model} {}: a margin in range ({})", found.kind, found.limited_by));

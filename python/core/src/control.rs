@@ -125,6 +125,7 @@ impl Controller {
         d.set_item("joints", numpy::PyArray1::from_vec(py, command.joints))?;
         d.set_item("clamped", command.clamped)?;
         d.set_item("lead_clamped", command.lead_clamped)?;
+        d.set_item("bounded", command.bounded)?;
         d.set_item("unallocated", numpy::PyArray1::from_vec(py, command.unallocated.to_vec()))?;
         d.set_item("position_error", command.position_error)?;
         d.set_item("orientation_error", command.orientation_error)?;
