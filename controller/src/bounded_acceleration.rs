@@ -69,7 +69,9 @@ pub fn bound_acceleration<T: Real, const NQ: usize, const NU: usize>(
     (low, high): (T, T),
     uq: &mut [T; NQ],
 ) -> bool {
-    let room = c.margin * (high - low);
+    // No margin from a range without an upper bound (a spec may leave `u_max` out).
+    let range = high - low;
+    let room = if range.is_finite() { c.margin * range } else { T::ZERO };
     let (low, high) = (low + room, high - room);
     let g = k.allocation.as_flattened();
     let wrench: [T; 6] = core::array::from_fn(|r| tau[r]);
@@ -312,6 +314,30 @@ mod tests {
                 assert!(u >= low - tol && u <= high + tol, "{u} not in [{low}, {high}]");
             }
         }
+    }
+
+    /// A spec without an upper bound on the inputs (`u_max` infinite): only the lower bound
+    /// binds, with no margin, and every moved acceleration stays finite and fits it.
+    #[test]
+    fn an_absent_upper_bound_binds_nothing() {
+        let mut rng = Lcg(5);
+        let low = Model::PARAMETERS.u_min;
+        let c = BoundedCoefficients::new(&BoundedAcceleration::default());
+        let mut moved = 0;
+        for _ in 0..300 {
+            let (k, tau) = random_case(&mut rng, 1.0);
+            let mut uq = [0.0; NQ];
+            if !bound_acceleration(&c, &k, &tau, (low, f64::INFINITY), &mut uq) {
+                assert!(inputs(&k, &tau).iter().all(|&u| u >= low));
+                continue;
+            }
+            moved += 1;
+            assert!(uq.iter().all(|a| a.is_finite()), "{uq:?}");
+            let moved_tau: [f64; NQ] = core::array::from_fn(|i| tau[i] + row_dot(&k.mass_matrix[i], &uq));
+            let tol = 1e-12 * inputs(&k, &tau).iter().fold(1.0f64, |a, u| a.max(u.abs()));
+            assert!(inputs(&k, &moved_tau).iter().all(|&u| u >= low - tol), "{:?}", inputs(&k, &moved_tau));
+        }
+        assert!(moved > 30, "only {moved} of 300 asks leave the lower bound");
     }
 
     /// The attitude is what is given up last: over saturated cases, the moved acceleration
