@@ -113,6 +113,23 @@ fn bad_scenarios_and_arguments_are_refused() {
     refuses(&["montecarlo", "--k", "25"], "--k");
 }
 
+/// Every study model (specs nobody tuned on, some without an upper rotor bound) holds two
+/// trials at k = 1 with the shipped controller: a law that breaks on a model it was not
+/// tuned on (a non-finite first step, a loss at hover) fails here.
+#[test]
+fn every_study_model_flies_at_k_1() {
+    let out = std::env::temp_dir().join(format!("skyarm-cli-study-models-{}", std::process::id()));
+    let models = skyarm_cli::study_models();
+    assert!(!models.is_empty());
+    for name in models.iter().map(|m| m.info().name) {
+        let (code, stdout, err) = skyarm(&["montecarlo", "--model", name, "--trials", "2", "--k", "1", "--out", out.to_str().unwrap()]);
+        assert_eq!(code, 0, "{name}: {err}");
+        let line = stdout.lines().find(|l| l.contains("unstable of")).unwrap_or_else(|| panic!("{name}: {stdout}"));
+        let after = line.split(':').nth(1).unwrap_or("").trim_start();
+        assert!(after.starts_with("0 unstable of"), "{name}: {line}");
+    }
+}
+
 /// The shipped scenarios load and fly (one trial each), the ablations write their summary
 /// with every documented key, and the experiments fly another model.
 #[test]
