@@ -21,7 +21,6 @@
 
 use skyarm_model::{Quantities, Real, cholesky};
 
-use crate::allocation::minimum_norm_inputs;
 use crate::equations::row_dot;
 
 /// The weights of `H`: relative, dimensionless (accelerations in the model's units).
@@ -73,13 +72,12 @@ pub fn bound_acceleration<T: Real, const NQ: usize, const NU: usize>(
     let range = high - low;
     let room = if range.is_finite() { c.margin * range } else { T::ZERO };
     let (low, high) = (low + room, high - room);
-    let g = k.allocation.as_flattened();
-    let wrench: [T; 6] = core::array::from_fn(|r| tau[r]);
-    let mut u0 = [T::ZERO; NU];
-    if minimum_norm_inputs(g, &wrench, &mut u0).is_err() || u0.iter().all(|&u| u >= low && u <= high) {
+    let Some(inverse) = MinimumNorm::new(&k.allocation) else { return false };
+    let u0 = inverse.inputs(core::array::from_fn(|r| tau[r]));
+    if u0.iter().all(|&u| u >= low && u <= high) {
         return false;
     }
-    let Some(b) = input_map(k) else { return false };
+    let b = input_map(&inverse, k);
     let Some(h) = cholesky::factor(&weighted_metric(c, k)) else { return false };
     // X_i = H^-1 B_i^T, Q_ij = B_i X_j.
     let x: [[T; NQ]; NU] = core::array::from_fn(|i| cholesky::solve(&h, b[i]));
@@ -96,19 +94,54 @@ pub fn bound_acceleration<T: Real, const NQ: usize, const NU: usize>(
     true
 }
 
+/// The allocation's minimum-norm inverse from one factorisation of `G G^T`: each column's
+/// inputs as `allocation::minimum_norm_inputs` computes them, the same operations in the
+/// same order (the same bits: a unit test holds them to it), without factoring again per
+/// column.
+struct MinimumNorm<'a, T, const NU: usize> {
+    g: &'a [[T; NU]; 6],
+    l: [[T; 6]; 6],
+}
+
+impl<'a, T: Real, const NU: usize> MinimumNorm<'a, T, NU> {
+    fn new(g: &'a [[T; NU]; 6]) -> Option<Self> {
+        let mut gram = [[T::ZERO; 6]; 6];
+        for r in 0..6 {
+            for c in 0..=r {
+                let mut s = T::ZERO;
+                for k in 0..NU {
+                    s += g[r][k] * g[c][k];
+                }
+                gram[r][c] = s;
+                gram[c][r] = s;
+            }
+        }
+        Some(MinimumNorm { g, l: cholesky::factor(&gram)? })
+    }
+
+    /// `G^T (G G^T)^-1 w`.
+    fn inputs(&self, w: [T; 6]) -> [T; NU] {
+        let y = cholesky::solve(&self.l, w);
+        core::array::from_fn(|k| {
+            let mut s = T::ZERO;
+            for r in 0..6 {
+                s += self.g[r][k] * y[r];
+            }
+            s
+        })
+    }
+}
+
 /// `B = G^# M_b`, row `i` the change of input `i` per unit of each coordinate's acceleration.
-fn input_map<T: Real, const NQ: usize, const NU: usize>(k: &Quantities<T, NQ, NU>) -> Option<[[T; NQ]; NU]> {
-    let g = k.allocation.as_flattened();
+fn input_map<T: Real, const NQ: usize, const NU: usize>(inverse: &MinimumNorm<'_, T, NU>, k: &Quantities<T, NQ, NU>) -> [[T; NQ]; NU] {
     let mut b = [[T::ZERO; NQ]; NU];
-    let mut column = [T::ZERO; NU];
     for j in 0..NQ {
-        let m: [T; 6] = core::array::from_fn(|r| k.mass_matrix[r][j]);
-        minimum_norm_inputs(g, &m, &mut column).ok()?;
+        let column = inverse.inputs(core::array::from_fn(|r| k.mass_matrix[r][j]));
         for i in 0..NU {
             b[i][j] = column[i];
         }
     }
-    Some(b)
+    b
 }
 
 /// `H = w_a S^T S + w_e J^T J + w_r 1`.
@@ -207,6 +240,7 @@ fn solve_active<T: Real, const NU: usize>(q: &[[T; NU]; NU], bounds: &[(T, T); N
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::allocation::minimum_norm_inputs;
     use skyarm_generated::tilthex_arm4::{Model, NQ, NU};
     use skyarm_model::{Kernels, Robot};
 
@@ -241,6 +275,24 @@ mod tests {
         u
     }
 
+    /// One factorisation gives each column's inputs bit for bit as the allocation's
+    /// `minimum_norm_inputs` does.
+    #[test]
+    fn the_minimum_norm_columns_are_the_allocations() {
+        let mut rng = Lcg(13);
+        for _ in 0..200 {
+            let (k, tau) = random_case(&mut rng, 1.0);
+            let inverse = MinimumNorm::new(&k.allocation).unwrap();
+            assert_eq!(inverse.inputs(core::array::from_fn(|r| tau[r])).map(f64::to_bits), inputs(&k, &tau).map(f64::to_bits));
+            let b = input_map(&inverse, &k);
+            for j in 0..NQ {
+                let column: [f64; NQ] = core::array::from_fn(|i| k.mass_matrix[i][j]);
+                let expected = inputs(&k, &column);
+                assert!((0..NU).all(|i| b[i][j].to_bits() == expected[i].to_bits()), "column {j}");
+            }
+        }
+    }
+
     /// The dual's minimiser satisfies the primal's optimality conditions: with
     /// `d = -H^-1 B^T nu` the inputs `u_0 + B d` lie within the bounds, an input whose
     /// multiplier is positive (negative) sits on its upper (lower) bound, and the set settles
@@ -256,7 +308,7 @@ mod tests {
         for _ in 0..2000 {
             let (k, tau) = random_case(&mut rng, 1.5);
             let u0 = inputs(&k, &tau);
-            let b = input_map(&k).unwrap();
+            let b = input_map(&MinimumNorm::new(&k.allocation).unwrap(), &k);
             let h = cholesky::factor(&weighted_metric(&c, &k)).unwrap();
             let x: [[f64; NQ]; NU] = core::array::from_fn(|i| cholesky::solve(&h, b[i]));
             let q: [[f64; NU]; NU] = core::array::from_fn(|i| core::array::from_fn(|j| row_dot(&b[i], &x[j])));
