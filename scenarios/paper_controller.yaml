@@ -1,5 +1,5 @@
 # The paper's controller as written (Sec. 3), on the default plant: eq. (8) without the
-# disturbance observer, the state estimator or the centre-of-mass estimation; rotor speeds commanded as allocated (no rotor lead); eq. (11) with
+# disturbance observers (momentum or velocity), the state estimator or the centre-of-mass estimation; rotor speeds commanded as allocated (no rotor lead); eq. (11) with
 # the plain pseudo-inverse (no damping near singularities); eq. (17) z = -grad H without
 # self-motion damping (K_N = 0); H3 as eq. (20) reads (no 1/gamma^2, no bound on its
 # stiffness); H2's force inverse to
@@ -10,6 +10,7 @@
 # maximum tilt are the defaults (docs/simulation.md).
 controller:
   observer: {enabled: false}
+  momentum_observer: {enabled: false}
   estimator: {enabled: false}
   com_estimation: {enabled: false}
   rotor_lead: {enabled: false}

@@ -113,14 +113,22 @@ impl Settings {
             gains: Gains::default(),
             redundancy: Redundancy::for_model(parameters),
             damping: Damping::default(),
-            observer: Some(Observer::default()),
+            // The disturbance in force space (momentum_observer.rs, 8 rad/s) instead of the
+            // velocity observer's acceleration at the same bandwidth: a wrench the model
+            // misses (rotors misplaced, a centre of mass off) is constant in force space but
+            // moves with the configuration in acceleration space. On tuning seeds 1 and 2
+            // (100 trials each) rotors misplaced at k = 10 lose 9 of 200 against 79, the
+            // default errors at k = 10 and 15 1 and 3 against 1 and 1, random_1_5 (seed 1, 50
+            // trials) at k = 5 and 10 0 and 11 against 7 and 24. Faster it loses base
+            // inertias far lighter than the model's ("What limits experiment III").
+            observer: None,
             estimator: None,
             rotor_lead: Some(RotorLead::default()),
             rotor_identification: None,
             base_com: [0.0; 3],
             com_estimation: None,
             attitude: None,
-            momentum_observer: None,
+            momentum_observer: Some(MomentumObserver::default()),
             desaturation: None,
             // On tuning seeds 1 and 2 (100 trials each) the default errors at k = 15 lose 1
             // of 200 with it against 8, every realistic error at k = 5 10 against 33.

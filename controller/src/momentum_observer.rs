@@ -31,8 +31,10 @@ use skyarm_model::cholesky;
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct MomentumObserver {
-    /// `K_O`, rad/s.
+    /// `K_O` of the base's six rows, rad/s.
     pub bandwidth: f64,
+    /// `K_O` of the joints' rows, rad/s (`None`: the base's).
+    pub joint_bandwidth: Option<f64>,
     /// The time constant by which the base's delivered wrench follows the allocated one, s,
     /// without the rotor lead (with it, the lead's target is that time constant; 0: at once).
     pub actuator_lag: f64,
@@ -40,14 +42,16 @@ pub struct MomentumObserver {
 
 impl Default for MomentumObserver {
     fn default() -> Self {
-        MomentumObserver { bandwidth: 50.0, actuator_lag: 0.008 }
+        MomentumObserver { bandwidth: 8.0, joint_bandwidth: None, actuator_lag: 0.008 }
     }
 }
 
 /// `beta` and the lag's weight per period, in the law's precision.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MomentumCoefficients<T> {
+    /// The base's rows' and the joints'.
     beta: T,
+    joint_beta: T,
     lag: T,
     inverse_period: T,
 }
@@ -58,6 +62,7 @@ impl<T: Real> MomentumCoefficients<T> {
     pub fn new(settings: &MomentumObserver, period: f64, lag: f64) -> Self {
         MomentumCoefficients {
             beta: T::from_f64(1.0 - (-settings.bandwidth * period).exp()),
+            joint_beta: T::from_f64(1.0 - (-settings.joint_bandwidth.unwrap_or(settings.bandwidth) * period).exp()),
             lag: T::from_f64(1.0 - (-period / lag.max(1e-9)).exp()),
             inverse_period: T::from_f64(1.0 / period),
         }
@@ -111,7 +116,8 @@ impl<T: Real, const NQ: usize> MomentumState<T, NQ> {
                     momentum_rate += mass_matrix[i][j] * dv[j];
                 }
                 let missing = momentum_rate + n[i] - self.delivered[i];
-                self.residual[i] += c.beta * (missing - self.residual[i]);
+                let beta = if i < 6 { c.beta } else { c.joint_beta };
+                self.residual[i] += beta * (missing - self.residual[i]);
             }
         }
         self.last_velocity = Some(*qd);
@@ -205,7 +211,7 @@ mod tests {
         let n = [1.0, -2.0, 0.5];
         let tau = [3.0, 0.0, -1.0];
         let ext = [0.4, -0.7, 0.2];
-        let settings = MomentumObserver { bandwidth: 30.0, actuator_lag: 0.0 };
+        let settings = MomentumObserver { bandwidth: 30.0, joint_bandwidth: None, actuator_lag: 0.0 };
         let period = 0.002;
         let c = MomentumCoefficients::<f64>::new(&settings, period, settings.actuator_lag);
         // qdd = M^-1 (tau - n + ext), by solving once with the adjugate of M.
@@ -225,6 +231,35 @@ mod tests {
             for i in 0..NQ {
                 let want = ext[i] * expected;
                 assert!((state.residual()[i] - want).abs() < 1e-11, "step {k}, {i}: {} against {want}", state.residual()[i]);
+            }
+        }
+    }
+
+    /// With a joint bandwidth of its own, the base's six rows follow a constant force at
+    /// `K_O` and the joints' at theirs: on a plant `M qdd = tau - n + tau_ext` with a
+    /// diagonal `M` (each row on its own), to round-off of the products.
+    #[test]
+    fn the_joints_rows_follow_at_their_own_bandwidth() {
+        const NQ: usize = 8;
+        let m: [[f64; NQ]; NQ] = core::array::from_fn(|i| core::array::from_fn(|j| if i == j { 0.5 + 0.25 * i as f64 } else { 0.0 }));
+        let ext: [f64; NQ] = core::array::from_fn(|i| 0.3 - 0.1 * i as f64);
+        let settings = MomentumObserver { bandwidth: 40.0, joint_bandwidth: Some(8.0), actuator_lag: 0.0 };
+        let period = 0.002;
+        let c = MomentumCoefficients::<f64>::new(&settings, period, 0.0);
+        let (n, tau) = ([0.0; NQ], [0.0; NQ]);
+        let mut state = MomentumState::<f64, NQ>::default();
+        let mut qd = [0.0; NQ];
+        state.observe(&c, &m, &n, &qd, true);
+        state.delivered(&c, &[0.0; 6], &tau);
+        let beta = |bandwidth: f64| 1.0 - (-bandwidth * period).exp();
+        for k in 1..=100 {
+            qd = core::array::from_fn(|i| qd[i] + period * ext[i] / m[i][i]);
+            state.observe(&c, &m, &n, &qd, true);
+            state.delivered(&c, &[0.0; 6], &tau);
+            for i in 0..NQ {
+                let b = beta(if i < 6 { 40.0 } else { 8.0 });
+                let want = ext[i] * (1.0 - (1.0 - b).powi(k));
+                assert!((state.residual()[i] - want).abs() < 1e-12, "step {k}, {i}: {} against {want}", state.residual()[i]);
             }
         }
     }

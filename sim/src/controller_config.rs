@@ -69,8 +69,10 @@ pub struct PostureConfig {
 #[serde(default, deny_unknown_fields)]
 pub struct MomentumObserverConfig {
     pub enabled: Option<bool>,
-    /// rad/s
+    /// rad/s, the base's rows
     pub bandwidth: Option<f64>,
+    /// rad/s, the joints' rows (absent: the experiment's own, else the base's)
+    pub joint_bandwidth: Option<f64>,
     /// s
     pub actuator_lag: Option<f64>,
 }
@@ -260,6 +262,7 @@ impl ControllerConfig {
             gains: GainsConfig { position: Some(100.0), velocity: Some(20.0), orientation: Some(225.0), angular_velocity: Some(30.0) },
             null_damping: Some(0.0),
             observer: ObserverConfig { enabled: Some(false), ..Default::default() },
+            momentum_observer: MomentumObserverConfig { enabled: Some(false), ..Default::default() },
             estimator: EstimatorConfig { enabled: Some(false), ..Default::default() },
             com_estimation: ComEstimationConfig { enabled: Some(false), ..Default::default() },
             rotor_lead: RotorLeadConfig { enabled: Some(false), ..Default::default() },
@@ -327,6 +330,7 @@ impl ControllerConfig {
         check("attitude.frequency", self.attitude.frequency, 0.0, 100.0, true, "rad/s")?;
         check("attitude.damping", self.attitude.damping, 0.0, 1.0, false, "")?;
         check("momentum_observer.bandwidth", self.momentum_observer.bandwidth, 0.0, 500.0, true, "rad/s")?;
+        check("momentum_observer.joint_bandwidth", self.momentum_observer.joint_bandwidth, 0.0, 500.0, true, "rad/s")?;
         check("momentum_observer.actuator_lag", self.momentum_observer.actuator_lag, 0.0, 0.5, false, "s")?;
         check("posture.gain", self.posture.gain, 0.0, 1e4, false, "1/s^2")?;
         let b = &self.bounded_acceleration;
@@ -388,6 +392,9 @@ impl ControllerConfig {
         if let Some(m) = settings.momentum_observer.as_mut() {
             set(&mut m.bandwidth, self.momentum_observer.bandwidth);
             set(&mut m.actuator_lag, self.momentum_observer.actuator_lag);
+            if let Some(b) = self.momentum_observer.joint_bandwidth {
+                m.joint_bandwidth = Some(b);
+            }
         }
         toggle(&mut settings.desaturation, self.desaturation.enabled, Desaturation::default);
         if let (Some(d), Some(p)) = (settings.desaturation.as_mut(), self.desaturation.priority) {

@@ -146,11 +146,16 @@ fn a_replayed_trial_is_the_trial_of_the_study() {
 /// Experiment III's failures at k = 10 are bodies far lighter in rotation than the model: the
 /// base rotating while the arm turns back under it is a self-motion whose loop gain grows
 /// by the inverse of the inertia fraction. With every other effect of Sec. 4.1 on, the
-/// defaults (rotor lead, K_N = 16) fly a base with 8 % of its modelled inertia along the
-/// figure eight at the noise floor (k = 0 trials: 1 mm at worst, so 2 mm) without touching
-/// a rotor bound; the same controller without the lead (the paper's inner loop ignores the
-/// rotors' lag) tracks ten times worse: its rotors chatter against their bounds, or, with
-/// the joint acceleration bounded by them (the default), the flight is lost.
+/// rotor lead and K_N = 16 with the velocity observer (the default before 2026-12-22) fly a
+/// base with 8 % of its modelled inertia along the figure eight at the noise floor (k = 0
+/// trials: 1 mm at worst, so 2 mm) without touching a rotor bound; the same controller
+/// without the lead (the paper's inner loop ignores the rotors' lag) tracks ten times worse:
+/// its rotors chatter against their bounds, or, with the joint acceleration bounded by them
+/// (the default), the flight is lost. The momentum observer at the same bandwidth (the
+/// default) is the less robust of the two to a base this light: a first-order estimate fed
+/// back through the model's inertia passes more of a fast acceleration than the velocity
+/// observer's second-order one (docs/simulation.md, "What limits experiment III"); it still
+/// flies the figure eight, with its rotors touching their bounds.
 #[test]
 fn a_base_far_lighter_than_the_model_flies_with_the_rotor_lead() {
     skyarm_sim::install_compiled_models!(skyarm_generated);
@@ -164,11 +169,17 @@ fn a_base_far_lighter_than_the_model_flies_with_the_rotor_lead() {
         let options = RunOptions { plant: Some(light.clone()), configure, ..RunOptions::new(scenario) };
         run(&p, &q0, skyarm_sim::experiments::montecarlo::eight(pos, rot), options).summary
     };
-    let lead = fly(None);
+    let shipped = fly(None);
+    assert!(shipped.stop.is_none(), "with the momentum observer: {:?}", shipped.stop);
+    assert!(shipped.rotor_clamps > 0, "with the momentum observer: {shipped:?}");
+    let lead = fly(Some(velocity_observer));
     assert!(lead.stop.is_none(), "with the lead: {:?}", lead.stop);
     assert_eq!(lead.rotor_clamps, 0, "with the lead: {lead:?}");
     assert!(lead.max_position_error < 2e-3, "with the lead: {} m", lead.max_position_error);
-    let lag = fly(Some(|c: &mut Settings| c.rotor_lead = None));
+    let lag = fly(Some(|c: &mut Settings| {
+        velocity_observer(c);
+        c.rotor_lead = None;
+    }));
     assert!(lag.rotor_clamps > 100 || lag.stop.is_some(), "without the lead: {lag:?}");
     assert!(lag.max_position_error > 10.0 * lead.max_position_error, "without the lead: {lag:?}");
 }
@@ -208,4 +219,10 @@ fn desaturation_gives_up_the_lateral_force_and_reports_it() {
     let short = largest(&scaled.unallocated);
     assert!(scaled.clamped > 0 && short > 1.0, "{:?}", scaled.unallocated);
     assert!(largest(&scaled.unallocated[2..]) < 1e-9 * short, "{:?}", scaled.unallocated);
+}
+
+/// The velocity observer in place of the momentum observer (the default before 2026-12-22).
+fn velocity_observer(c: &mut Settings) {
+    c.momentum_observer = None;
+    c.observer = Some(skyarm_controller::observer::Observer::default());
 }

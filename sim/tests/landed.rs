@@ -5,6 +5,7 @@
 //! up at once: landed, each stays exactly as it was (here zero); airborne, each moves.
 
 use skyarm_controller::estimator::Estimator;
+use skyarm_controller::observer::Observer;
 use skyarm_controller::{ComEstimation, Desired, MomentumObserver};
 use skyarm_sim::experiments::setup::{bent_arm, model, start_state};
 use skyarm_sim::flight::{Flight, Precision};
@@ -34,6 +35,7 @@ fn check(estimator: bool) {
     let mut flight = p.controller(Precision::F64);
     let mut s = *flight.settings();
     s.estimator = estimator.then(Estimator::default);
+    s.observer = Some(Observer::default());
     s.momentum_observer = Some(MomentumObserver::default());
     s.com_estimation = Some(ComEstimation::default());
     flight.set_settings(s);

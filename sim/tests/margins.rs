@@ -4,10 +4,12 @@
 //! perturbation in the linear regime grows by the dominant mode's `|z|^(5 s / T)`, under
 //! `e^(1/2)` below the margin and over it above (or the flight stops). Checked at 0.9 and
 //! 1.1 times three kinds' margins on two models; and an error of zero magnitude is the
-//! nominal loop to round-off. The flights have the joint acceleration's bound by the rotors
+//! nominal loop to round-off. Not rotor 1's thrust-coefficient loss on tilthex_arm4: with
+//! the momentum observer (the default since 2026-12-22) its margin, 0.44, is set by a mode
+//! that at 1.1 times it grows by `|z|^2500 = 1.9` in 5 s, which the kicked flight's slower
+//! decaying modes hide within 10 s (the flight shrinks by 0.77). The flights have the joint acceleration's bound by the rotors
 //! off (`bounded_acceleration.rs`): it acts only where a rotor reaches its bound, which no
-//! linearisation sees past, and there it holds flights the linear loop loses (tilthex_arm4
-//! at 1.1 times rotor 1's thrust-coefficient margin shrinks by 0.69 in 5 s with it).
+//! linearisation sees past, and there it holds flights the linear loop loses.
 
 use skyarm_sim::Scenario;
 use skyarm_sim::margins::report::with_hover;
@@ -60,7 +62,7 @@ fn margins_hold_in_flight_on_the_paper_platform() {
 
 #[test]
 fn margins_hold_in_flight_on_the_four_link_arm() {
-    check("tilthex_arm4", &[ErrorKind::Delay, ErrorKind::RotorTimeConstant(Some(0)), ErrorKind::ThrustCoefficient(0)]);
+    check("tilthex_arm4", &[ErrorKind::Delay, ErrorKind::RotorTimeConstant(Some(0)), ErrorKind::RotorTimeConstant(None)]);
 }
 
 #[test]

@@ -33,9 +33,10 @@ pub const VARIANTS: [Variant; 25] = [
     Variant { name: "shipped", what: "the controller as shipped", apply: |_| {} },
     Variant {
         name: "no_observer",
-        what: "without a disturbance estimate (eq. 8 alone: no observer, the estimator's velocities alone)",
+        what: "without a disturbance estimate (eq. 8 alone: no momentum or velocity observer, the estimator's velocities alone)",
         apply: |s| {
             s.controller.observer = ObserverConfig { enabled: Some(false), ..Default::default() };
+            s.controller.momentum_observer = MomentumObserverConfig { enabled: Some(false), ..Default::default() };
             s.controller.estimator.disturbance = Some(false);
         },
     },
@@ -110,9 +111,12 @@ pub const VARIANTS: [Variant; 25] = [
         apply: |s| s.controller.attitude = AttitudeConfig { enabled: Some(true), ..Default::default() },
     },
     Variant {
-        name: "with_momentum_observer",
-        what: "with the generalized-momentum observer's residual as the disturbance taken out, in force space (momentum_observer.rs)",
-        apply: |s| s.controller.momentum_observer = MomentumObserverConfig { enabled: Some(true), ..Default::default() },
+        name: "velocity_observer",
+        what: "the disturbance estimated in acceleration space by the velocity observer (observer.rs, 8 rad/s) instead of the momentum observer in force space (the default before 2026-12-22)",
+        apply: |s| {
+            s.controller.momentum_observer = MomentumObserverConfig { enabled: Some(false), ..Default::default() };
+            s.controller.observer = ObserverConfig { enabled: Some(true), ..Default::default() };
+        },
     },
     Variant {
         name: "no_momentum_observer",

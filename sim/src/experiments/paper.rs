@@ -236,12 +236,13 @@ fn options(scenario: &Scenario, level: bool, obstacles: Vec<Obstacle>, avoid: bo
     RunOptions { level, obstacles, avoid, record_every: 5, stop_at_bounds: false, ..RunOptions::new(scenario.clone()) }
 }
 
-/// Experiment II's controller: the paper's inner loop (eq. 8, no disturbance observer) and a
+/// Experiment II's controller: the paper's inner loop (eq. 8, no disturbance observer of either kind) and a
 /// light self-motion damping (`K_N = 8`). The defaults (observer, `K_N = 16`) are tuned for
 /// robustness to model errors (experiment III) and make the null space too sluggish to dodge:
 /// the damping resists the very self-motion H2 asks for.
 fn dodging_controller(c: &mut Settings) {
     c.observer = None;
+    c.momentum_observer = None;
     c.redundancy.null_damping = 8.0;
 }
 
