@@ -39,6 +39,12 @@ pub struct Report {
     /// bounded by the rotors (`bounded_acceleration.rs`) in the given fraction of the steps.
     pub controller_step_saturated: f64,
     pub controller_step_saturated_fraction: f64,
+    /// f64 with the velocity observer in place of the momentum observer, interleaved.
+    pub controller_step_velocity_observer: f64,
+    /// f64 along a smooth path (`skyarm_sim::registry::StepTimes::smooth`), with the
+    /// momentum observer and with the velocity observer, interleaved.
+    pub controller_step_smooth: f64,
+    pub controller_step_smooth_velocity_observer: f64,
     /// The navigation filter (`skyarm_sim::sensors::navigation_times`): an IMU sample and a
     /// motion-capture fix 5 samples late, ns, in f64 (64 states kept, as the simulator) and
     /// f32 (16, as the firmware); and the controller step plus one fix, f64.
@@ -284,6 +290,9 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
         controller_step_f32,
         controller_step_saturated: steps.saturated,
         controller_step_saturated_fraction: steps.saturated_fraction,
+        controller_step_velocity_observer: steps.velocity_observer,
+        controller_step_smooth: steps.smooth,
+        controller_step_smooth_velocity_observer: steps.smooth_velocity_observer,
         navigation_f64,
         navigation_f32,
         controller_step_and_fix: controller_step + navigation_f64.fix,
@@ -336,9 +345,14 @@ pub fn render(r: &Report) -> String {
         r.controller_step, r.controller_step_f32, r.sim_step, r.codegen_ms
     );
     out += &format!(
-        "controller step asked past the rotors {:.0} ns (the acceleration bounded in {:.0} % of the steps)\n",
+        "controller step asked past the rotors {:.0} ns (the acceleration bounded in {:.0} % of the steps); with the velocity observer {:.0} ns\n",
         r.controller_step_saturated,
-        100.0 * r.controller_step_saturated_fraction
+        100.0 * r.controller_step_saturated_fraction,
+        r.controller_step_velocity_observer
+    );
+    out += &format!(
+        "controller step along a smooth path {:.0} ns (with the velocity observer {:.0} ns)\n",
+        r.controller_step_smooth, r.controller_step_smooth_velocity_observer
     );
     out += &format!(
         "navigation filter: IMU sample {:.0} ns, fix 5 samples late {:.0} ns (f32: {:.0}, {:.0} ns); controller step plus a fix {:.0} ns\n",

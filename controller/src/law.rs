@@ -448,8 +448,15 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
             .map_err(|_| ControlFault::Allocation)?;
         let given: [T; 6] = core::array::from_fn(|r| row_dot(&k.allocation[r], &rotors));
         let unallocated = core::array::from_fn(|r| wrench[r] - given[r]);
+        // What the model expects the plant to do feeds an acceleration observer only: with
+        // none running, the momentum observer records the delivered force and nothing
+        // factors `M`.
         let expected = match &c.momentum {
-            Some(m) => self.momentum.allocated(m, k, &given, &tau, &compensated),
+            Some(m) if c.estimator.is_some() || c.observer.is_some() => self.momentum.allocated(m, k, &given, &tau, &compensated),
+            Some(m) => {
+                self.momentum.delivered(m, &given, &tau);
+                compensated
+            }
             None => compensated,
         };
         let mut lead_clamped = 0;

@@ -1,7 +1,11 @@
 //! The controller of Ryll et al. 2018, Sec. 3, on a compiled model: exact feedback
 //! linearisation of the whole aerial manipulator (eq. 8), end-effector tracking with the
-//! redundancy resolved in the task's null space (eq. 11-14, 17-20), and two additions, each
-//! switchable: an extended-state observer and a rotor-lag lead.
+//! redundancy resolved in the task's null space (eq. 11-14, 17-20), and additions the paper
+//! does not have, each switchable in [`Settings`]: on by default the generalized-momentum
+//! observer (the force the model misses, taken out in force space), the rotor-lag lead and
+//! the joint acceleration bounded by the rotors; on where a flight stack's sensing asks for
+//! them the state estimator, the navigation filter, desaturation by priority, the rotors'
+//! lags and the base's centre of mass identified in flight (docs/simulation.md lists them).
 //!
 //! `#![no_std]` and allocation-free: a [`Controller`] is generic over the model (any
 //! `M: skyarm_model::Robot<NQ, NU>`, such as a generated module's `Model`) and the precision

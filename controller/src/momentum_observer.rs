@@ -35,6 +35,8 @@ pub struct MomentumObserver {
     pub bandwidth: f64,
     /// `K_O` of the joints' rows, rad/s (`None`: the base's).
     pub joint_bandwidth: Option<f64>,
+    /// A second first-order stage on the residual, rad/s (`None`: the residual as it is).
+    pub smoothing: Option<f64>,
     /// The time constant by which the base's delivered wrench follows the allocated one, s,
     /// without the rotor lead (with it, the lead's target is that time constant; 0: at once).
     pub actuator_lag: f64,
@@ -42,7 +44,7 @@ pub struct MomentumObserver {
 
 impl Default for MomentumObserver {
     fn default() -> Self {
-        MomentumObserver { bandwidth: 8.0, joint_bandwidth: None, actuator_lag: 0.008 }
+        MomentumObserver { bandwidth: 8.0, joint_bandwidth: None, smoothing: None, actuator_lag: 0.008 }
     }
 }
 
@@ -52,6 +54,7 @@ pub struct MomentumCoefficients<T> {
     /// The base's rows' and the joints'.
     beta: T,
     joint_beta: T,
+    smoothing: Option<T>,
     lag: T,
     inverse_period: T,
 }
@@ -63,6 +66,7 @@ impl<T: Real> MomentumCoefficients<T> {
         MomentumCoefficients {
             beta: T::from_f64(1.0 - (-settings.bandwidth * period).exp()),
             joint_beta: T::from_f64(1.0 - (-settings.joint_bandwidth.unwrap_or(settings.bandwidth) * period).exp()),
+            smoothing: settings.smoothing.map(|b| T::from_f64(1.0 - (-b * period).exp())),
             lag: T::from_f64(1.0 - (-period / lag.max(1e-9)).exp()),
             inverse_period: T::from_f64(1.0 / period),
         }
@@ -72,6 +76,10 @@ impl<T: Real> MomentumCoefficients<T> {
 /// The observer's memory between steps.
 #[derive(Clone, Copy, Debug)]
 pub struct MomentumState<T, const NQ: usize> {
+    /// The first-order residual.
+    first_order: [T; NQ],
+    /// What the law takes out: the residual through the second stage (the first-order
+    /// residual itself without one).
     residual: [T; NQ],
     /// The generalized force delivered during the last period (base rows lagged).
     delivered: [T; NQ],
@@ -83,7 +91,7 @@ pub struct MomentumState<T, const NQ: usize> {
 
 impl<T: Real, const NQ: usize> Default for MomentumState<T, NQ> {
     fn default() -> Self {
-        MomentumState { residual: [T::ZERO; NQ], delivered: [T::ZERO; NQ], last_velocity: None, primed: false }
+        MomentumState { first_order: [T::ZERO; NQ], residual: [T::ZERO; NQ], delivered: [T::ZERO; NQ], last_velocity: None, primed: false }
     }
 }
 
@@ -96,7 +104,7 @@ impl<T: Real, const NQ: usize> MomentumState<T, NQ> {
     /// Calls `f` on every number carried between steps (nothing before the first step).
     pub fn visit_states(&mut self, f: &mut dyn FnMut(&mut T)) {
         if let Some(v) = self.last_velocity.as_mut() {
-            self.residual.iter_mut().chain(self.delivered.iter_mut()).chain(v.iter_mut()).for_each(f);
+            self.first_order.iter_mut().chain(self.residual.iter_mut()).chain(self.delivered.iter_mut()).chain(v.iter_mut()).for_each(f);
         }
     }
 
@@ -117,7 +125,11 @@ impl<T: Real, const NQ: usize> MomentumState<T, NQ> {
                 }
                 let missing = momentum_rate + n[i] - self.delivered[i];
                 let beta = if i < 6 { c.beta } else { c.joint_beta };
-                self.residual[i] += beta * (missing - self.residual[i]);
+                self.first_order[i] += beta * (missing - self.first_order[i]);
+                self.residual[i] = match c.smoothing {
+                    Some(b) => self.residual[i] + b * (self.first_order[i] - self.residual[i]),
+                    None => self.first_order[i],
+                };
             }
         }
         self.last_velocity = Some(*qd);
@@ -211,7 +223,7 @@ mod tests {
         let n = [1.0, -2.0, 0.5];
         let tau = [3.0, 0.0, -1.0];
         let ext = [0.4, -0.7, 0.2];
-        let settings = MomentumObserver { bandwidth: 30.0, joint_bandwidth: None, actuator_lag: 0.0 };
+        let settings = MomentumObserver { bandwidth: 30.0, joint_bandwidth: None, smoothing: None, actuator_lag: 0.0 };
         let period = 0.002;
         let c = MomentumCoefficients::<f64>::new(&settings, period, settings.actuator_lag);
         // qdd = M^-1 (tau - n + ext), by solving once with the adjugate of M.
@@ -243,7 +255,7 @@ mod tests {
         const NQ: usize = 8;
         let m: [[f64; NQ]; NQ] = core::array::from_fn(|i| core::array::from_fn(|j| if i == j { 0.5 + 0.25 * i as f64 } else { 0.0 }));
         let ext: [f64; NQ] = core::array::from_fn(|i| 0.3 - 0.1 * i as f64);
-        let settings = MomentumObserver { bandwidth: 40.0, joint_bandwidth: Some(8.0), actuator_lag: 0.0 };
+        let settings = MomentumObserver { bandwidth: 40.0, joint_bandwidth: Some(8.0), smoothing: None, actuator_lag: 0.0 };
         let period = 0.002;
         let c = MomentumCoefficients::<f64>::new(&settings, period, 0.0);
         let (n, tau) = ([0.0; NQ], [0.0; NQ]);
@@ -261,6 +273,69 @@ mod tests {
                 let want = ext[i] * (1.0 - (1.0 - b).powi(k));
                 assert!((state.residual()[i] - want).abs() < 1e-12, "step {k}, {i}: {} against {want}", state.residual()[i]);
             }
+        }
+    }
+
+    /// The second stage lags the residual without changing where it settles: on the plant of
+    /// the test above, a residual smoothed at 30 rad/s stays between zero and the first-order
+    /// one at every step and reaches the constant force to 1e-9 within 6 s (48 time constants).
+    #[test]
+    fn the_smoothed_residual_lags_the_first_order_one_and_settles_on_the_force() {
+        const NQ: usize = 6;
+        let m: [[f64; NQ]; NQ] = core::array::from_fn(|i| core::array::from_fn(|j| if i == j { 1.0 + 0.1 * i as f64 } else { 0.0 }));
+        let ext: [f64; NQ] = core::array::from_fn(|i| 0.5 - 0.2 * i as f64);
+        let period = 0.002;
+        let run = |smoothing: Option<f64>, steps: usize| {
+            let settings = MomentumObserver { bandwidth: 8.0, joint_bandwidth: None, smoothing, actuator_lag: 0.0 };
+            let c = MomentumCoefficients::<f64>::new(&settings, period, 0.0);
+            let mut state = MomentumState::<f64, NQ>::default();
+            let mut qd = [0.0; NQ];
+            state.observe(&c, &m, &[0.0; NQ], &qd, true);
+            state.delivered(&c, &[0.0; 6], &[0.0; NQ]);
+            (0..steps)
+                .map(|_| {
+                    qd = core::array::from_fn(|i| qd[i] + period * ext[i] / m[i][i]);
+                    state.observe(&c, &m, &[0.0; NQ], &qd, true);
+                    state.delivered(&c, &[0.0; 6], &[0.0; NQ]);
+                    *state.residual()
+                })
+                .collect::<std::vec::Vec<_>>()
+        };
+        let (first, smoothed) = (run(None, 3000), run(Some(30.0), 3000));
+        for (k, (f, s)) in first.iter().zip(&smoothed).enumerate() {
+            for i in 0..NQ {
+                assert!(s[i].abs() <= f[i].abs() && s[i] * ext[i] >= 0.0, "step {k}, {i}: {} against {}", s[i], f[i]);
+            }
+        }
+        let last = smoothed.last().unwrap();
+        assert!((0..NQ).all(|i| (last[i] - ext[i]).abs() < 1e-9 * ext[i].abs().max(1.0)), "{last:?}");
+    }
+
+    /// With the momentum observer on, an acceleration observer beside it changes nothing of
+    /// the command: the law factors `M` for what the model expects only when one runs, and
+    /// the commands of 300 steps along a drifting state are the same bits either way.
+    #[test]
+    fn the_command_does_not_depend_on_an_unused_acceleration_observer() {
+        use crate::{Controller, Desired, Output, Settings};
+        use skyarm_generated::tilthex_arm4::{Model, NQ, NU};
+        use skyarm_model::Robot;
+        let plain = Settings::for_model(&Model::PARAMETERS);
+        assert!(plain.momentum_observer.is_some() && plain.observer.is_none(), "the defaults");
+        let beside = Settings { observer: Some(crate::observer::Observer::default()), ..plain };
+        let (mut a, mut b) = (Controller::<Model, f64, NQ, NU>::new(plain), Controller::<Model, f64, NQ, NU>::new(beside));
+        let (mut out_a, mut out_b) = (Output::default(), Output::default());
+        let mut q = [0.0; NQ];
+        q[2] = 1.5;
+        q[7] = 0.3;
+        let desired = Desired::at_rest([0.3, 0.0, 1.2], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+        for step in 0..300 {
+            let t = step as f64 * 0.002;
+            let qd: [f64; NQ] = core::array::from_fn(|i| 0.2 * libm::sin(3.0 * t + i as f64));
+            q.iter_mut().zip(&qd).for_each(|(x, v)| *x += 0.002 * v);
+            a.step(&q, &qd, &desired, &mut out_a).unwrap();
+            b.step(&q, &qd, &desired, &mut out_b).unwrap();
+            assert_eq!(out_a.rotors.map(f64::to_bits), out_b.rotors.map(f64::to_bits), "step {step}");
+            assert_eq!(out_a.tau.map(f64::to_bits), out_b.tau.map(f64::to_bits), "step {step}");
         }
     }
 

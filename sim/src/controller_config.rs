@@ -73,6 +73,8 @@ pub struct MomentumObserverConfig {
     pub bandwidth: Option<f64>,
     /// rad/s, the joints' rows (absent: the experiment's own, else the base's)
     pub joint_bandwidth: Option<f64>,
+    /// rad/s, a second stage on the residual (absent: the experiment's own, else none)
+    pub smoothing: Option<f64>,
     /// s
     pub actuator_lag: Option<f64>,
 }
@@ -331,6 +333,7 @@ impl ControllerConfig {
         check("attitude.damping", self.attitude.damping, 0.0, 1.0, false, "")?;
         check("momentum_observer.bandwidth", self.momentum_observer.bandwidth, 0.0, 500.0, true, "rad/s")?;
         check("momentum_observer.joint_bandwidth", self.momentum_observer.joint_bandwidth, 0.0, 500.0, true, "rad/s")?;
+        check("momentum_observer.smoothing", self.momentum_observer.smoothing, 0.0, 500.0, true, "rad/s")?;
         check("momentum_observer.actuator_lag", self.momentum_observer.actuator_lag, 0.0, 0.5, false, "s")?;
         check("posture.gain", self.posture.gain, 0.0, 1e4, false, "1/s^2")?;
         let b = &self.bounded_acceleration;
@@ -394,6 +397,9 @@ impl ControllerConfig {
             set(&mut m.actuator_lag, self.momentum_observer.actuator_lag);
             if let Some(b) = self.momentum_observer.joint_bandwidth {
                 m.joint_bandwidth = Some(b);
+            }
+            if let Some(b) = self.momentum_observer.smoothing {
+                m.smoothing = Some(b);
             }
         }
         toggle(&mut settings.desaturation, self.desaturation.enabled, Desaturation::default);

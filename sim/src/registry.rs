@@ -34,6 +34,16 @@ pub struct StepTimes {
     pub f32: f64,
     pub saturated: f64,
     pub saturated_fraction: f64,
+    /// f64 with the velocity observer in place of the momentum observer (the default before
+    /// 2026-12-22), interleaved with the others.
+    pub velocity_observer: f64,
+    /// f64 along a smooth path instead of the random states (each coordinate 0.05 off the
+    /// first state at 1 Hz, the velocities its derivative, periodic over the states: what a
+    /// loop sees from step to step, where a random sequence's velocity jumps look to the
+    /// momentum observer like accelerations of hundreds of rad/s^2), with the momentum
+    /// observer and with the velocity observer.
+    pub smooth: f64,
+    pub smooth_velocity_observer: f64,
 }
 
 struct Entry<M, const NQ: usize, const NU: usize> {
@@ -103,12 +113,48 @@ impl<M: Robot<NQ, NU>, const NQ: usize, const NU: usize> CompiledModel for Entry
             bounded += usize::from(r.is_ok() && out.report.bounded);
             black_box((&r, &out));
         };
-        let t = interleaved(rounds, a.q.len(), &mut [&mut step64, &mut step32, &mut step_saturated]);
+        let mut settings = skyarm_controller::Settings::for_model(&M::PARAMETERS);
+        settings.momentum_observer = None;
+        settings.observer = Some(skyarm_controller::observer::Observer::default());
+        let mut velocity = Controller::<M, f64, NQ, NU>::new(settings);
+        let mut out_velocity = Output::default();
+        let mut step_velocity = |i: usize| {
+            let r = velocity.step(black_box(&a.q[i]), black_box(&a.qd[i]), &a.desired[i], &mut out_velocity);
+            black_box((&r, &out_velocity));
+        };
+        let n = a.q.len();
+        let omega = 2.0 * core::f64::consts::PI / (n as f64 * settings.period);
+        let path: Vec<([f64; NQ], [f64; NQ])> = (0..n)
+            .map(|k| {
+                let t = k as f64 * settings.period;
+                let q = core::array::from_fn(|i| a.q[0][i] + 0.05 * (omega * t + i as f64).sin());
+                (q, core::array::from_fn(|i| 0.05 * omega * (omega * t + i as f64).cos()))
+            })
+            .collect();
+        let hold = a.desired[0];
+        let (mut smooth, mut smooth_velocity) = (Controller::<M, f64, NQ, NU>::default(), Controller::<M, f64, NQ, NU>::new(settings));
+        let (mut out_smooth, mut out_smooth_velocity) = (Output::default(), Output::default());
+        let mut step_smooth = |i: usize| {
+            let r = smooth.step(black_box(&path[i].0), black_box(&path[i].1), &hold, &mut out_smooth);
+            black_box((&r, &out_smooth));
+        };
+        let mut step_smooth_velocity = |i: usize| {
+            let r = smooth_velocity.step(black_box(&path[i].0), black_box(&path[i].1), &hold, &mut out_smooth_velocity);
+            black_box((&r, &out_smooth_velocity));
+        };
+        let t = interleaved(
+            rounds,
+            n,
+            &mut [&mut step64, &mut step32, &mut step_saturated, &mut step_velocity, &mut step_smooth, &mut step_smooth_velocity],
+        );
         StepTimes {
             f64: median(&t[0]),
             f32: median(&t[1]),
             saturated: median(&t[2]),
             saturated_fraction: bounded as f64 / ((rounds + 1) * a.q.len()) as f64,
+            velocity_observer: median(&t[3]),
+            smooth: median(&t[4]),
+            smooth_velocity_observer: median(&t[5]),
         }
     }
 }
