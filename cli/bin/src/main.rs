@@ -6,6 +6,13 @@
 //! Depends on skyarm-cli, skyarm-sim and skyarm-generated.
 
 fn main() -> std::process::ExitCode {
+    // A reader that closes the pipe early (`skyarm gen SPEC | head`) ends the program as it
+    // ends any Unix filter, instead of a panic in `print!`: Rust starts with SIGPIPE ignored.
+    #[cfg(unix)]
+    // SAFETY: first thing in main, before any thread exists; SIG_DFL is a valid disposition.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     skyarm_sim::install_compiled_models!(skyarm_generated, extra: skyarm_cli::study_models());
     skyarm_cli::app::main()
 }

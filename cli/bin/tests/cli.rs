@@ -412,3 +412,24 @@ fn control_steps_the_law_and_refuses_bad_steps() {
         "unknown field",
     );
 }
+
+/// A reader that closes the pipe early (`skyarm gen SPEC | head`) ends the program without a
+/// panic. The generated module (hundreds of KB) outgrows the pipe's buffer, so the write
+/// still under way meets the closed pipe.
+#[test]
+fn a_pipe_closed_early_is_not_a_panic() {
+    use std::io::Read;
+    use std::process::Stdio;
+    let spec = concat!(env!("CARGO_MANIFEST_DIR"), "/../../model-spec/models/tilthex_arm4.yaml");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_skyarm"))
+        .args(["gen", spec])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run skyarm");
+    let mut first = [0u8; 16];
+    child.stdout.take().expect("its stdout").read_exact(&mut first).expect("the module's first bytes");
+    let out = child.wait_with_output().expect("skyarm ends");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked") && out.status.code() != Some(101), "{:?}: {stderr}", out.status);
+}
