@@ -45,6 +45,13 @@ pub struct Report {
     /// momentum observer and with the velocity observer, interleaved.
     pub controller_step_smooth: f64,
     pub controller_step_smooth_velocity_observer: f64,
+    /// f64 along a closed-loop flight of the nominal model (`StepTimes::flight`): the
+    /// steps a flight computer runs, where the random states above are unrelated from one
+    /// step to the next and bound the acceleration in nearly every step. The fraction of
+    /// its steps that bounded the acceleration, or why it could not be flown.
+    pub controller_step_flight: Option<f64>,
+    pub controller_step_flight_bounded_fraction: Option<f64>,
+    pub controller_step_flight_error: Option<String>,
     /// The navigation filter (`skyarm_sim::sensors::navigation_times`): an IMU sample and a
     /// motion-capture fix 5 samples late, ns, in f64 (64 states kept, as the simulator) and
     /// f32 (16, as the firmware); and the controller step plus one fix, f64.
@@ -293,6 +300,9 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
         controller_step_velocity_observer: steps.velocity_observer,
         controller_step_smooth: steps.smooth,
         controller_step_smooth_velocity_observer: steps.smooth_velocity_observer,
+        controller_step_flight: steps.flight.as_ref().ok().map(|f| f.0),
+        controller_step_flight_bounded_fraction: steps.flight.as_ref().ok().map(|f| f.1),
+        controller_step_flight_error: steps.flight.as_ref().err().cloned(),
         navigation_f64,
         navigation_f32,
         controller_step_and_fix: controller_step + navigation_f64.fix,
@@ -354,6 +364,12 @@ pub fn render(r: &Report) -> String {
         "controller step along a smooth path {:.0} ns (with the velocity observer {:.0} ns)\n",
         r.controller_step_smooth, r.controller_step_smooth_velocity_observer
     );
+    out += &match (r.controller_step_flight, r.controller_step_flight_bounded_fraction, &r.controller_step_flight_error) {
+        (Some(t), Some(f), _) => {
+            format!("controller step along a closed-loop flight {t:.0} ns (the acceleration bounded in {:.0} % of the steps)\n", 100.0 * f)
+        }
+        (_, _, e) => format!("controller step along a closed-loop flight: not flown ({})\n", e.as_deref().unwrap_or("?")),
+    };
     out += &format!(
         "navigation filter: IMU sample {:.0} ns, fix 5 samples late {:.0} ns (f32: {:.0}, {:.0} ns); controller step plus a fix {:.0} ns\n",
         r.navigation_f64.propagate, r.navigation_f64.fix, r.navigation_f32.propagate, r.navigation_f32.fix, r.controller_step_and_fix

@@ -68,12 +68,64 @@ fn all(nu: usize) -> u64 {
     if nu == 64 { u64::MAX } else { (1u64 << nu) - 1 }
 }
 
+/// The minimum-norm inverse `G^T (G G^T)^-1` of a model's allocation from one factorisation
+/// of `G G^T`, for several wrenches a step: each wrench's inputs as [`minimum_norm_inputs`]
+/// computes them, the same operations in the same order (the same bits: a unit test holds
+/// them to it), without factoring again.
+pub struct MinimumNorm<'a, T, const NU: usize> {
+    g: &'a [[T; NU]; 6],
+    pub(crate) l: [[T; 6]; 6],
+}
+
+impl<'a, T: Real, const NU: usize> MinimumNorm<'a, T, NU> {
+    /// `None` when `G` has lost rank 6 or is not finite.
+    pub fn new(g: &'a [[T; NU]; 6]) -> Option<Self> {
+        let mut gram = [[T::ZERO; 6]; 6];
+        for r in 0..6 {
+            for c in 0..=r {
+                let mut s = T::ZERO;
+                for k in 0..NU {
+                    s += g[r][k] * g[c][k];
+                }
+                gram[r][c] = s;
+                gram[c][r] = s;
+            }
+        }
+        Some(MinimumNorm { g, l: cholesky::factor(&gram)? })
+    }
+
+    /// `G^T (G G^T)^-1 w`.
+    pub fn inputs(&self, w: [T; 6]) -> [T; NU] {
+        self.times(&cholesky::solve(&self.l, w))
+    }
+
+    /// `G^T y`.
+    pub(crate) fn times(&self, y: &[T; 6]) -> [T; NU] {
+        core::array::from_fn(|k| {
+            let mut s = T::ZERO;
+            for r in 0..6 {
+                s += self.g[r][k] * y[r];
+            }
+            s
+        })
+    }
+}
+
 /// Inputs for the wrench `w` written into `u` (its length is `nu`), each within
 /// `[low, high]`, and how many had to be clamped with the wrench left inexact (0 when it is
 /// met exactly).
 pub fn bounded_inputs<T: Real>(g: &[T], wrench: &[T; 6], low: T, high: T, u: &mut [T]) -> Result<usize, AllocationError> {
     minimum_norm_inputs(g, wrench, u)?;
+    redistribute(g, wrench, low, high, u)
+}
+
+/// [`bounded_inputs`] from `u` holding the minimum-norm inputs of `wrench` already (as
+/// [`minimum_norm_inputs`] or [`MinimumNorm::inputs`] computes them).
+pub fn redistribute<T: Real>(g: &[T], wrench: &[T; 6], low: T, high: T, u: &mut [T]) -> Result<usize, AllocationError> {
     let nu = u.len();
+    if nu > 64 || g.len() != 6 * nu {
+        return Err(AllocationError::Size);
+    }
     let mut free = all(nu);
     let inside = |x: T| x >= low && x <= high;
     loop {

@@ -21,6 +21,7 @@
 
 use skyarm_model::{Quantities, Real, cholesky};
 
+use crate::allocation::MinimumNorm;
 use crate::equations::row_dot;
 
 /// The weights of `H`: relative, dimensionless (accelerations in the model's units).
@@ -58,13 +59,13 @@ impl<T: Real> BoundedCoefficients<T> {
 }
 
 /// `uq` moved to the nearest acceleration (in `H`) whose inputs lie within `[low, high]`,
-/// where the generalized forces `tau` at `uq` leave them; `true` when it moved. Not inlined:
-/// its buffers stay out of the frame of a step that is not saturated.
-#[inline(never)]
+/// where the inputs `u0` at `uq` (the minimum-norm inputs of its wrench by `inverse`) leave
+/// them; `true` when it moved.
 pub fn bound_acceleration<T: Real, const NQ: usize, const NU: usize>(
     c: &BoundedCoefficients<T>,
     k: &Quantities<T, NQ, NU>,
-    tau: &[T; NQ],
+    inverse: &MinimumNorm<'_, T, NU>,
+    u0: &[T; NU],
     (low, high): (T, T),
     uq: &mut [T; NQ],
 ) -> bool {
@@ -72,15 +73,27 @@ pub fn bound_acceleration<T: Real, const NQ: usize, const NU: usize>(
     let range = high - low;
     let room = if range.is_finite() { c.margin * range } else { T::ZERO };
     let (low, high) = (low + room, high - room);
-    let Some(inverse) = MinimumNorm::new(&k.allocation) else { return false };
-    let u0 = inverse.inputs(core::array::from_fn(|r| tau[r]));
     if u0.iter().all(|&u| u >= low && u <= high) {
         return false;
     }
-    let b = input_map(&inverse, k);
+    bound_infeasible(c, k, inverse, u0, (low, high), uq)
+}
+
+/// [`bound_acceleration`] where `u0` is outside the bounds (held in by the margin). Not
+/// inlined: its buffers stay out of the frame of a step that is not saturated.
+#[inline(never)]
+fn bound_infeasible<T: Real, const NQ: usize, const NU: usize>(
+    c: &BoundedCoefficients<T>,
+    k: &Quantities<T, NQ, NU>,
+    inverse: &MinimumNorm<'_, T, NU>,
+    u0: &[T; NU],
+    (low, high): (T, T),
+    uq: &mut [T; NQ],
+) -> bool {
+    let b = input_map(inverse, k);
     let Some(h) = cholesky::factor(&weighted_metric(c, k)) else { return false };
     // X_i = H^-1 B_i^T, Q_ij = B_i X_j.
-    let x: [[T; NQ]; NU] = core::array::from_fn(|i| cholesky::solve(&h, b[i]));
+    let x: [[T; NQ]; NU] = cholesky::solve_each(&h, &b);
     let q: [[T; NU]; NU] = core::array::from_fn(|i| core::array::from_fn(|j| row_dot(&b[i], &x[j])));
     let bounds: [(T, T); NU] = core::array::from_fn(|i| (low - u0[i], high - u0[i]));
     let Some(nu) = active_set(&q, &bounds) else { return false };
@@ -94,49 +107,13 @@ pub fn bound_acceleration<T: Real, const NQ: usize, const NU: usize>(
     true
 }
 
-/// The allocation's minimum-norm inverse from one factorisation of `G G^T`: each column's
-/// inputs as `allocation::minimum_norm_inputs` computes them, the same operations in the
-/// same order (the same bits: a unit test holds them to it), without factoring again per
-/// column.
-struct MinimumNorm<'a, T, const NU: usize> {
-    g: &'a [[T; NU]; 6],
-    l: [[T; 6]; 6],
-}
-
-impl<'a, T: Real, const NU: usize> MinimumNorm<'a, T, NU> {
-    fn new(g: &'a [[T; NU]; 6]) -> Option<Self> {
-        let mut gram = [[T::ZERO; 6]; 6];
-        for r in 0..6 {
-            for c in 0..=r {
-                let mut s = T::ZERO;
-                for k in 0..NU {
-                    s += g[r][k] * g[c][k];
-                }
-                gram[r][c] = s;
-                gram[c][r] = s;
-            }
-        }
-        Some(MinimumNorm { g, l: cholesky::factor(&gram)? })
-    }
-
-    /// `G^T (G G^T)^-1 w`.
-    fn inputs(&self, w: [T; 6]) -> [T; NU] {
-        let y = cholesky::solve(&self.l, w);
-        core::array::from_fn(|k| {
-            let mut s = T::ZERO;
-            for r in 0..6 {
-                s += self.g[r][k] * y[r];
-            }
-            s
-        })
-    }
-}
-
 /// `B = G^# M_b`, row `i` the change of input `i` per unit of each coordinate's acceleration.
 fn input_map<T: Real, const NQ: usize, const NU: usize>(inverse: &MinimumNorm<'_, T, NU>, k: &Quantities<T, NQ, NU>) -> [[T; NQ]; NU] {
+    let columns: [[T; 6]; NQ] = core::array::from_fn(|j| core::array::from_fn(|r| k.mass_matrix[r][j]));
+    let y = cholesky::solve_each(&inverse.l, &columns);
     let mut b = [[T::ZERO; NQ]; NU];
     for j in 0..NQ {
-        let column = inverse.inputs(core::array::from_fn(|r| k.mass_matrix[r][j]));
+        let column = inverse.times(&y[j]);
         for i in 0..NU {
             b[i][j] = column[i];
         }
@@ -147,16 +124,20 @@ fn input_map<T: Real, const NQ: usize, const NU: usize>(inverse: &MinimumNorm<'_
 /// `H = w_a S^T S + w_e J^T J + w_r 1`.
 fn weighted_metric<T: Real, const NQ: usize, const NU: usize>(c: &BoundedCoefficients<T>, k: &Quantities<T, NQ, NU>) -> [[T; NQ]; NQ] {
     let [attitude, task, rest] = c.weights;
-    core::array::from_fn(|i| {
-        core::array::from_fn(|j| {
+    let mut h = [[T::ZERO; NQ]; NQ];
+    // The lower triangle, mirrored: `J_ri J_rj` and `J_rj J_ri` round alike.
+    for i in 0..NQ {
+        for j in 0..=i {
             let mut s = T::ZERO;
             for r in 0..6 {
                 s += k.jacobian[r][i] * k.jacobian[r][j];
             }
             let diagonal = if i == j { rest + if i == 3 || i == 4 { attitude } else { T::ZERO } } else { T::ZERO };
-            task * s + diagonal
-        })
-    })
+            h[i][j] = task * s + diagonal;
+            h[j][i] = h[i][j];
+        }
+    }
+    h
 }
 
 /// Which side of 0 a multiplier is on: 0 fixed there, 1 positive (its input on the upper
@@ -217,24 +198,61 @@ fn active_set<T: Real, const NU: usize>(q: &[[T; NU]; NU], bounds: &[(T, T); NU]
 /// Enough for every input to enter and leave a few times (each face is entered once).
 const ITERATIONS: usize = 64;
 
-/// `Q_AA nu_A = -b_A`, `nu` zero off the active set: `Q` with the inactive rows and columns
-/// replaced by the identity's.
+/// `Q_AA nu_A = -b_A`, `nu` zero off the active set. The factorisation and the solves run
+/// over the active indices only: with the inactive rows and columns replaced by the
+/// identity's, [`cholesky::factor`] and [`cholesky::solve`] would compute the same numbers
+/// (the identity's entries contribute exact zeros) for `NU^3 / 6` operations where this
+/// takes `|A|^3 / 6`.
 fn solve_active<T: Real, const NU: usize>(q: &[[T; NU]; NU], bounds: &[(T, T); NU], active: &[Bound; NU]) -> Option<[T; NU]> {
-    let on = |i: usize| active[i] != 0;
-    let a: [[T; NU]; NU] = core::array::from_fn(|i| {
-        core::array::from_fn(|j| match (on(i) && on(j), i == j) {
-            (true, _) => q[i][j],
-            (false, true) => T::ONE,
-            (false, false) => T::ZERO,
-        })
-    });
-    let rhs: [T; NU] = core::array::from_fn(|i| match active[i] {
-        1 => -bounds[i].1,
-        -1 => -bounds[i].0,
-        _ => T::ZERO,
-    });
-    let l = cholesky::factor(&a)?;
-    Some(cholesky::solve(&l, rhs))
+    let mut index = [0usize; NU];
+    let mut m = 0;
+    for (i, side) in active.iter().enumerate() {
+        if *side != 0 {
+            index[m] = i;
+            m += 1;
+        }
+    }
+    let index = &index[..m];
+    // L L^T = Q_AA, row by row of the active set (Golub and Van Loan, Alg. 4.2.1).
+    let mut l = [[T::ZERO; NU]; NU];
+    for (j, &aj) in index.iter().enumerate() {
+        let mut d = q[aj][aj];
+        for k in 0..j {
+            d -= l[j][k] * l[j][k];
+        }
+        if !(d > T::ZERO) || !d.is_finite() {
+            return None;
+        }
+        let d = d.sqrt();
+        l[j][j] = d;
+        for (i, &ai) in index.iter().enumerate().skip(j + 1) {
+            let mut s = q[ai][aj];
+            for k in 0..j {
+                s -= l[i][k] * l[j][k];
+            }
+            l[i][j] = s / d;
+        }
+    }
+    let mut x = [T::ZERO; NU];
+    for (i, &ai) in index.iter().enumerate() {
+        let mut s = if active[ai] > 0 { -bounds[ai].1 } else { -bounds[ai].0 };
+        for k in 0..i {
+            s -= l[i][k] * x[k];
+        }
+        x[i] = s / l[i][i];
+    }
+    for i in (0..m).rev() {
+        let mut s = x[i];
+        for k in i + 1..m {
+            s -= l[k][i] * x[k];
+        }
+        x[i] = s / l[i][i];
+    }
+    let mut nu = [T::ZERO; NU];
+    for (i, &ai) in index.iter().enumerate() {
+        nu[ai] = x[i];
+    }
+    Some(nu)
 }
 
 #[cfg(test)]
@@ -267,6 +285,13 @@ mod tests {
         let m = Model::PARAMETERS.base_mass * 9.81;
         let tau = core::array::from_fn(|i| k.gravity[i] + scale * m * rng.range(-1.0, 1.0) * if (3..6).contains(&i) { 0.05 } else { 1.0 });
         (k, tau)
+    }
+
+    /// [`bound_acceleration`] as the law calls it: the inverse and the inputs at `uq` first.
+    fn bound(c: &BoundedCoefficients<f64>, k: &Quantities<f64, NQ, NU>, tau: &[f64; NQ], bounds: (f64, f64), uq: &mut [f64; NQ]) -> bool {
+        let inverse = MinimumNorm::new(&k.allocation).unwrap();
+        let u0 = inverse.inputs(core::array::from_fn(|r| tau[r]));
+        bound_acceleration(c, k, &inverse, &u0, bounds, uq)
     }
 
     fn inputs(k: &Quantities<f64, NQ, NU>, tau: &[f64; NQ]) -> [f64; NU] {
@@ -351,7 +376,7 @@ mod tests {
             let (k, tau) = random_case(&mut rng, 1.0);
             let uq0: [f64; NQ] = core::array::from_fn(|_| rng.range(-5.0, 5.0));
             let mut uq = uq0;
-            let moved = bound_acceleration(&c, &k, &tau, (p.u_min, p.u_max), &mut uq);
+            let moved = bound(&c, &k, &tau, (p.u_min, p.u_max), &mut uq);
             let u0 = inputs(&k, &tau);
             let inside = u0.iter().all(|&u| u >= low && u <= high);
             assert_eq!(moved, !inside);
@@ -379,7 +404,7 @@ mod tests {
         for _ in 0..300 {
             let (k, tau) = random_case(&mut rng, 1.0);
             let mut uq = [0.0; NQ];
-            if !bound_acceleration(&c, &k, &tau, (low, f64::INFINITY), &mut uq) {
+            if !bound(&c, &k, &tau, (low, f64::INFINITY), &mut uq) {
                 assert!(inputs(&k, &tau).iter().all(|&u| u >= low));
                 continue;
             }
@@ -406,7 +431,7 @@ mod tests {
             let (k, tau) = random_case(&mut rng, 1.0);
             let change = |c: &BoundedCoefficients<f64>| {
                 let mut uq = [0.0; NQ];
-                bound_acceleration(c, &k, &tau, (p.u_min, p.u_max), &mut uq);
+                bound(c, &k, &tau, (p.u_min, p.u_max), &mut uq);
                 uq[3] * uq[3] + uq[4] * uq[4]
             };
             with += change(&kept);

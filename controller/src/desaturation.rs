@@ -22,7 +22,7 @@
 
 use skyarm_model::Real;
 
-use crate::allocation::{AllocationError, bounded_inputs, minimum_norm_inputs};
+use crate::allocation::{AllocationError, bounded_inputs, minimum_norm_inputs, redistribute};
 
 /// The priority level of each of the base's six generalized forces (forces along W's x, y,
 /// z, then those of roll, pitch and yaw), 0 the most important. Levels need not be
@@ -70,8 +70,21 @@ pub fn prioritized_inputs<T: Real>(
     high: T,
     u: &mut [T],
 ) -> Result<Desaturated<T>, AllocationError> {
+    minimum_norm_inputs(g, wrench, u)?;
+    prioritized_from_minimum_norm(g, wrench, priority, low, high, u)
+}
+
+/// [`prioritized_inputs`] from `u` holding the minimum-norm inputs of `wrench` already.
+fn prioritized_from_minimum_norm<T: Real>(
+    g: &[T],
+    wrench: &[T; 6],
+    priority: &Desaturation,
+    low: T,
+    high: T,
+    u: &mut [T],
+) -> Result<Desaturated<T>, AllocationError> {
     let whole = Desaturated { clamped: 0, level: None, scale: T::ONE };
-    if bounded_inputs(g, wrench, low, high, u)? == 0 {
+    if redistribute(g, wrench, low, high, u)? == 0 {
         return Ok(whole);
     }
     let levels = priority.priority;
@@ -153,8 +166,9 @@ fn bisect<T: Real>(g: &[T], kept: &[T; 6], scaled: &[T; 6], from: T, low: T, hig
 }
 
 /// The allocation the law uses: [`prioritized_inputs`] when `desaturation` is set, else
-/// [`bounded_inputs`] (a plain clamp with six rotors); how many inputs ended at a bound with
-/// the wrench left inexact.
+/// [`bounded_inputs`] (a plain clamp with six rotors), from `u` holding the minimum-norm
+/// inputs of `wrench` (the law has them from [`crate::allocation::MinimumNorm`]); how many
+/// inputs ended at a bound with the wrench left inexact.
 pub fn allocate<T: Real>(
     g: &[T],
     wrench: &[T; 6],
@@ -164,8 +178,8 @@ pub fn allocate<T: Real>(
     u: &mut [T],
 ) -> Result<usize, AllocationError> {
     match desaturation {
-        Some(d) => prioritized_inputs(g, wrench, d, low, high, u).map(|d| d.clamped),
-        None => bounded_inputs(g, wrench, low, high, u),
+        Some(d) => prioritized_from_minimum_norm(g, wrench, d, low, high, u).map(|d| d.clamped),
+        None => redistribute(g, wrench, low, high, u),
     }
 }
 

@@ -17,6 +17,7 @@ use core::marker::PhantomData;
 
 use skyarm_model::{Kernels, Parameters, Quantities, Real, Robot};
 
+use crate::allocation::MinimumNorm;
 use crate::attitude_task::{AttitudeCoefficients, AttitudeTask, attitude_correction};
 use crate::base_com::offset_wrench;
 use crate::bounded_acceleration::{BoundedAcceleration, BoundedCoefficients, bound_acceleration};
@@ -422,9 +423,13 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         // Eq. (8): [u; tau_arm] = K^-1 (M u_q + c + d + g), K = blockdiag(G_w, I), with the
         // observer's estimate taken out of what is asked of the plant.
         let (mut compensated, mut tau) = self.forces(q, qd, &uq);
-        let bounded = c.bounded.as_ref().is_some_and(|b| bound_acceleration(b, k, &tau, c.inputs, &mut uq));
+        // The allocation's minimum-norm inverse, factored once for the bound and the allocation.
+        let minimum_norm = MinimumNorm::new(&k.allocation).ok_or(ControlFault::Allocation)?;
+        let mut rotors = minimum_norm.inputs(core::array::from_fn(|r| tau[r]));
+        let bounded = c.bounded.as_ref().is_some_and(|b| bound_acceleration(b, k, &minimum_norm, &rotors, c.inputs, &mut uq));
         if bounded {
             (compensated, tau) = self.forces(q, qd, &uq);
+            rotors = minimum_norm.inputs(core::array::from_fn(|r| tau[r]));
         }
         if let Some(estimation) = c.com_estimation.as_ref().filter(|_| !self.landed) {
             // The base's moment the law's model still misses, in Euler-rate force space: the
@@ -443,7 +448,6 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         // Minimum-norm allocation (the inverse when nu = 6) within the rotor bounds.
         let (u_min, u_max) = c.inputs;
         let wrench = [tau[0], tau[1], tau[2], tau[3], tau[4], tau[5]];
-        let mut rotors = [T::ZERO; NU];
         let clamped = allocate(k.allocation.as_flattened(), &wrench, c.desaturation.as_ref(), u_min, u_max, &mut rotors)
             .map_err(|_| ControlFault::Allocation)?;
         let given: [T; 6] = core::array::from_fn(|r| row_dot(&k.allocation[r], &rotors));

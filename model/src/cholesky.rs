@@ -70,6 +70,33 @@ pub fn backward<T: Real, const N: usize>(l: &[[T; N]; N], y: [T; N]) -> [T; N] {
     x
 }
 
+/// `A x_c = b_c` for each of `K` right-hand sides with one factor, each column's result
+/// bit for bit [`solve`]'s (the same operations in the same order), the columns interleaved:
+/// each substitution is a chain of divisions, and `K` independent chains keep the divider
+/// busy where one waits on its latency.
+pub fn solve_each<T: Real, const N: usize, const K: usize>(l: &[[T; N]; N], b: &[[T; N]; K]) -> [[T; N]; K] {
+    let mut x = *b;
+    for i in 0..N {
+        for c in 0..K {
+            let mut s = x[c][i];
+            for k in 0..i {
+                s -= l[i][k] * x[c][k];
+            }
+            x[c][i] = s / l[i][i];
+        }
+    }
+    for i in (0..N).rev() {
+        for c in 0..K {
+            let mut s = x[c][i];
+            for k in i + 1..N {
+                s -= l[k][i] * x[c][k];
+            }
+            x[c][i] = s / l[i][i];
+        }
+    }
+    x
+}
+
 /// `M^-1` of a symmetric positive definite `M` by Cholesky (`M = L L^T`, then
 /// `M^-1 = L^-T L^-1`); `None` when a pivot is not positive and finite.
 pub fn inverse<T: Real, const N: usize>(m: &[[T; N]; N]) -> Option<[[T; N]; N]> {
@@ -241,6 +268,17 @@ mod tests {
             for i in 0..6 {
                 assert_eq!(b[i * 2 + c], x[i], "column {c}, row {i}");
             }
+        }
+    }
+
+    /// Several right-hand sides at once are each exactly the single solve.
+    #[test]
+    fn solving_each_column_equals_solving_one_at_a_time() {
+        let l = factor(&test_matrix()).unwrap();
+        let b: [[f64; 6]; 4] = core::array::from_fn(|c| core::array::from_fn(|i| (1.0 + i as f64 * 0.37 - c as f64).sin()));
+        let each = solve_each(&l, &b);
+        for c in 0..4 {
+            assert_eq!(each[c].map(f64::to_bits), solve(&l, b[c]).map(f64::to_bits), "column {c}");
         }
     }
 }

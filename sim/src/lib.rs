@@ -8,6 +8,7 @@
 pub mod controller_config;
 pub mod experiments;
 pub mod flight;
+pub mod flight_states;
 pub mod hover;
 pub mod lqr;
 pub mod margins;

@@ -13,6 +13,7 @@ use skyarm_controller::{Controller, Desired, Kernels, Output, Real, Robot};
 use skyarm_model::registry::ModelInfo;
 
 use crate::flight::{Flight, Precision, make_controller};
+use crate::flight_states;
 use crate::timing::{interleaved, median};
 
 /// What the simulator and the CLI need of a compiled model, behind one object.
@@ -28,7 +29,7 @@ pub trait CompiledModel: Send + Sync {
 
 /// Medians of one controller step (ns): f64 and f32 at the given states, and f64 asked more
 /// than the rotors can give, with the fraction of those steps that bounded the acceleration.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct StepTimes {
     pub f64: f64,
     pub f32: f64,
@@ -44,6 +45,12 @@ pub struct StepTimes {
     /// observer and with the velocity observer.
     pub smooth: f64,
     pub smooth_velocity_observer: f64,
+    /// f64 along a closed-loop flight of the nominal model (`flight_states.rs`: 1,000 steps,
+    /// the end effector moved 5 cm from rest at the first state's position and yaw, the base
+    /// level, the arm at zero), replayed from its start every round (its first `n` steps when
+    /// there are fewer states), and the fraction of its steps
+    /// that bounded the acceleration; `Err` says why the flight could not be flown.
+    pub flight: Result<(f64, f64), String>,
 }
 
 struct Entry<M, const NQ: usize, const NU: usize> {
@@ -142,10 +149,34 @@ impl<M: Robot<NQ, NU>, const NQ: usize, const NU: usize> CompiledModel for Entry
             let r = smooth_velocity.step(black_box(&path[i].0), black_box(&path[i].1), &hold, &mut out_smooth_velocity);
             black_box((&r, &out_smooth_velocity));
         };
+        let start: [f64; NQ] = core::array::from_fn(|i| if matches!(i, 0 | 1 | 2 | 5) { a.q[0][i] } else { 0.0 });
+        // Two seconds at the default period, whatever the number of states: the path's
+        // accelerations do not grow as a short benchmark shortens it.
+        let flight = flight_states::closed_loop::<M, NQ, NU>(&start, 1000);
+        let mut replay = Controller::<M, f64, NQ, NU>::default();
+        let mut out_replay = Output::default();
+        let mut step_flight = |i: usize| {
+            if let Ok(f) = &flight {
+                let i = i % f.q.len();
+                if i == 0 {
+                    replay.reset();
+                }
+                let r = replay.step(black_box(&f.q[i]), black_box(&f.qd[i]), &f.desired[i], &mut out_replay);
+                black_box((&r, &out_replay));
+            }
+        };
         let t = interleaved(
             rounds,
             n,
-            &mut [&mut step64, &mut step32, &mut step_saturated, &mut step_velocity, &mut step_smooth, &mut step_smooth_velocity],
+            &mut [
+                &mut step64,
+                &mut step32,
+                &mut step_saturated,
+                &mut step_velocity,
+                &mut step_smooth,
+                &mut step_smooth_velocity,
+                &mut step_flight,
+            ],
         );
         StepTimes {
             f64: median(&t[0]),
@@ -155,6 +186,7 @@ impl<M: Robot<NQ, NU>, const NQ: usize, const NU: usize> CompiledModel for Entry
             velocity_observer: median(&t[3]),
             smooth: median(&t[4]),
             smooth_velocity_observer: median(&t[5]),
+            flight: flight.map(|f| (median(&t[6]), f.bounded as f64 / f.q.len() as f64)),
         }
     }
 }

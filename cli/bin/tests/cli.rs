@@ -269,6 +269,11 @@ fn bench_json_has_the_documented_keys() {
         }
     }
     assert!(v["ops"]["mass_matrix"]["after"]["mul"].as_f64().unwrap() > 0.0);
+    // The closed-loop flight is flown on a shipped model and stays within the rotor bounds.
+    assert!(v["controller_step_flight_error"].is_null(), "{}", v["controller_step_flight_error"]);
+    let flight = v["controller_step_flight"].as_f64().unwrap();
+    assert!(flight.is_finite() && flight > 0.0, "controller_step_flight = {flight}");
+    assert_eq!(v["controller_step_flight_bounded_fraction"].as_f64(), Some(0.0));
     // tilthex_arm2 has no derivative kernels: their figures are null.
     assert!(v["generated_f64"]["rnea_derivatives"].is_null());
     // The batched figures (a binary with `--features batched`, as `cargo test --workspace`
