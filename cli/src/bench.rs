@@ -58,6 +58,8 @@ pub struct Report {
     pub navigation_f64: skyarm_sim::sensors::NavigationTimes,
     pub navigation_f32: skyarm_sim::sensors::NavigationTimes,
     pub controller_step_and_fix: f64,
+    /// The closed-loop flight's step plus one fix, f64 (the budget of a step with the filter).
+    pub controller_step_flight_and_fix: Option<f64>,
     pub sim_step: f64,
     pub codegen_ms: f64,
     /// Operation counts by quantity, before and after optimisation (as `skyarm stats`).
@@ -306,6 +308,7 @@ pub fn bench(info: &'static ModelInfo, states: usize, rounds: usize) -> Result<R
         navigation_f64,
         navigation_f32,
         controller_step_and_fix: controller_step + navigation_f64.fix,
+        controller_step_flight_and_fix: steps.flight.as_ref().ok().map(|f| f.0 + navigation_f64.fix),
         sim_step,
         codegen_ms: stats.generation_ms,
         ops: stats.quantities.iter().map(|q| (q.quantity.clone(), serde_json::json!({"before": q.before, "after": q.after}))).collect(),
@@ -366,7 +369,11 @@ pub fn render(r: &Report) -> String {
     );
     out += &match (r.controller_step_flight, r.controller_step_flight_bounded_fraction, &r.controller_step_flight_error) {
         (Some(t), Some(f), _) => {
-            format!("controller step along a closed-loop flight {t:.0} ns (the acceleration bounded in {:.0} % of the steps)\n", 100.0 * f)
+            format!(
+                "controller step along a closed-loop flight {t:.0} ns (the acceleration bounded in {:.0} % of the steps), plus a fix {:.0} ns\n",
+                100.0 * f,
+                r.controller_step_flight_and_fix.unwrap_or(f64::NAN)
+            )
         }
         (_, _, e) => format!("controller step along a closed-loop flight: not flown ({})\n", e.as_deref().unwrap_or("?")),
     };

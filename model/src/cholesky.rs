@@ -75,6 +75,11 @@ pub fn backward<T: Real, const N: usize>(l: &[[T; N]; N], y: [T; N]) -> [T; N] {
 /// each substitution is a chain of divisions, and `K` independent chains keep the divider
 /// busy where one waits on its latency.
 pub fn solve_each<T: Real, const N: usize, const K: usize>(l: &[[T; N]; N], b: &[[T; N]; K]) -> [[T; N]; K] {
+    if cfg!(target_arch = "arm") {
+        // A Cortex-M's divider is not pipelined, so interleaving buys nothing there, and
+        // unrolled it costs the firmware 15 KB of flash (qemu-test): one column at a time.
+        return core::array::from_fn(|c| solve(l, b[c]));
+    }
     let mut x = *b;
     for i in 0..N {
         for c in 0..K {

@@ -3,7 +3,7 @@
 //! observer sees accelerations the plant really had and the inputs stay within the rotors'
 //! reach unless the motion asks for more. The plant is the compiled model itself,
 //!
-//! `M(q) qdd + c(q, qd) + g(q) = [G_w(q) omega^2; tau_arm]`,
+//! `M(q) qdd + c(q, qd) + D qd + g(q) = [G_w(q) omega^2; tau_arm]`,
 //!
 //! with each rotor's speed `omega` a first-order lag of the commanded one (the rotor lead's
 //! assumed time constant) and semi-implicit Euler at a quarter of the control period. The end
@@ -66,7 +66,7 @@ pub fn closed_loop<M: Robot<NQ, NU>, const NQ: usize, const NU: usize>(
             <M as Kernels<f64, NQ, NU>>::evaluate_into(&q, &qd, &mut k);
             let applied: [f64; NQ] = core::array::from_fn(|r| {
                 let force = if r < 6 { (0..NU).map(|i| k.allocation[r][i] * omega[i] * omega[i]).sum() } else { out.tau[r] };
-                force - k.coriolis[r] - k.gravity[r]
+                force - k.coriolis[r] - k.gravity[r] - M::PARAMETERS.damping[r] * qd[r]
             });
             let l = cholesky::factor(&k.mass_matrix).ok_or_else(|| format!("step {step}: M is not positive definite"))?;
             let qdd = cholesky::solve(&l, applied);
