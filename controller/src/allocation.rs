@@ -21,6 +21,8 @@ use skyarm_model::Real;
 
 use skyarm_model::cholesky;
 
+use crate::damped_inverse::gram;
+
 /// Why no inputs could be computed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AllocationError {
@@ -80,18 +82,7 @@ pub struct MinimumNorm<'a, T, const NU: usize> {
 impl<'a, T: Real, const NU: usize> MinimumNorm<'a, T, NU> {
     /// `None` when `G` has lost rank 6 or is not finite.
     pub fn new(g: &'a [[T; NU]; 6]) -> Option<Self> {
-        let mut gram = [[T::ZERO; 6]; 6];
-        for r in 0..6 {
-            for c in 0..=r {
-                let mut s = T::ZERO;
-                for k in 0..NU {
-                    s += g[r][k] * g[c][k];
-                }
-                gram[r][c] = s;
-                gram[c][r] = s;
-            }
-        }
-        Some(MinimumNorm { g, l: cholesky::factor(&gram)? })
+        Some(MinimumNorm { g, l: cholesky::factor(&gram(g))? })
     }
 
     /// `G^T (G G^T)^-1 w`.

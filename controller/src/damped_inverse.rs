@@ -58,7 +58,9 @@ pub struct DampedInverse<T> {
     pub lambda: T,
 }
 
-fn gram<T: Real, const N: usize>(j: &[[T; N]; 6]) -> [[T; 6]; 6] {
+/// `J J^T` of six rows (the damped inverse's, and `G G^T` of the allocation's minimum-norm
+/// inverse): the lower triangle, mirrored.
+pub(crate) fn gram<T: Real, const N: usize>(j: &[[T; N]; 6]) -> [[T; 6]; 6] {
     let mut g = [[T::ZERO; 6]; 6];
     for r in 0..6 {
         for c in 0..=r {
