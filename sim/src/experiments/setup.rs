@@ -131,11 +131,15 @@ pub fn configured(plantable: &Plantable, options: &RunOptions) -> (Box<dyn Fligh
             Some(imu) => {
                 // The filter's positions are smooth at the IMU's rate: the estimator can follow
                 // at 50 rad/s (base and joints alike: unequal bandwidths lose every trial), the
-                // disturbance is taken out by the momentum observer at 80 rad/s, and the rotor
+                // disturbance is taken out by the momentum observer at 20 rad/s, and the rotor
                 // lead leaves 3 ms of lag instead of 8. On tuning seed 1 at k = 1, 2 and 3 this
-                // loses 0, 2 and 23 of 100 trials against 5, 49 and more with the estimator at
-                // 25 rad/s alone (docs/simulation.md, "What limits experiment III").
-                settings.momentum_observer = Some(MomentumObserver { bandwidth: 80.0, ..MomentumObserver::default() });
+                // (at 80 rad/s then) lost 0, 2 and 23 of 100 trials against 5, 49 and more with
+                // the estimator at 25 rad/s alone. With the bound and the desaturation, on tuning
+                // seeds 1 and 2 at k = 5 (300 trials each) 10, 20, 30, 50 and 80 rad/s lose 38,
+                // 33, 35, 37 and 44 of 600, and none at k = 3 (docs/simulation.md, "What limits
+                // experiment III"): faster, the residual feeds back more of a plant lighter or
+                // heavier than the model (the acceleration loop's gain `alpha - 1`).
+                settings.momentum_observer = Some(MomentumObserver { bandwidth: 20.0, ..MomentumObserver::default() });
                 // A wrench the rotors cannot give keeps the thrust and the attitude and gives
                 // up lateral force, and H1 holds the attitude's self-motion critically damped
                 // by the estimator's K_N (past the tilt envelope, `skyarm check`, the platform
