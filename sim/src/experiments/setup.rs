@@ -130,15 +130,18 @@ pub fn configured(plantable: &Plantable, options: &RunOptions) -> (Box<dyn Fligh
             None => Estimator { base_latency: options.scenario.motion_capture_latency, ..Estimator::default() },
             Some(imu) => {
                 // The filter's positions are smooth at the IMU's rate: the estimator can follow
-                // at 50 rad/s (base and joints alike: unequal bandwidths lose every trial), the
+                // at 70 rad/s (base and joints alike: unequal bandwidths lose every trial), the
                 // disturbance is taken out by the momentum observer at 20 rad/s, and the rotor
                 // lead leaves 3 ms of lag instead of 8. On tuning seed 1 at k = 1, 2 and 3 this
-                // (at 80 rad/s then) lost 0, 2 and 23 of 100 trials against 5, 49 and more with
-                // the estimator at 25 rad/s alone. With the bound and the desaturation, on tuning
-                // seeds 1 and 2 at k = 5 (300 trials each) 10, 20, 30, 50 and 80 rad/s lose 38,
-                // 33, 35, 37 and 44 of 600, and none at k = 3 (docs/simulation.md, "What limits
-                // experiment III"): faster, the residual feeds back more of a plant lighter or
-                // heavier than the model (the acceleration loop's gain `alpha - 1`).
+                // (at 50 and 80 rad/s then) lost 0, 2 and 23 of 100 trials against 5, 49 and
+                // more with the estimator at 25 rad/s alone. With the bound and the
+                // desaturation, on tuning seeds 1 and 2 at k = 5 (300 trials each): the observer
+                // at 10, 20, 30, 50 and 80 rad/s loses 38, 33, 35, 37 and 44 of 600 with the
+                // estimator at 50; the estimator at 35, 50, 70 and 80 rad/s 69, 33, 15 and 17
+                // with the observer at 20; the observer at 10 and 40 with the estimator at 70
+                // 20 and 19; none at k = 1, 2, 3 (docs/simulation.md, "What limits experiment
+                // III"). A faster residual feeds back more of a plant lighter or heavier than
+                // the model (the acceleration loop's gain `alpha - 1`).
                 settings.momentum_observer = Some(MomentumObserver { bandwidth: 20.0, ..MomentumObserver::default() });
                 // A wrench the rotors cannot give keeps the thrust and the attitude and gives
                 // up lateral force, and H1 holds the attitude's self-motion critically damped
@@ -154,7 +157,7 @@ pub fn configured(plantable: &Plantable, options: &RunOptions) -> (Box<dyn Fligh
                 // (time constants 0.1 / 0.2 / 0.5 / 2 s on seed 1: 13 and 53, 7 and 38,
                 // 5 and 26, 2 and 31; docs/simulation.md, "What limits experiment III").
                 settings.com_estimation = Some(ComEstimation::default());
-                let estimator = Estimator { base_latency: 0.0, base_bandwidth: 50.0, joint_bandwidth: 50.0, ..Estimator::default() };
+                let estimator = Estimator { base_latency: 0.0, base_bandwidth: 70.0, joint_bandwidth: 70.0, ..Estimator::default() };
                 if let Some(h1) = settings.redundancy.level.as_mut() {
                     *h1 = LevelPlatform::critically_damped(estimator.null_damping, h1.max_tilt);
                 }
