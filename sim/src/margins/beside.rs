@@ -30,6 +30,7 @@ fn drawn(kind: &str, t: &Trial, rotor_time_constant: f64) -> Option<f64> {
             tilts.filter_map(|(n, a)| offset(&n.replace(".a", ".b")).map(|b| a.hypot(b))).reduce(f64::max)
         }
         "base_inertia_scale" => factor("inertia.base").map(|f| f - 1.0),
+        "base_inertia_loss" => factor("inertia.base").map(|f| 1.0 - f),
         _ => kind.strip_prefix("link").and_then(|rest| {
             let link = rest.strip_suffix("_inertia_scale")?;
             factor(&format!("inertia.link{link}")).map(|f| f - 1.0)

@@ -26,6 +26,9 @@ pub enum ErrorKind {
     Delay,
     /// The base's inertia tensor scaled by `1 + m`, relative.
     BaseInertia,
+    /// The base's inertia tensor scaled by `1 - m` (a base lighter in rotation than the
+    /// model: the law's attitude gains act `1 / (1 - m)` times as hard), relative.
+    BaseInertiaLoss,
     /// Link k's mass and inertia scaled by `1 + m` (its centre of mass kept), relative.
     LinkInertia(usize),
 }
@@ -45,6 +48,7 @@ impl ErrorKind {
             ErrorKind::RotorTimeConstant(None),
             ErrorKind::Delay,
             ErrorKind::BaseInertia,
+            ErrorKind::BaseInertiaLoss,
         ]);
         kinds.extend((0..links).map(ErrorKind::LinkInertia));
         kinds
@@ -62,6 +66,7 @@ impl ErrorKind {
             ErrorKind::RotorTimeConstant(Some(k)) => format!("rotor{}_time_constant", k + 1),
             ErrorKind::Delay => "delay".into(),
             ErrorKind::BaseInertia => "base_inertia_scale".into(),
+            ErrorKind::BaseInertiaLoss => "base_inertia_loss".into(),
             ErrorKind::LinkInertia(k) => format!("link{}_inertia_scale", k + 1),
         }
     }
@@ -71,13 +76,13 @@ impl ErrorKind {
             ErrorKind::CenterOfMass(..) | ErrorKind::RotorPlacement(_) => "m",
             ErrorKind::AxisTilt(_) => "rad",
             ErrorKind::RotorTimeConstant(_) | ErrorKind::Delay => "s",
-            ErrorKind::ThrustCoefficient(_) | ErrorKind::BaseInertia | ErrorKind::LinkInertia(_) => "relative",
+            ErrorKind::ThrustCoefficient(_) | ErrorKind::BaseInertia | ErrorKind::BaseInertiaLoss | ErrorKind::LinkInertia(_) => "relative",
         }
     }
 
     /// The largest magnitude searched (past it the margin is "beyond"): half the rotors'
     /// reach for lengths, 0.5 rad, half the thrust, a 0.25 s rotor, 0.1 s of delay, three
-    /// times the inertia.
+    /// times the inertia more, 95 % of the base's less.
     fn range(self, hover: &Hover) -> f64 {
         let period = hover.scenario.control_period;
         match self {
@@ -86,6 +91,7 @@ impl ErrorKind {
             ErrorKind::RotorTimeConstant(_) => 0.25 - hover.scenario.rotor_time_constant,
             ErrorKind::Delay => (0.1 / period).round() * period,
             ErrorKind::BaseInertia | ErrorKind::LinkInertia(_) => 3.0,
+            ErrorKind::BaseInertiaLoss => 0.95,
         }
     }
 
@@ -146,6 +152,7 @@ impl ErrorKind {
             }
             ErrorKind::Delay => h.scenario.delay += m,
             ErrorKind::BaseInertia => h.plant.base_inertia = scaled(h.plant.base_inertia, 1.0 + m),
+            ErrorKind::BaseInertiaLoss => h.plant.base_inertia = scaled(h.plant.base_inertia, 1.0 - m),
             ErrorKind::LinkInertia(k) => {
                 let j = &mut h.plant.joints[k];
                 j.mass *= 1.0 + m;
