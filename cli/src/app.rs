@@ -189,7 +189,7 @@ enum Command {
     Margins {
         #[arg(long, default_value = "tilthex_arm4")]
         model: String,
-        /// A scenario file (YAML); without `imu:` (the navigation filter is not linearised yet).
+        /// A scenario file (YAML); with `imu:` the map spans one motion-capture interval.
         #[arg(long)]
         scenario: Option<String>,
         /// A controller variant of `skyarm ablate` (shipped, paper, no_observer, ...), or

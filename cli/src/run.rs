@@ -105,11 +105,11 @@ pub const MODEL_TRIALS: usize = 50;
 /// The margins of the shipped controller on every shipped model and of the paper's
 /// controller (as written and with `K_N` alone) on the study's, into `out/margins.json`, and
 /// the report's section.
-/// The study whose failures are set beside the margins: the IMU suite's navigation filter is
-/// not linearised yet, so the same plants sensed by differentiation.
-const DIFFERENTIATED: &str = "montecarlo_full_uncertainty_differentiated";
+/// The study whose failures are set beside the margins: every realistic error with the IMU
+/// suite, the study's own sensing (its navigation filter in the linearisation).
+const BESIDE: &str = "montecarlo_full_uncertainty";
 
-fn margins_section(out: &Path, threads: usize, differentiated: &[skyarm_sim::experiments::montecarlo::Trial]) -> Result<String, String> {
+fn margins_section(out: &Path, threads: usize, beside_trials: &[skyarm_sim::experiments::montecarlo::Trial]) -> Result<String, String> {
     use skyarm_sim::experiments::ablate::VARIANTS;
     use skyarm_sim::margins::report;
     let scenario = Scenario::default();
@@ -121,20 +121,20 @@ fn margins_section(out: &Path, threads: usize, differentiated: &[skyarm_sim::exp
     }
     let reports: Vec<(String, Result<report::Report, String>)> =
         runs.into_iter().map(|(command, model, v)| (command, report::report(model, &scenario, v, 0, threads))).collect();
-    let full = Scenario::full_uncertainty_differentiated();
-    let command = "skyarm margins --model tilthex_arm4 --scenario scenarios/full_uncertainty_differentiated.yaml";
+    let full = Scenario::full_uncertainty();
+    let command = "skyarm margins --model tilthex_arm4 --scenario scenarios/full_uncertainty.yaml";
     let beside = report::report("tilthex_arm4", &full, None, 0, threads);
     let mut section = report::markdown(&reports);
     section += &format!(
         "### The study's failures beside the margins
 
-The margins of every realistic error's setting (`{command}`) beside the trials of `{DIFFERENTIATED}` (the same plants as the IMU suite's study, sensed by differentiation, since the navigation filter is not linearised yet): each kind's magnitude as the trial drew it (the largest over the rotors, whose margins are rotor 1's: the platform is symmetric).\n\n"
+The margins of every realistic error's setting (`{command}`) beside the trials of `{BESIDE}` (the IMU suite's study: the navigation filter linearised with its gains frozen, docs/simulation.md, \"Margins\"): each kind's magnitude as the trial drew it (the largest over the rotors, whose margins are rotor 1's: the platform is symmetric).\n\n"
     );
     match &beside {
         Ok(r) => {
             section += &report::tables(&[(command.to_string(), Ok(r.clone()))]);
             for k in [1.0, 2.0] {
-                section += &skyarm_sim::margins::beside::table(r, differentiated, k, full.rotor_time_constant);
+                section += &skyarm_sim::margins::beside::table(r, beside_trials, k, full.rotor_time_constant);
                 section += "\n";
             }
         }
@@ -248,19 +248,19 @@ pub fn run_all(out: &Path, trials: usize, threads: usize, full: bool) -> Result<
         }
     }
     let mut studies = Vec::new();
-    let mut differentiated = Vec::new();
+    let mut beside_trials = Vec::new();
     for (title, dir, study) in plan {
         let (summary, trials) = skyarm_sim::experiments::montecarlo::run_study_with_trials(&study, &out.join(&dir), progress())?;
         eprint!("{title}: {}", render_study(&summary));
         let replay = first_unstable_replay(&study, &trials, out, &dir)?;
-        if dir == DIFFERENTIATED {
-            differentiated = trials;
+        if dir == BESIDE {
+            beside_trials = trials;
         }
         studies.push(report::Part { title, dir, command: command.into(), summary, replay });
     }
     let ablations =
         if full { Some(ablate::run("tilthex_arm4", trials, &first, threads, &out.join("ablations"), progress())?) } else { None };
-    let margins = margins_section(out, threads, &differentiated)?;
+    let margins = margins_section(out, threads, &beside_trials)?;
     eprintln!("margins done ({:.1} s)", start.elapsed().as_secs_f64());
     let seconds = start.elapsed().as_secs_f64();
     let contents = report::Contents {

@@ -291,8 +291,11 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
     /// the estimator's, the rotor lead's, the centre of mass while it is estimated): what a
     /// linearisation of the closed loop perturbs (`skyarm margins`). The damped inverse's
     /// iteration vector is not among them: it only estimates `sigma_min`, which steers the
-    /// damping only near a singularity.
-    /// Only the parts that are on: a part that is off keeps numbers nothing reads.
+    /// damping only near a singularity. Nor is the rotor identification's: it estimates
+    /// parameters over a 10 s memory, and a linearisation holds them where the flight so far
+    /// left them (at a noise-free hover nothing excites them; their sums of products are
+    /// second order in the loop's deviations and only decay). Only the parts that are on: a
+    /// part that is off keeps numbers nothing reads.
     pub fn visit_states(&mut self, f: &mut dyn FnMut(&mut T)) {
         let c = &self.coefficients;
         if c.estimator.is_some() {
@@ -302,9 +305,6 @@ impl<M: Robot<NQ, NU> + Kernels<T, NQ, NU>, T: Real, const NQ: usize, const NU: 
         }
         if c.lead.is_some() {
             self.rotor_lead.visit_states(f);
-        }
-        if c.identification.is_some() {
-            self.identification.visit_states(f);
         }
         if c.momentum.is_some() {
             self.momentum.visit_states(f);

@@ -138,21 +138,6 @@ impl<T: Real, const NU: usize> IdentificationState<T, NU> {
         }
         self.last = Some((j, *speeds, model));
     }
-
-    /// Calls `f` on every number the identification carries between steps.
-    pub fn visit_states(&mut self, f: &mut dyn FnMut(&mut T)) {
-        self.commands.iter_mut().flatten().for_each(&mut *f);
-        if let Some((_, speeds, model)) = self.last.as_mut() {
-            speeds.iter_mut().chain(model.iter_mut()).for_each(&mut *f);
-        }
-        self.sums.iter_mut().for_each(|(x, y)| {
-            f(x);
-            f(y)
-        });
-        if let Some(b) = self.b.as_mut() {
-            b.iter_mut().for_each(f);
-        }
-    }
 }
 
 /// The time constant (s) of a rotor whose `b` is `b` at the period `h`: `-h / ln(1 - b)`.

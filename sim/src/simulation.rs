@@ -362,15 +362,17 @@ pub(crate) struct ClosedLoop {
 impl ClosedLoop {
     /// Calls `f` on every number the loop carries from one control period to the next but
     /// the law's: the plant's `q`, `qd` and rotor speeds, the commands on their way, the
-    /// sensors' memory. `Err` with the IMU suite, whose filter's states are not visited yet.
+    /// sensors' memory (with the IMU suite, its frames and reports in flight and the flight
+    /// stack's: the navigation filter's newest states, `ImuSuite::fix_reach` of them).
     pub(crate) fn visit_states(&mut self, f: &mut dyn FnMut(&mut f64)) -> Result<(), String> {
-        if self.imu_suite.is_some() {
-            return Err("the IMU suite's navigation filter is not in the linearisation yet: use a scenario without `imu:`".into());
-        }
         let p = &mut self.plant;
         p.q.iter_mut().chain(p.qd.iter_mut()).chain(p.rotor_speed.iter_mut()).for_each(&mut *f);
         self.actuators.visit_states(f);
         self.sensors.visit_states(f);
+        if let Some((suite, stack)) = self.imu_suite.as_mut() {
+            suite.visit_states(f);
+            stack.visit_states(suite.fix_reach(), f);
+        }
         Ok(())
     }
 

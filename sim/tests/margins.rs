@@ -17,7 +17,7 @@ use skyarm_sim::margins::{ErrorKind, GROWTH_HORIZON, Hover, linearize_with, marg
 
 fn growth(hover: &Hover, kind: ErrorKind, m: f64) -> (f64, Option<String>) {
     let lin = linearize_with(hover, kind, m).expect("a stable loop below its margin linearises; past it too, near it");
-    let (d, stop) = kind.apply(hover, m).kicked(&lin.state, 1e-4, 10.0).expect("the kicked flights start");
+    let (d, stop) = kind.apply(hover, m).kicked(&lin, 1e-4, 10.0).expect("the kicked flights start");
     let period = hover.scenario.control_period;
     let window = |from: f64, to: f64| {
         let (a, b) = ((from / period) as usize, ((to / period) as usize).min(d.len()));
@@ -30,9 +30,28 @@ fn growth(hover: &Hover, kind: ErrorKind, m: f64) -> (f64, Option<String>) {
 }
 
 fn check(model: &str, kinds: &[ErrorKind]) {
+    check_in(model, Scenario::default(), kinds)
+}
+
+/// The study's sensing of every realistic error (scenarios/full_uncertainty.yaml): the IMU
+/// suite with its ESCs' reports, motion capture at 100 Hz 5 ms late, the encoders
+/// differentiated.
+fn imu_suite() -> Scenario {
+    use skyarm_sim::sensors::{ImuConfig, TelemetryConfig};
+    Scenario {
+        motion_capture_latency: 0.005,
+        motion_capture_rate: 100.0,
+        velocity_filter_cutoff: 20.0,
+        imu: Some(ImuConfig { rotor_telemetry: Some(TelemetryConfig::default()), ..ImuConfig::default() }),
+        ..Scenario::default()
+    }
+}
+
+fn check_in(model: &str, mut scenario: Scenario, kinds: &[ErrorKind]) {
     skyarm_sim::install_compiled_models!(skyarm_generated);
+    // The map spans several control periods with the IMU suite; 5 s of it still grow by
+    // `|z|^(5 s / map)`, the critical `|z|` being `exp(map / GROWTH_HORIZON)`.
     let threshold = (5.0 / GROWTH_HORIZON).exp();
-    let mut scenario = Scenario::default();
     scenario.controller.bounded_acceleration.enabled = Some(false);
     with_hover(model, &scenario, None, |hover| {
         for &kind in kinds {
@@ -63,6 +82,14 @@ fn margins_hold_in_flight_on_the_paper_platform() {
 #[test]
 fn margins_hold_in_flight_on_the_four_link_arm() {
     check("tilthex_arm4", &[ErrorKind::Delay, ErrorKind::RotorTimeConstant(Some(0)), ErrorKind::RotorTimeConstant(None)]);
+}
+
+/// With the IMU suite the loop carries the navigation filter's newest states and the
+/// frames and reports in flight, and is periodic over one motion-capture interval (5
+/// control periods).
+#[test]
+fn margins_hold_in_flight_with_the_imu_suite() {
+    check_in("tilthex_arm4", imu_suite(), &[ErrorKind::BaseInertiaLoss]);
 }
 
 #[test]

@@ -379,8 +379,6 @@ fn margins_json_has_the_documented_keys() {
         }
     }
     refuses(&["margins", "--model", "tilthex_arm2", "--variant", "nosuch"], "not one of all, shipped");
-    let imu = format!("{}/../../scenarios/full_uncertainty.yaml", env!("CARGO_MANIFEST_DIR"));
-    refuses(&["margins", "--model", "tilthex_arm2", "--scenario", &imu], "navigation filter is not in the linearisation");
     refuses(&["margins", "--model", "tilthex_arm2", "--variant", "take_off"], "not the loop at hover");
 }
 

@@ -407,6 +407,26 @@ impl<T: Real, const H: usize> Navigation<T, H> {
         }
     }
 
+    /// Calls `f` on every number a closed loop's next steps read from the filter (for its
+    /// linearisation, `skyarm margins`): the `slots` newest kept states with the samples that
+    /// led to them (a fix up to `slots - 1` samples late starts from one of them) and the
+    /// last two rates. Not the covariances: a linearisation at a fixed point, where every
+    /// innovation is zero, does not see the gains move (the filter is linearised with its
+    /// gains frozen, as a steady-state Kalman filter).
+    pub fn visit_states(&mut self, slots: usize, f: &mut dyn FnMut(&mut T)) {
+        for back in 0..slots.min(self.kept) {
+            let slot = &mut self.ring[(self.newest + H - back) % H];
+            let x = &mut slot.state;
+            let nominal =
+                x.position.iter_mut().chain(&mut x.velocity).chain(&mut x.attitude).chain(&mut x.gyro_bias).chain(&mut x.accel_bias);
+            nominal.for_each(&mut *f);
+            if let Some(sample) = slot.sample.as_mut() {
+                sample.gyro.iter_mut().chain(&mut sample.accel).for_each(&mut *f);
+            }
+        }
+        self.rate.iter_mut().flatten().for_each(f);
+    }
+
     /// The base's `(q, qd)` as the law reads them: origin and roll-pitch-yaw, and their rates.
     pub fn base_state(&self) -> ([T; 6], [T; 6]) {
         let e = self.estimate();

@@ -79,6 +79,20 @@ pub struct Linearization {
     /// `A`, row-major (for the modes' eigenvectors).
     #[serde(skip)]
     jacobian: Vec<f64>,
+    /// The loop linearised, at `state`: what the states leave out (the navigation filter's
+    /// covariances, the rotor identification's estimates) as they were there.
+    #[serde(skip)]
+    at: Option<At>,
+}
+
+/// The loop of a linearisation (`Linearization::at`).
+#[derive(Clone)]
+pub struct At(Snapshot);
+
+impl std::fmt::Debug for At {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "the loop at step {}", self.0.step)
+    }
 }
 
 /// The growth that counts as a loss of stability: a mode that grows by `e` within
@@ -220,10 +234,13 @@ impl Hover<'_> {
         let mut snapshot = Snapshot { flow, law, step: 0 };
         if let Some(x) = start {
             // The first periods fill the delay line and the sensors' memory; then the state
-            // is overwritten with `start`.
+            // is overwritten with `start`. With the IMU suite the loop is periodic in
+            // `map_periods`, and `start` is at that phase (the warm-up is a whole number of
+            // maps): so is the loop it is written into.
             let filled = 2 + (self.scenario.delay / self.scenario.control_period).ceil() as usize;
-            for _ in 0..filled {
-                snapshot = self.run(snapshot, 1, &trajectory)?;
+            let maps = self.map_periods();
+            for _ in 0..filled.div_ceil(maps) + 1 {
+                snapshot = self.run(snapshot, maps, &trajectory)?;
                 if snapshot.state()?.len() == x.len() {
                     break;
                 }
@@ -233,7 +250,8 @@ impl Hover<'_> {
             }
             snapshot.set(x)?;
         }
-        let mut snapshot = self.run(snapshot, periods, &trajectory)?;
+        // Whole maps, so that a continuation's next start is at the same phase.
+        let mut snapshot = self.run(snapshot, periods.div_ceil(self.map_periods()) * self.map_periods(), &trajectory)?;
         snapshot.state()?;
         Ok(snapshot)
     }
@@ -257,13 +275,17 @@ impl Hover<'_> {
         Ok(s)
     }
 
-    /// How a small kick grows: from the loop state `start`, two flights of `duration` s, one
-    /// with the base's pitch rate kicked by `kick` rad/s; their plants' largest `q` difference
-    /// every control period (the perturbation's own evolution, whatever slow drift both
-    /// share), and why a flight stopped if one did.
-    pub fn kicked(&self, start: &[f64], kick: f64, duration: f64) -> Result<(Vec<f64>, Option<String>), String> {
+    /// How a small kick grows: from the loop `lin` linearised (of this hover), two flights of
+    /// `duration` s, one with the base's pitch rate kicked by `kick` rad/s; their plants'
+    /// largest `q` difference every control period (the perturbation's own evolution,
+    /// whatever slow drift both share), and why a flight stopped if one did.
+    pub fn kicked(&self, lin: &Linearization, kick: f64, duration: f64) -> Result<(Vec<f64>, Option<String>), String> {
         let trajectory = self.hold();
-        let still = self.settle(Some(start), 0)?;
+        let mut still = match &lin.at {
+            Some(At(loop_there)) => loop_there.clone(),
+            None => self.settle(Some(&lin.state), 0)?,
+        };
+        still.set(&lin.state)?;
         let mut kicked = still.clone();
         let mut x = kicked.state()?;
         let nq = self.nominal.joints.len() + 6;
@@ -427,6 +449,7 @@ impl Hover<'_> {
             newton_steps,
             state: x,
             jacobian: a,
+            at: Some(At(base)),
         })
     }
 

@@ -12,7 +12,8 @@ use crate::experiments::setup::{RunOptions, bent_arm, configured, model, start_s
 pub const ASSUMPTIONS: &str = "Hover at rest (the figure-eight study's start: 1.5 m up, arm bent, the end effector held \
 where it is), noise, quantisation and dropouts off; a statement about the loop's fixed point: saturation and \
 manoeuvres are not in it (a rotor at its bound there is linearised clamped); each error alone on the nominal plant, the law keeping the nominal model; \
-`value`: the smallest magnitude at which the spectral radius of the one-control-period map reaches 1 (a mode \
+`value`: the smallest magnitude at which the spectral radius of the map over one control period (with the IMU suite, \
+one motion-capture interval) reaches 1 (a mode \
 growing by e within 10 s); `from_rest`: \
 the smallest at which a hover started from rest with the error stops within 1.5 s.";
 
@@ -32,9 +33,6 @@ pub struct Report {
 
 /// The scenario a margin is computed in: `scenario` with every random effect off.
 pub fn deterministic(mut s: Scenario) -> Result<Scenario, String> {
-    if s.imu.is_some() {
-        return Err("the IMU suite's navigation filter is not in the linearisation yet: use a scenario without `imu:`".into());
-    }
     s.parameter_errors = false;
     s.quantization = false;
     s.actuation_noise = false;

@@ -96,8 +96,7 @@ impl Sensors {
         for (_, q, qd) in self.history.iter_mut() {
             q.iter_mut().chain(qd.iter_mut()).for_each(&mut *f);
         }
-        let d = &mut self.velocities;
-        d.previous.iter_mut().flatten().chain(d.velocity.iter_mut()).for_each(f);
+        self.velocities.visit_states(f);
     }
 
     /// Keeps the true frame state at time `t` (every integration step).
@@ -152,6 +151,11 @@ pub struct Differentiator {
 }
 
 impl Differentiator {
+    /// Calls `f` on the filter's memory: the last positions and the velocities.
+    pub fn visit_states(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        self.previous.iter_mut().flatten().chain(self.velocity.iter_mut()).for_each(f);
+    }
+
     /// The velocities after the positions `q` sampled `h` after the last; zero at the first.
     pub fn step(&mut self, q: &[f64], angles: std::ops::Range<usize>, h: f64, cutoff: f64) -> Vec<f64> {
         let alpha = 1.0 - (-std::f64::consts::TAU * cutoff * h).exp();

@@ -45,6 +45,17 @@ impl MotionCapture {
         self.in_flight.push_back((t + self.latency, Fix { stamp_us, position, attitude }));
     }
 
+    pub fn latency(&self) -> f64 {
+        self.latency
+    }
+
+    /// Calls `f` on the poses of the frames in flight (a closed loop's linearisation).
+    pub fn visit_states(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        for (_, fix) in self.in_flight.iter_mut() {
+            fix.position.iter_mut().chain(&mut fix.attitude).for_each(&mut *f);
+        }
+    }
+
     /// The frames that have arrived by `t`, oldest first.
     pub fn arrived(&mut self, t: f64) -> impl Iterator<Item = Fix<f64>> + '_ {
         let count = self.in_flight.iter().take_while(|(at, _)| *at <= t + 1e-9).count();

@@ -31,6 +31,8 @@ pub trait NavigationFilter: Send {
     fn base_state(&self) -> ([f64; 6], [f64; 6]);
     fn health(&self) -> Health;
     fn clone_box(&self) -> Box<dyn NavigationFilter>;
+    /// `Navigation::visit_states`, in f64.
+    fn visit_states(&mut self, slots: usize, f: &mut dyn FnMut(&mut f64));
 }
 
 fn narrow<T: Real, const N: usize>(x: [f64; N]) -> [T; N] {
@@ -72,6 +74,13 @@ impl<T: Real + Send, const H: usize> NavigationFilter for Navigation<T, H> {
     fn clone_box(&self) -> Box<dyn NavigationFilter> {
         Box::new(self.clone())
     }
+    fn visit_states(&mut self, slots: usize, f: &mut dyn FnMut(&mut f64)) {
+        Navigation::visit_states(self, slots, &mut |x: &mut T| {
+            let mut wide = x.to_f64();
+            f(&mut wide);
+            *x = T::from_f64(wide);
+        });
+    }
 }
 
 impl Clone for Box<dyn NavigationFilter> {
@@ -106,6 +115,17 @@ impl FlightStack {
             Reading::Fix(fix) => self.filter.fix(fix),
             Reading::Encoders(angles) => self.encoders = Some(angles.clone()),
             Reading::Rotors(stamp, speeds) => self.rotor_speeds = Some((*stamp, speeds.clone())),
+        }
+    }
+
+    /// Calls `f` on every number the stack carries between control periods (a closed loop's
+    /// linearisation): the filter's `slots` newest states, the joints' differentiation, a
+    /// rotor report not yet given to the law.
+    pub fn visit_states(&mut self, slots: usize, f: &mut dyn FnMut(&mut f64)) {
+        self.filter.visit_states(slots, f);
+        self.joints.visit_states(f);
+        if let Some((_, speeds)) = self.rotor_speeds.as_mut() {
+            speeds.iter_mut().for_each(f);
         }
     }
 

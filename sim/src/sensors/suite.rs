@@ -33,8 +33,11 @@ impl ImuSuite {
         let mocap_noise = if noise { (s.base_position_noise, s.base_attitude_noise) } else { (0.0, 0.0) };
         let rate = if s.motion_capture_rate > 0.0 { s.motion_capture_rate } else { 1.0 / s.control_period };
         let imu_steps = ((1.0 / config.rate / s.sim_dt).round() as usize).max(1);
+        // The outputs' words are the scenario's quantisation (off for a linearisation).
+        let words = if s.quantization { (config.gyro_resolution, config.accel_resolution) } else { (0.0, 0.0) };
+        let config = ImuConfig { gyro_resolution: words.0, accel_resolution: words.1, ..config.clone() };
         ImuSuite {
-            imu: ImuModel::new(config, noise, rng.fork(1)),
+            imu: ImuModel::new(&config, noise, rng.fork(1)),
             mocap: MotionCapture::new(rate, s.motion_capture_latency, mocap_noise, rng.fork(2)),
             imu_steps,
             alignment: config.alignment,
@@ -60,6 +63,22 @@ impl ImuSuite {
             attitude_noise: s.base_attitude_noise.max(1e-5),
             ..NavigationSettings::default()
         }
+    }
+
+    /// Calls `f` on every number the sensors carry between control periods (a closed loop's
+    /// linearisation): the frames and reports in flight. The IMU keeps nothing: its biases
+    /// and scale factors are the trial's constants, not states.
+    pub fn visit_states(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        self.mocap.visit_states(f);
+        if let Some(telemetry) = self.telemetry.as_mut() {
+            telemetry.visit_states(f);
+        }
+    }
+
+    /// How many of the filter's newest kept states a fix can start from: a frame that has
+    /// not arrived was taken at most the motion capture's latency ago (and two more).
+    pub fn fix_reach(&self) -> usize {
+        (self.mocap.latency() / self.imu.period()).ceil() as usize + 2
     }
 
     /// The sensors' clock at `t`, µs.

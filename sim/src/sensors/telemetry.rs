@@ -45,6 +45,11 @@ impl Telemetry {
         self.in_flight.push_back((t + self.config.delay, stamp_us, reported));
     }
 
+    /// Calls `f` on the speeds of the reports in flight (a closed loop's linearisation).
+    pub fn visit_states(&mut self, f: &mut dyn FnMut(&mut f64)) {
+        self.in_flight.iter_mut().flat_map(|(_, _, speeds)| speeds.iter_mut()).for_each(f);
+    }
+
     /// The reports that have arrived by `t`, oldest first: `(stamp_us, speeds)`.
     pub fn arrived(&mut self, t: f64) -> impl Iterator<Item = (u64, Vec<f64>)> + '_ {
         let count = self.in_flight.iter().take_while(|(at, ..)| *at <= t + 1e-9).count();
