@@ -86,6 +86,15 @@ fn narrow<T: Real, const N: usize>(x: &[f64]) -> [T; N] {
     core::array::from_fn(|k| T::from_f64(x[k]))
 }
 
+/// `f` on numbers of the law's precision, through f64 (a state visitor's).
+pub(crate) fn widened<T: Real>(f: &mut dyn FnMut(&mut f64)) -> impl FnMut(&mut T) + '_ {
+    move |x: &mut T| {
+        let mut wide = x.to_f64();
+        f(&mut wide);
+        *x = T::from_f64(wide);
+    }
+}
+
 fn widen<T: Real>(x: &[T]) -> Vec<f64> {
     x.iter().map(|v| v.to_f64()).collect()
 }
@@ -145,11 +154,7 @@ where
         self.precision
     }
     fn visit_states(&mut self, f: &mut dyn FnMut(&mut f64)) {
-        self.controller.visit_states(&mut |x: &mut T| {
-            let mut wide = x.to_f64();
-            f(&mut wide);
-            *x = T::from_f64(wide);
-        });
+        self.controller.visit_states(&mut widened(f));
     }
     fn clone_box(&self) -> Box<dyn Flight> {
         Box::new(self.clone())

@@ -281,11 +281,12 @@ impl Hover<'_> {
     /// whatever slow drift both share), and why a flight stopped if one did.
     pub fn kicked(&self, lin: &Linearization, kick: f64, duration: f64) -> Result<(Vec<f64>, Option<String>), String> {
         let trajectory = self.hold();
-        let mut still = match &lin.at {
+        // The loop linearised holds `lin.state` (Newton's last); without it, a loop at rest
+        // with the state written in.
+        let still = match &lin.at {
             Some(At(loop_there)) => loop_there.clone(),
             None => self.settle(Some(&lin.state), 0)?,
         };
-        still.set(&lin.state)?;
         let mut kicked = still.clone();
         let mut x = kicked.state()?;
         let nq = self.nominal.joints.len() + 6;

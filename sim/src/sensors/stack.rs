@@ -75,11 +75,7 @@ impl<T: Real + Send, const H: usize> NavigationFilter for Navigation<T, H> {
         Box::new(self.clone())
     }
     fn visit_states(&mut self, slots: usize, f: &mut dyn FnMut(&mut f64)) {
-        Navigation::visit_states(self, slots, &mut |x: &mut T| {
-            let mut wide = x.to_f64();
-            f(&mut wide);
-            *x = T::from_f64(wide);
-        });
+        Navigation::visit_states(self, slots, &mut crate::flight::widened(f));
     }
 }
 
