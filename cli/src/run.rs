@@ -133,7 +133,7 @@ The margins of every realistic error's setting (`{command}`) beside the trials o
     match &beside {
         Ok(r) => {
             section += &report::tables(&[(command.to_string(), Ok(r.clone()))]);
-            for k in [1.0, 2.0] {
+            for k in [1.0, 2.0, 5.0] {
                 section += &skyarm_sim::margins::beside::table(r, beside_trials, k, full.rotor_time_constant);
                 section += "\n";
             }
