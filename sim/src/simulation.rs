@@ -364,7 +364,7 @@ impl ClosedLoop {
     /// the law's: the plant's `q`, `qd` and rotor speeds, the commands on their way, the
     /// sensors' memory (with the IMU suite, its frames and reports in flight and the flight
     /// stack's: the navigation filter's newest states, `ImuSuite::fix_reach` of them).
-    pub(crate) fn visit_states(&mut self, f: &mut dyn FnMut(&mut f64)) -> Result<(), String> {
+    pub(crate) fn visit_states(&mut self, f: &mut dyn FnMut(&mut f64)) {
         let p = &mut self.plant;
         p.q.iter_mut().chain(p.qd.iter_mut()).chain(p.rotor_speed.iter_mut()).for_each(&mut *f);
         self.actuators.visit_states(f);
@@ -373,7 +373,6 @@ impl ClosedLoop {
             suite.visit_states(f);
             stack.visit_states(suite.fix_reach(), f);
         }
-        Ok(())
     }
 
     /// Why and when the run stopped, if it did.

@@ -33,20 +33,6 @@ fn check(model: &str, kinds: &[ErrorKind]) {
     check_in(model, Scenario::default(), kinds)
 }
 
-/// The study's sensing of every realistic error (scenarios/full_uncertainty.yaml): the IMU
-/// suite with its ESCs' reports, motion capture at 100 Hz 5 ms late, the encoders
-/// differentiated.
-fn imu_suite() -> Scenario {
-    use skyarm_sim::sensors::{ImuConfig, TelemetryConfig};
-    Scenario {
-        motion_capture_latency: 0.005,
-        motion_capture_rate: 100.0,
-        velocity_filter_cutoff: 20.0,
-        imu: Some(ImuConfig { rotor_telemetry: Some(TelemetryConfig::default()), ..ImuConfig::default() }),
-        ..Scenario::default()
-    }
-}
-
 fn check_in(model: &str, mut scenario: Scenario, kinds: &[ErrorKind]) {
     skyarm_sim::install_compiled_models!(skyarm_generated);
     // The map spans several control periods with the IMU suite; 5 s of it still grow by
@@ -84,12 +70,13 @@ fn margins_hold_in_flight_on_the_four_link_arm() {
     check("tilthex_arm4", &[ErrorKind::Delay, ErrorKind::RotorTimeConstant(Some(0)), ErrorKind::RotorTimeConstant(None)]);
 }
 
-/// With the IMU suite the loop carries the navigation filter's newest states and the
+/// Every realistic error's sensing (the IMU suite, its ESCs' reports, motion capture at
+/// 100 Hz 5 ms late; the errors themselves off, as in every margin). The loop carries the navigation filter's newest states and the
 /// frames and reports in flight, and is periodic over one motion-capture interval (5
 /// control periods).
 #[test]
 fn margins_hold_in_flight_with_the_imu_suite() {
-    check_in("tilthex_arm4", imu_suite(), &[ErrorKind::BaseInertiaLoss]);
+    check_in("tilthex_arm4", Scenario::full_uncertainty(), &[ErrorKind::BaseInertiaLoss]);
 }
 
 #[test]

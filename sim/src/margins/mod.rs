@@ -173,19 +173,18 @@ impl Clone for Snapshot {
 }
 
 impl Snapshot {
-    fn state(&mut self) -> Result<Vec<f64>, String> {
+    fn state(&mut self) -> Vec<f64> {
         let mut x = Vec::new();
-        self.flow.visit_states(&mut |v| x.push(*v))?;
+        self.flow.visit_states(&mut |v| x.push(*v));
         self.law.visit_states(&mut |v| x.push(*v));
-        Ok(x)
+        x
     }
 
-    fn set(&mut self, x: &[f64]) -> Result<(), String> {
+    fn set(&mut self, x: &[f64]) {
         let mut values = x.iter();
         let mut write = |v: &mut f64| *v = *values.next().expect("a state of the loop's size");
-        self.flow.visit_states(&mut write)?;
+        self.flow.visit_states(&mut write);
         self.law.visit_states(&mut write);
-        Ok(())
     }
 }
 
@@ -241,24 +240,22 @@ impl Hover<'_> {
             let maps = self.map_periods();
             for _ in 0..filled.div_ceil(maps) + 1 {
                 snapshot = self.run(snapshot, maps, &trajectory)?;
-                if snapshot.state()?.len() == x.len() {
+                if snapshot.state().len() == x.len() {
                     break;
                 }
             }
-            if snapshot.state()?.len() != x.len() {
+            if snapshot.state().len() != x.len() {
                 return Err("a continuation between loops of different sizes".into());
             }
-            snapshot.set(x)?;
+            snapshot.set(x);
         }
         // Whole maps, so that a continuation's next start is at the same phase.
-        let mut snapshot = self.run(snapshot, periods.div_ceil(self.map_periods()) * self.map_periods(), &trajectory)?;
-        snapshot.state()?;
-        Ok(snapshot)
+        self.run(snapshot, periods.div_ceil(self.map_periods()) * self.map_periods(), &trajectory)
     }
 
     /// The loop state after `periods` control periods from `start` (a nearby plant's).
     pub fn settle_from(&self, start: &[f64], periods: usize) -> Result<Vec<f64>, String> {
-        self.settle(Some(start), periods)?.state()
+        Ok(self.settle(Some(start), periods)?.state())
     }
 
     /// `s` after `periods` more control periods.
@@ -288,10 +285,10 @@ impl Hover<'_> {
             None => self.settle(Some(&lin.state), 0)?,
         };
         let mut kicked = still.clone();
-        let mut x = kicked.state()?;
+        let mut x = kicked.state();
         let nq = self.nominal.joints.len() + 6;
         x[nq + 4] += kick;
-        kicked.set(&x)?;
+        kicked.set(&x);
         let (mut a, mut b) = (still, kicked);
         let mut out = Vec::new();
         for _ in 0..(duration / self.scenario.control_period).round() as usize {
@@ -344,8 +341,8 @@ impl Hover<'_> {
     /// `F(x)`: [`Hover::map_periods`] control periods from `base` with its state set to `x`.
     fn period(&self, base: &Snapshot, x: &[f64], trajectory: &Trajectory) -> Result<Vec<f64>, String> {
         let mut s = base.clone();
-        s.set(x)?;
-        self.run(s, self.map_periods(), trajectory)?.state()
+        s.set(x);
+        Ok(self.run(s, self.map_periods(), trajectory)?.state())
     }
 
     /// `dF/dx` at `x`, row-major, by central differences with steps `1e-6 max(1, |x_i|)`
@@ -374,7 +371,7 @@ impl Hover<'_> {
     /// The loop state after the warm-up from rest (the start of a continuation), computed
     /// once per hover (and kept by its clones).
     pub fn warm_up(&self) -> Result<Vec<f64>, String> {
-        self.warm.get_or_init(|| self.settle(None, WARM_UP_PERIODS)?.state()).clone()
+        self.warm.get_or_init(|| Ok(self.settle(None, WARM_UP_PERIODS)?.state())).clone()
     }
 
     /// The spectral radius alone (no modes).
@@ -407,7 +404,7 @@ impl Hover<'_> {
     /// linearised where it is (`residual` says how far from a fixed point).
     fn linearize_at(&self, mut base: Snapshot) -> Result<Linearization, String> {
         let trajectory = self.hold();
-        let mut x = base.state()?;
+        let mut x = base.state();
         let n = x.len();
         let mut newton_steps = 0;
         let residual_of = |x: &[f64]| -> Result<f64, String> {
@@ -434,7 +431,7 @@ impl Hover<'_> {
             a = self.jacobian(&base, &x, &trajectory)?;
             newton_steps += 1;
         }
-        base.set(&x)?;
+        base.set(&x);
         if let Some(i) = a.iter().position(|v| !v.is_finite()) {
             return Err(format!("the loop's Jacobian is not finite (entry {}, {})", i / n, i % n));
         }

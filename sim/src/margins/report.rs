@@ -32,13 +32,13 @@ pub struct Report {
 }
 
 /// The scenario a margin is computed in: `scenario` with every random effect off.
-pub fn deterministic(mut s: Scenario) -> Result<Scenario, String> {
+pub fn deterministic(mut s: Scenario) -> Scenario {
     s.parameter_errors = false;
     s.quantization = false;
     s.actuation_noise = false;
     s.sensor_noise = false;
     s.sensor_dropouts.clear();
-    Ok(s)
+    s
 }
 
 /// Why a variant says nothing about the loop at hover, if it does not.
@@ -63,7 +63,7 @@ pub fn with_hover<R>(
     variant: Option<&Variant>,
     f: impl FnOnce(&Hover) -> Result<R, String>,
 ) -> Result<R, String> {
-    let mut scenario = deterministic(scenario.clone())?;
+    let mut scenario = deterministic(scenario.clone());
     if let Some(v) = variant {
         if let Some(why) = not_at_hover(v) {
             return Err(format!("variant {}: no margins: {why}", v.name));
